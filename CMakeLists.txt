@@ -1,0 +1,49 @@
+# trowel: coverage planning for an autonomous double-disc power trowel.
+#
+# One library per folder, layered by their links (no include runs upward):
+#   trowel_dynamics, trowel_coverage  -> nothing of ours
+#   trowel_planner                    -> dynamics, coverage
+#   trowel_server (gRPC + CLI)        -> planner
+cmake_minimum_required(VERSION 3.20)
+
+# The build type must be set before CGAL is found, or CGAL warns about performance.
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+project(trowel VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TROWEL_BUILD_TESTS "Build the test suite" ON)
+option(TROWEL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings as errors on our own targets only; third-party headers come in as SYSTEM.
+function(trowel_target_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+endfunction()
+
+add_subdirectory(dynamics)
+add_subdirectory(coverage)
+add_subdirectory(planner)
+add_subdirectory(server)
+
+if(TROWEL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,52 @@
+// The rigid-body simulator: plays a schedule of held disc commands from a start pose.
+//
+// Fixed-step classical RK4 on the six states of docs/dynamics-model.md ("The rigid body"),
+// commands held piecewise constant. Each command segment is integrated from its own start in
+// steps of `step_s`, the last step of a segment shortened so that the segment ends exactly on its
+// boundary. So replaying one segment from the state sampled at its start reproduces, bit for bit,
+// the state sampled at its end: the property plans are checked by.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dynamics/machine.h"
+#include "dynamics/model.h"
+
+namespace trowel::dynamics {
+
+using State = BodyState<double>;
+
+struct HeldCommand {
+  DiscCommand command;
+  double duration_s = 0.0;
+};
+
+struct SimulationOptions {
+  double step_s = 0.01;  // RK4 step; the seed paper used 0.01 s
+  // Time between recorded samples; a whole multiple of step_s. 0 records every step. Segment
+  // boundaries are always recorded.
+  double sample_period_s = 0.0;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct Sample {
+  double t_s = 0.0;
+  State state;
+  // The command in force from this sample on (at the last sample: the last command).
+  DiscCommand command;
+};
+
+// Simulates the schedule. Throws std::invalid_argument (message naming the segment and field)
+// when the options are invalid, a duration is negative or not finite, or a command fails
+// ValidateCommand: bad input is for callers to reject first, with their own message.
+std::vector<Sample> Simulate(const Machine& machine, const State& start,
+                             const std::vector<HeldCommand>& schedule,
+                             const SimulationOptions& options = {});
+
+// Integrates one held command for duration_s with the simulator's stepping, without recording.
+State Propagate(const Machine& machine, const State& start, const DiscCommand& command,
+                double duration_s, double step_s = 0.01);
+
+}  // namespace trowel::dynamics

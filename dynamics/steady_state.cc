@@ -1,0 +1,192 @@
+#include "dynamics/steady_state.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace trowel::dynamics {
+namespace {
+
+std::string Number(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+// Parts of (P18) for one disc: v_s = θ·ω·K/Δ_t + sgn(θω)·C with K = (R1² + R1R2 + R2²)/3 and
+// C = |ω|(R1 + R2)(1 − (c/a)³).
+double RingMoment(const Machine& m) {
+  const double r1 = m.ring_inner_radius_m, r2 = m.ring_outer_radius_m;
+  return (r1 * r1 + r1 * r2 + r2 * r2) / 3.0;
+}
+
+double TangentialSpeed(const Machine& m, double disc_speed_radps) {
+  const double c = m.mortar.stick_ratio;
+  return std::fabs(disc_speed_radps) * (m.ring_inner_radius_m + m.ring_outer_radius_m) * (1.0 - c * c * c);
+}
+
+}  // namespace
+
+double SaturationSpeed(const Machine& m, double tilt_rad, double disc_speed_radps) {
+  const double sink = TiltedSink(m, UntiltedSink(m, m.mortar.stiffness_n_per_m3), tilt_rad);
+  return tilt_rad * disc_speed_radps * RingMoment(m) / sink +
+         Sign(tilt_rad * disc_speed_radps) * TangentialSpeed(m, disc_speed_radps);
+}
+
+const char* PrimitiveName(Primitive p) {
+  switch (p) {
+    case Primitive::kLine: return "line";
+    case Primitive::kArc: return "arc";
+    case Primitive::kRotate: return "rotate";
+  }
+  return "?";
+}
+
+SteadyMotion SteadyStateOf(const Machine& m, const DiscCommand& c) {
+  const double v1 = SaturationSpeed(m, c.theta1_rad, c.omega1_radps);
+  const double v2 = SaturationSpeed(m, c.theta2_rad, c.omega2_radps);
+  SteadyMotion s;
+  s.u_mps = 0.5 * (v1 + v2);
+  s.omega_radps = (v2 - v1) / (2.0 * m.disc_half_spacing_m);
+  // Classify with a tolerance relative to the speeds involved, so rounding in a command does not
+  // turn a line into a 10-km arc.
+  const double scale = std::max({std::fabs(v1), std::fabs(v2), 1e-300});
+  if (std::fabs(v2 - v1) <= 1e-12 * scale) {
+    s.omega_radps = 0.0;
+    s.radius_m = std::numeric_limits<double>::infinity();
+    s.primitive = Primitive::kLine;
+  } else if (std::fabs(v1 + v2) <= 1e-12 * scale) {
+    s.u_mps = 0.0;
+    s.radius_m = 0.0;
+    s.primitive = Primitive::kRotate;
+  } else {
+    s.radius_m = s.u_mps / s.omega_radps;
+    s.primitive = Primitive::kArc;
+  }
+  return s;
+}
+
+TimeConstants TimeConstantsOf(const Machine& m, const DiscCommand& c) {
+  const auto discs = ContactsOf(m, MortarFitOf(m), c);
+  const double damping = discs[0].damping_n_s_per_m + discs[1].damping_n_s_per_m;
+  const double l = m.disc_half_spacing_m;
+  return {m.mass_kg / damping, m.YawInertia() / (damping * l * l)};
+}
+
+double MaxSpeed(const Machine& m) {
+  return std::min(std::fabs(SaturationSpeed(m, m.tilt_limit_rad, m.disc_speed_radps[0])),
+                  std::fabs(SaturationSpeed(m, m.tilt_limit_rad, m.disc_speed_radps[1])));
+}
+
+double MaxYawRate(const Machine& m) { return MaxSpeed(m) / m.disc_half_spacing_m; }
+
+bool InsideDiamond(const Machine& m, double u_mps, double omega_radps) {
+  return std::fabs(u_mps) + m.disc_half_spacing_m * std::fabs(omega_radps) <= MaxSpeed(m) * (1.0 + 1e-12);
+}
+
+std::optional<double> TiltForSpeed(const Machine& m, double target_mps, double disc_speed_radps) {
+  if (!std::isfinite(target_mps) || disc_speed_radps == 0.0) return std::nullopt;
+  if (target_mps == 0.0) return 0.0;
+  // Remove the tangential term, which carries the sign of θω = the sign of the target.
+  const double y = target_mps - Sign(target_mps) * TangentialSpeed(m, disc_speed_radps);
+  if (Sign(y) != Sign(target_mps)) return std::nullopt;  // inside the dead band
+  // Invert θωK/Δ_t(θ) = y with Δ_t² = Δ0² − bθ²:  θ = y·Δ0 / (ωK·√(1 + b·y²/(ωK)²)).
+  const double a = disc_speed_radps * RingMoment(m);
+  const double r1 = m.ring_inner_radius_m, r2 = m.ring_outer_radius_m;
+  const double b = 0.25 * (r1 * r1 + r2 * r2);
+  const double sink0 = UntiltedSink(m, m.mortar.stiffness_n_per_m3);
+  const double tilt = y * sink0 / (a * std::sqrt(1.0 + b * y * y / (a * a)));
+  if (std::fabs(tilt) > m.tilt_limit_rad * (1.0 + 1e-12)) return std::nullopt;
+  return tilt;
+}
+
+std::optional<DiscCommand> Allocate(const Machine& m, double u_mps, double omega_radps,
+                                    std::string* error) {
+  auto fail = [&](const std::string& why) -> std::optional<DiscCommand> {
+    if (error) *error = "cannot hold u = " + Number(u_mps) + " m/s, omega = " + Number(omega_radps) + " rad/s: " + why;
+    return std::nullopt;
+  };
+  if (!std::isfinite(u_mps) || !std::isfinite(omega_radps)) return fail("not a finite number");
+  if (!InsideDiamond(m, u_mps, omega_radps))
+    return fail("outside the reachable diamond |u| + L*|omega| <= v_max = " + Number(MaxSpeed(m)) +
+                " m/s (L = " + Number(m.disc_half_spacing_m) + " m)");
+  const double l = m.disc_half_spacing_m;
+  const double targets[2] = {u_mps - omega_radps * l, u_mps + omega_radps * l};
+  double tilts[2] = {0.0, 0.0};
+  for (int i = 0; i < 2; ++i) {
+    // Clamp rounding at the diamond's edge onto the tilt limit.
+    const double limit = std::fabs(SaturationSpeed(m, m.tilt_limit_rad, m.disc_speed_radps[i]));
+    const double target = std::clamp(targets[i], -limit, limit);
+    const auto tilt = TiltForSpeed(m, target, m.disc_speed_radps[i]);
+    if (!tilt)
+      return fail("disc " + std::to_string(i + 1) + " would need saturation speed " + Number(target) +
+                  " m/s, inside its dead band (stick_ratio < 1)");
+    tilts[i] = *tilt;
+  }
+  return DiscCommand{tilts[0], tilts[1], m.disc_speed_radps[0], m.disc_speed_radps[1]};
+}
+
+bool ValidateCommand(const Machine& m, const DiscCommand& c, std::string* error) {
+  const double max_tilt = MaxModelTilt(m, m.mortar.stiffness_n_per_m3);
+  const struct {
+    const char* name;
+    double tilt;
+  } tilts[2] = {{"theta1_rad", c.theta1_rad}, {"theta2_rad", c.theta2_rad}};
+  for (const auto& t : tilts) {
+    if (!std::isfinite(t.tilt)) {
+      if (error) *error = std::string(t.name) + " must be a finite number";
+      return false;
+    }
+    if (std::fabs(t.tilt) > m.tilt_limit_rad * (1.0 + 1e-9)) {
+      if (error)
+        *error = std::string(t.name) + " = " + Number(t.tilt) + " rad (" + Number(t.tilt * 180.0 / kPi) +
+                 " deg) exceeds the push-rod tilt limit of " + Number(m.tilt_limit_rad) + " rad (" +
+                 Number(m.tilt_limit_rad * 180.0 / kPi) + " deg)";
+      return false;
+    }
+    if (std::fabs(t.tilt) >= max_tilt) {
+      if (error)
+        *error = std::string(t.name) + " = " + Number(t.tilt) + " rad is beyond the model's limit theta_max = " +
+                 Number(max_tilt) + " rad: the ring would lift off the mortar";
+      return false;
+    }
+  }
+  const struct {
+    const char* name;
+    double speed;
+  } speeds[2] = {{"omega1_radps", c.omega1_radps}, {"omega2_radps", c.omega2_radps}};
+  for (const auto& s : speeds) {
+    if (!std::isfinite(s.speed) || s.speed == 0.0) {
+      if (error) *error = std::string(s.name) + " must be a finite, non-zero disc speed";
+      return false;
+    }
+  }
+  if (Sign(c.omega1_radps) == Sign(c.omega2_radps)) {
+    if (error)
+      *error = "omega1_radps and omega2_radps must have opposite signs (counter-rotating discs), got " +
+               Number(c.omega1_radps) + " and " + Number(c.omega2_radps);
+    return false;
+  }
+  return true;
+}
+
+Footprint FootprintOf(const Machine& m) {
+  Footprint f;
+  f.disc_radius_m = m.ring_outer_radius_m;
+  f.half_spacing_m = m.disc_half_spacing_m;
+  f.swath_width_m = 2.0 * (m.disc_half_spacing_m + m.ring_outer_radius_m);
+  f.gap_m = std::max(0.0, 2.0 * (m.disc_half_spacing_m - m.ring_outer_radius_m));
+  f.reach_m = m.disc_half_spacing_m + m.ring_outer_radius_m;
+  return f;
+}
+
+DiscCentres DiscCentresAt(const Machine& m, double x_m, double y_m, double heading_rad) {
+  // Body +y (left) in the site frame is (−sin ψ, cos ψ).
+  const double lx = -std::sin(heading_rad) * m.disc_half_spacing_m;
+  const double ly = std::cos(heading_rad) * m.disc_half_spacing_m;
+  return {x_m + lx, y_m + ly, x_m - lx, y_m - ly};
+}
+
+}  // namespace trowel::dynamics

@@ -1,0 +1,24 @@
+// `trowel`: plans how an autonomous double-disc power trowel finishes a concrete pour.
+#include <cstdio>
+#include <exception>
+
+#include "server/commands.h"
+#include "server/output.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"trowel: coverage plans for an autonomous double-disc power trowel"};
+  app.require_subcommand(1);
+  trowel::cli::AddSimulateCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const trowel::cli::CommandError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

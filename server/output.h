@@ -1,0 +1,37 @@
+// How the CLI fails and how it writes files.
+//
+// A subcommand reports bad input by throwing `CommandError`; `main` prints its message as one
+// line on stderr and exits with status 1. Output files are written only after every input has
+// been read and checked, and each through `WriteFileAtomically`, so a failed run leaves no
+// half-written file behind.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace trowel::cli {
+
+class CommandError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Reads a whole file; throws CommandError naming the path if it cannot.
+std::string ReadTextFile(const std::string& path);
+
+// A file to be written, held in memory until CommitAll.
+struct PendingFile {
+  std::string path;
+  std::string contents;
+};
+
+// Writes each file to a temporary sibling and renames it into place, so readers never see a
+// partial file. Throws CommandError naming the path on failure, after removing any temporary.
+void WriteFileAtomically(const std::string& path, const std::string& contents);
+
+// Writes all files; if any fails, those already renamed are removed again, so a run writes all of
+// its outputs or none.
+void CommitAll(const std::vector<PendingFile>& files);
+
+}  // namespace trowel::cli

@@ -1,0 +1,31 @@
+# Tests mirror the sources: tests/<module>/<file>_test.cc tests <module>/<file>.cc.
+# CLI tests run the real `trowel` binary (TROWEL_BINARY) on real files.
+
+add_library(trowel_test_support STATIC support/run_trowel.cc support/temp_dir.cc)
+target_include_directories(trowel_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(trowel_test_support PUBLIC GTest::gtest)
+target_compile_definitions(trowel_test_support PUBLIC
+  TROWEL_BINARY="$<TARGET_FILE:trowel>"
+  TROWEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+trowel_target_warnings(trowel_test_support)
+
+# trowel_add_test(NAME SOURCES a.cc b.cc LIBS lib1 lib2)
+function(trowel_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} trowel_test_support GTest::gtest_main)
+  add_dependencies(${name} trowel)
+  trowel_target_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(dynamics)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/coverage/CMakeLists.txt)
+  add_subdirectory(coverage)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/planner/CMakeLists.txt)
+  add_subdirectory(planner)
+endif()
+if(TROWEL_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,7 @@
+trowel_add_test(dynamics_model_test SOURCES model_test.cc LIBS trowel_dynamics)
+trowel_add_test(dynamics_machine_test SOURCES machine_test.cc LIBS trowel_dynamics)
+trowel_add_test(dynamics_steady_state_test SOURCES steady_state_test.cc LIBS trowel_dynamics)
+trowel_add_test(dynamics_simulator_test SOURCES simulator_test.cc LIBS trowel_dynamics)
+trowel_add_test(dynamics_claims_test SOURCES claims_test.cc LIBS trowel_dynamics)
+trowel_add_test(dynamics_csv_test SOURCES csv_test.cc LIBS trowel_dynamics)
+trowel_add_test(simulate_cli_test SOURCES simulate_cli_test.cc LIBS trowel_dynamics)
