@@ -30,6 +30,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Protobuf REQUIRED)     # protobuf::libprotobuf, protobuf::protoc
+find_package(gRPC CONFIG REQUIRED)  # gRPC::grpc++, gRPC::grpc++_reflection, gRPC::grpc_cpp_plugin
 
 # Warnings as errors on our own targets only; third-party headers come in as SYSTEM.
 function(trowel_target_warnings target)

@@ -1,4 +1,20 @@
 # Routes, ordering and plan assembly: depends on dynamics and coverage.
-# Until the planner issue lands this is an interface library over both.
-add_library(trowel_planner INTERFACE)
-target_link_libraries(trowel_planner INTERFACE trowel_dynamics trowel_coverage)
+#
+# OMPL stays inside the ompl_*.cc files (PRIVATE, SYSTEM includes); the public headers use our
+# own plain types. OMPL 1.5.2 has no imported target: OMPL_INCLUDE_DIRS / OMPL_LIBRARIES.
+find_package(ompl REQUIRED)
+
+add_library(trowel_planner STATIC
+  routes.cc
+  route_graph.cc
+  ompl_routes.cc
+  ompl_lag_propagation.cc
+  primitives.cc
+  ordering.cc
+  plan.cc
+  check.cc
+)
+target_include_directories(trowel_planner PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(trowel_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(trowel_planner PUBLIC trowel_dynamics trowel_coverage PRIVATE ${OMPL_LIBRARIES})
+trowel_target_warnings(trowel_planner)

@@ -8,5 +8,10 @@
 namespace trowel::cli {
 
 void AddSimulateCommand(CLI::App& app);
+void AddCalibrateCommand(CLI::App& app);
+void AddCoverageCommand(CLI::App& app);
+void AddPlanCommand(CLI::App& app);
+void AddCheckCommand(CLI::App& app);
+void AddServeCommand(CLI::App& app);
 
 }  // namespace trowel::cli

@@ -9,10 +9,17 @@ int main(int argc, char** argv) {
   CLI::App app{"trowel: coverage plans for an autonomous double-disc power trowel"};
   app.require_subcommand(1);
   trowel::cli::AddSimulateCommand(app);
+  trowel::cli::AddCoverageCommand(app);
+  trowel::cli::AddPlanCommand(app);
+  trowel::cli::AddCheckCommand(app);
+  trowel::cli::AddCalibrateCommand(app);
+  trowel::cli::AddServeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const trowel::cli::CheckFailed& e) {
+    return e.status();
   } catch (const trowel::cli::CommandError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

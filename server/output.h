@@ -17,6 +17,18 @@ class CommandError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A check that ran and found the input wanting: the summary is already printed, main only exits
+// with this status.
+class CheckFailed : public std::exception {
+ public:
+  explicit CheckFailed(int status) : status_(status) {}
+  int status() const { return status_; }
+  const char* what() const noexcept override { return "check failed"; }
+
+ private:
+  int status_;
+};
+
 // Reads a whole file; throws CommandError naming the path if it cannot.
 std::string ReadTextFile(const std::string& path);
 

@@ -14,6 +14,7 @@
 #include "dynamics/simulator.h"
 #include "dynamics/steady_state.h"
 #include "server/commands.h"
+#include "server/inputs.h"
 #include "server/output.h"
 #include "server/svg.h"
 
@@ -41,14 +42,6 @@ struct SimulateArgs {
   double outlier_m = 0.5;
   unsigned long long seed = 1;
 };
-
-dynamics::Machine LoadMachine(const std::string& path) {
-  if (path.empty()) return dynamics::Machine{};
-  std::string error;
-  auto machine = dynamics::ReadMachineFile(path, &error);
-  if (!machine) throw CommandError(error);
-  return *machine;
-}
 
 // Reads a command schedule: header naming duration_s, theta1_rad, theta2_rad and optionally
 // omega1_radps, omega2_radps (else the profile's disc speeds); one held command per row.
@@ -80,9 +73,7 @@ std::vector<dynamics::HeldCommand> ReadSchedule(const std::string& path, const d
     held.duration_s = number(duration, 0.0);
     held.command = {number(theta1, 0.0), number(theta2, 0.0), number(omega1, m.disc_speed_radps[0]),
                     number(omega2, m.disc_speed_radps[1])};
-    const std::string where = path + " line " + std::to_string(row.line) + ": ";
-    if (!(held.duration_s > 0.0)) throw CommandError(where + "duration_s must be positive");
-    if (!dynamics::ValidateCommand(m, held.command, &error)) throw CommandError(where + error);
+    CheckHeldCommand(m, held, path + " line " + std::to_string(row.line) + ": ");
     schedule.push_back(held);
   }
   return schedule;
@@ -190,8 +181,8 @@ void RunSimulate(const SimulateArgs& a) {
   dynamics::SimulationOptions options;
   options.step_s = a.step_s;
   options.sample_period_s = a.sample_period_s;
+  CheckSimulationOptions(options);
   std::string error;
-  if (!options.IsValid(&error)) throw CommandError("--step-s/--sample-period-s: " + error);
 
   std::vector<dynamics::HeldCommand> schedule;
   std::string title;

@@ -4,3 +4,22 @@ find_package(benchmark REQUIRED)
 add_executable(trowel_dynamics_benchmark dynamics_benchmark.cc)
 target_link_libraries(trowel_dynamics_benchmark PRIVATE trowel_dynamics benchmark::benchmark)
 trowel_target_warnings(trowel_dynamics_benchmark)
+
+add_executable(trowel_route_benchmark route_benchmark.cc)
+target_link_libraries(trowel_route_benchmark PRIVATE trowel_planner benchmark::benchmark)
+target_compile_definitions(trowel_route_benchmark PRIVATE TROWEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+trowel_target_warnings(trowel_route_benchmark)
+
+add_executable(trowel_calibration_benchmark calibration_benchmark.cc)
+target_link_libraries(trowel_calibration_benchmark PRIVATE trowel_dynamics benchmark::benchmark)
+trowel_target_warnings(trowel_calibration_benchmark)
+
+add_executable(trowel_coverage_benchmark coverage_benchmark.cc)
+target_link_libraries(trowel_coverage_benchmark PRIVATE trowel_coverage benchmark::benchmark)
+target_compile_definitions(trowel_coverage_benchmark PRIVATE TROWEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+trowel_target_warnings(trowel_coverage_benchmark)
+
+add_executable(trowel_planner_benchmark planner_benchmark.cc)
+target_link_libraries(trowel_planner_benchmark PRIVATE trowel_planner benchmark::benchmark)
+target_compile_definitions(trowel_planner_benchmark PRIVATE TROWEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+trowel_target_warnings(trowel_planner_benchmark)

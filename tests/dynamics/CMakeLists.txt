@@ -5,3 +5,6 @@ trowel_add_test(dynamics_simulator_test SOURCES simulator_test.cc LIBS trowel_dy
 trowel_add_test(dynamics_claims_test SOURCES claims_test.cc LIBS trowel_dynamics)
 trowel_add_test(dynamics_csv_test SOURCES csv_test.cc LIBS trowel_dynamics)
 trowel_add_test(simulate_cli_test SOURCES simulate_cli_test.cc LIBS trowel_dynamics)
+trowel_add_test(dynamics_calibration_log_test SOURCES calibration_log_test.cc LIBS trowel_dynamics)
+trowel_add_test(dynamics_calibration_test SOURCES calibration_test.cc LIBS trowel_dynamics)
+trowel_add_test(calibrate_cli_test SOURCES calibrate_cli_test.cc LIBS trowel_dynamics nlohmann_json::nlohmann_json)

@@ -1,0 +1,67 @@
+// A site: the slab to finish and what is on it, read from the GeoJSON of contracts.md.
+//
+// The site file is what a user draws, so every fault in it is reported, not repaired: a reader
+// result says which feature (index in `features` and its `properties.name`) is wrong and how,
+// e.g. `feature 3 ("column C4"): ring 0 is not closed`. Coordinates are metres in the site frame
+// (x east, y north), never longitude/latitude. ValidateSite applies the same checks to a Site
+// built in code (the RPC builds one from a request).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "coverage/geometry.h"
+
+namespace trowel::coverage {
+
+// Circles (Point obstacles) are approximated by this many sides wherever a polygon is needed,
+// circumscribed so the polygon contains the circle (erring on the side of keeping away).
+inline constexpr int kCircleSides = 32;
+
+struct Obstacle {
+  std::string name;        // properties.name, may be empty
+  int feature_index = -1;  // index in the file's `features`; -1 if built in code
+  // A Polygon obstacle, or a circle (a Point with radius_m) when radius_m > 0.
+  PolygonWithHoles polygon;
+  Point2 centre;
+  double radius_m = 0.0;
+  // Extra distance no disc may come within (properties.clearance_m, default 0).
+  double clearance_m = 0.0;
+
+  bool is_circle() const { return radius_m > 0.0; }
+};
+
+// The obstacle as a polygon: itself, or its circle's circumscribed kCircleSides-gon.
+PolygonWithHoles ObstacleShape(const Obstacle& obstacle);
+
+struct Site {
+  std::string name;  // the collection's top-level "name", may be empty
+  std::string pour_name;
+  int pour_feature_index = -1;
+  // The slab: outer ring CCW, blockouts as holes (CW).
+  PolygonWithHoles pour;
+  std::vector<Obstacle> obstacles;
+  // Where the machine is set down (properties.heading_rad required).
+  std::optional<Pose2> entry;
+  int entry_feature_index = -1;
+  std::string entry_name;
+  // Where it should end; heading optional.
+  std::optional<Point2> exit;
+  std::optional<double> exit_heading_rad;
+  int exit_feature_index = -1;
+};
+
+// Parses and validates GeoJSON text. On failure returns nullopt and sets *error to one line
+// naming the feature and the fault. Rings may come in either orientation and are stored
+// outer-CCW/holes-CW; consecutive repeated points are dropped (they change no geometry).
+std::optional<Site> ReadSite(const std::string& geojson_text, std::string* error);
+
+// Reads a file and parses it; errors are prefixed with the path.
+std::optional<Site> ReadSiteFile(const std::string& path, std::string* error);
+
+// The geometric checks of contracts.md on a Site (rings closed by construction here): at
+// least 3 distinct points, simple rings, holes inside their outer ring and apart, finite
+// coordinates, obstacles overlapping the pour, entry on the slab.
+bool ValidateSite(const Site& site, std::string* error);
+
+}  // namespace trowel::coverage

@@ -1,0 +1,108 @@
+// The plan: a site in, an executable and verified sequence of disc commands out.
+//
+//   CoveragePlan  c = coverage::PlanCoverage(site, footprint, ...)   // cells and lanes per pass
+//   RoutePlanner  r(c.region.admissible_centres, ...)                 // routes.h
+//   for each pass:  Tour t = OrderCells(...)                          // ordering.h, route times
+//     for each cell: transit (route) → lanes, with turns between them // primitives.h Executor
+//   trajectory = dynamics::Simulate(segments from the start pose)
+//   metrics    = coverage::VerifyCoverage(trajectory) ...
+//
+// The commands are the plan; the trajectory is their outcome under the model's simulator, so a
+// plan is checked by replaying it, not by trusting it (`trowel check`).
+//
+// Turns: a lane ends at the edge of the admissible centres, so the machine turns in place there
+// (a full turn in place sweeps the disc of radius L + R2 about the centre, which finishes the
+// lane's end: coverage/verification.h), drives the link along the cell's end and turns in place
+// again. Each of the three moves is rest to rest and bang-bang (primitives.h). An arc U-turn or a
+// bulb turn would have to leave the lane before its end to stay on the slab, and leave the ends
+// unfinished; see the README for the measured comparison.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "coverage/plan.h"
+#include "coverage/site.h"
+#include "dynamics/machine.h"
+#include "dynamics/simulator.h"
+#include "planner/primitives.h"
+
+namespace trowel::planner {
+
+struct PlanOptions {
+  int passes = 2;                         // finishing passes (float, finish)
+  double overlap = 0.5;                   // of the swath width; site practice: half the width
+  bool cross_passes = true;               // pass k at 90° to pass k−1
+  std::optional<double> sweep_angle_rad;  // lane direction of pass 0; unset: best direction
+  // Cruise speed on lanes and links; unset: v_max of the machine (the fastest finish the model
+  // allows). Finishing passes often run slower.
+  std::optional<double> lane_speed_mps;
+  unsigned long long seed = 1;            // for any randomised step (OMPL); same seed, same plan
+  double step_s = 0.01;                   // simulator step
+  double sample_period_s = 0.1;           // trajectory sample spacing (contracts.md: ≤ 0.1 s)
+
+  bool IsValid(std::string* error) const;
+};
+
+struct PassMetrics {
+  int pass = 0;
+  double covered_area_m2 = 0.0;
+  double coverage_ratio = 0.0;
+};
+
+struct PlanMetrics {
+  double pour_area_m2 = 0.0;
+  double reachable_area_m2 = 0.0;
+  double edge_band_area_m2 = 0.0;
+  double covered_area_m2 = 0.0;
+  double coverage_ratio = 0.0;
+  std::vector<PassMetrics> passes;
+  double path_length_m = 0.0;
+  double duration_s = 0.0;
+  int lane_count = 0;
+  int turn_count = 0;
+  double lower_bound_duration_s = 0.0;
+  double planning_time_s = 0.0;
+};
+
+// A part of the site the plan leaves out, and why.
+struct PlanIssue {
+  int pass = 0;
+  int cell = -1;  // −1: not about one cell
+  std::string message;
+};
+
+struct Plan {
+  std::string site_name;
+  dynamics::Machine machine;
+  PlanOptions options;
+  double lane_speed_mps = 0.0;  // in force
+  dynamics::State start;
+  PlanMetrics metrics;
+  std::vector<PlanSegment> segments;
+  std::vector<dynamics::Sample> trajectory;
+  std::vector<int> sample_pass;     // pass of the segment each trajectory sample belongs to
+  coverage::CoveragePlan coverage;  // region, edge bands, cells, lanes (for pictures and checks)
+  std::vector<PlanIssue> issues;
+};
+
+// Progress of a long plan: fraction in [0, 1] and the stage. Return false to cancel.
+using PlanProgress = std::function<bool(double fraction, const std::string& stage)>;
+
+class PlanCancelled : public std::runtime_error {
+ public:
+  PlanCancelled() : std::runtime_error("planning cancelled") {}
+};
+
+// Plans a validated site. Parts that cannot be covered become issues, not errors.
+// @throws std::invalid_argument for invalid options or machine; PlanCancelled if progress said so.
+Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
+              const PlanOptions& options, const PlanProgress& progress = {});
+
+// Coverage footprint of a machine.
+coverage::Footprint CoverageFootprintOf(const dynamics::Machine& machine);
+
+}  // namespace trowel::planner

@@ -1,0 +1,101 @@
+// Motion primitives realised through the lag model: what the disc commands of a plan are made of.
+//
+// The steady-state model (dynamics/steady_state.h) gives three primitives: a line at speed v, an
+// arc, a rotation in place at rate Ω. Each is a held command found by control allocation. A real
+// machine does not jump to those speeds: surge and yaw follow first-order lags with time
+// constants τ_u and τ_Ω (docs/dynamics-model.md). Under a line command (θ1 = −θ2, counter-
+// rotating discs) the yaw rate stays zero and u obeys exactly u̇ = (v_c − u)/τ_u; under a rotation
+// command (θ1 = θ2) the forward speed stays zero and Ω obeys Ω̇ = (Ω_c − Ω)/τ_Ω. So a move from
+// rest to rest is time-optimal as bang-bang (full command, then full reverse command until the
+// speed is zero: the time-optimal control of a first-order lag behind an integrator), and its
+// switch time has a closed form: for command magnitude W, the distance (or angle) covered is
+// W·(t1 − t2) with t2 = τ·ln(2 − e^{−t1/τ}). A lane cruising at a lane speed below v_max
+// accelerates at full command until it reaches the lane speed, holds it, and brakes at full
+// reverse command.
+//
+// The `Executor` lays these moves one after the other from the machine's *simulated* state, so
+// what it plans is what the simulator plays: each segment is propagated with the simulator's own
+// stepping, and any residual (RK4 error, a state not quite at rest) is measured and corrected by
+// one more Newton step on the switch time before the segment is committed.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dynamics/machine.h"
+#include "dynamics/model.h"
+#include "dynamics/simulator.h"
+#include "dynamics/steady_state.h"
+
+namespace trowel::planner {
+
+enum class SegmentRole { kLane, kTurn, kTransit };
+const char* SegmentRoleName(SegmentRole role);  // "lane", "turn", "transit"
+
+// One held command of a plan (contracts.md, "segments").
+struct PlanSegment {
+  dynamics::Primitive primitive = dynamics::Primitive::kLine;
+  SegmentRole role = SegmentRole::kLane;
+  int pass = 0;
+  double start_s = 0.0;
+  double duration_s = 0.0;
+  dynamics::DiscCommand command;
+};
+
+struct Point {
+  double x_m = 0.0;
+  double y_m = 0.0;
+};
+
+// Lays rest-to-rest moves from the current simulated state and records their commands.
+class Executor {
+ public:
+  // @throws std::invalid_argument if the machine is not valid (dynamics::ValidateMachine).
+  Executor(const dynamics::Machine& machine, const dynamics::State& start, double step_s = 0.01);
+
+  const dynamics::State& state() const { return state_; }
+  double time_s() const { return time_s_; }
+  const std::vector<PlanSegment>& segments() const { return segments_; }
+  const dynamics::Machine& machine() const { return machine_; }
+  double step_s() const { return step_s_; }
+
+  // Rotates in place, rest to rest, to an absolute heading the shorter way round. Angles below
+  // 1e-9 rad are not worth a command and add nothing.
+  void RotateTo(double heading_rad, SegmentRole role, int pass);
+
+  // Rotates in place, rest to rest, by angle_rad (either sign, any size: 2π is a full turn,
+  // which sweeps the whole disc of radius L + R2 about the centre).
+  void RotateBy(double angle_rad, SegmentRole role, int pass);
+
+  // Drives straight along the current heading by distance_m (≥ 0), rest to rest, cruising at
+  // speed_mps when the distance allows (0 < speed_mps ≤ v_max).
+  void Advance(double distance_m, double speed_mps, SegmentRole role, int pass);
+
+  // RotateTo the bearing of the target, then Advance to it. Ends at rest on the target.
+  void MoveTo(Point target, double speed_mps, SegmentRole role, int pass);
+
+ private:
+  // Holds a command for duration_s from the current state and records it.
+  void Hold(const dynamics::DiscCommand& command, double duration_s, dynamics::Primitive primitive,
+            SegmentRole role, int pass);
+
+  dynamics::Machine machine_;
+  double step_s_;
+  dynamics::State state_;
+  double time_s_ = 0.0;
+  std::vector<PlanSegment> segments_;
+  // Bang-bang commands and their lags, computed once from the machine.
+  dynamics::DiscCommand forward_, backward_, turn_left_, turn_right_;
+  double v_max_mps_ = 0.0, yaw_max_radps_ = 0.0, surge_tau_s_ = 0.0, yaw_tau_s_ = 0.0;
+};
+
+// Switch time t1 of a rest-to-rest bang-bang move of a first-order lag (time constant tau_s,
+// command magnitude w) that covers `amount` (same unit as w·s); the reverse phase then lasts
+// BrakeTime(t1). Exposed for tests.
+double BangBangSwitchTime(double amount, double w, double tau_s);
+double BangBangBrakeTime(double t1_s, double tau_s);
+
+// Wraps an angle to (−π, π].
+double WrapAngle(double angle_rad);
+
+}  // namespace trowel::planner

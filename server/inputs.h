@@ -1,0 +1,60 @@
+// Reading and checking what the CLI and the service are given, in one place for both.
+//
+// Failures are CommandError (output.h) with one line naming the file or request field and the
+// item. The CLI passes a file's path as `source`; the service passes the name of the request
+// field that carried the file's text ("site", "machine", a log's source), so a request gets the
+// message the CLI prints for the same input with the path replaced by the field's name.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "coverage/site.h"
+#include "dynamics/calibration.h"
+#include "dynamics/calibration_log.h"
+#include "dynamics/machine.h"
+#include "dynamics/simulator.h"
+#include "planner/plan.h"
+
+namespace trowel::cli {
+
+// The profile at `path`, or the paper-reference profile when `path` is empty.
+dynamics::Machine LoadMachine(const std::string& path);
+
+// A validated site.
+coverage::Site LoadSite(const std::string& path);
+
+// A validated site from GeoJSON text; messages are "<source>: <what ReadSite says>".
+coverage::Site ParseSite(const std::string& geojson, const std::string& source);
+
+// A validated profile from JSON text; messages are "<source>: <what ParseMachineJson says>".
+dynamics::Machine ParseMachine(const std::string& json, const std::string& source);
+
+// The checks `trowel plan` makes of its options against the machine: PlanOptions::IsValid and a
+// lane speed no faster than the machine's v_max.
+void CheckPlanOptions(const planner::PlanOptions& options, const dynamics::Machine& machine);
+
+// One held command of a schedule: positive duration, a command the machine can hold.
+// `where` names it, e.g. "s.csv line 4: " or "commands[3]: ".
+void CheckHeldCommand(const dynamics::Machine& machine, const dynamics::HeldCommand& held,
+                      const std::string& where);
+
+// The simulator's step and sample period, as `trowel simulate` checks them.
+void CheckSimulationOptions(const dynamics::SimulationOptions& options);
+
+// "k,mu,stick_ratio" → parameters; the profile keys are accepted too (`--fit`).
+std::vector<dynamics::FitParameter> ParseFitList(const std::string& list);
+
+// One calibration log; messages name the source and line (dynamics/calibration_log.h).
+dynamics::CalibrationRun ParseLog(const std::string& csv, const std::string& source);
+
+// Calibration options as `trowel calibrate` checks them.
+void CheckCalibrationOptions(const dynamics::CalibrationOptions& options);
+
+// The profile a calibration result gives (named "<start> (calibrated)"), or CommandError with
+// the CLI's message: invalid input, a failed or unconverged fit, a fitted profile that would not
+// load again.
+dynamics::Machine FittedProfile(const dynamics::Machine& start,
+                                const dynamics::CalibrationResult& result);
+
+}  // namespace trowel::cli

@@ -1,0 +1,50 @@
+// Our value types as the messages of proto/trowel/v1/trowel.proto, and back.
+//
+// The one bridge between the planner's plain types and protobuf, used by the plan file
+// (plan_io.h) and by the service (service.h), so the file `trowel plan` writes is the message
+// PlanCoverage returns. Requests come back through the CLI's own readers (inputs.h): a machine
+// message is printed as profile JSON and read by ParseMachineJson, so it is checked, and its
+// faults are named, exactly as a profile file's.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dynamics/calibration.h"
+#include "dynamics/machine.h"
+#include "dynamics/simulator.h"
+#include "planner/plan.h"
+#include "planner/routes.h"
+#include "trowel/v1/trowel.pb.h"
+
+namespace trowel::server {
+
+// JSON the way contracts.md wants plan files: proto field names, zeros and falses printed.
+// `pretty` adds line breaks and indentation.
+std::string ToJson(const google::protobuf::Message& message, bool pretty);
+// Parses JSON into `message` (unknown fields ignored when asked); false with protobuf's reason.
+bool FromJson(const std::string& json, google::protobuf::Message* message, bool ignore_unknown,
+              std::string* error);
+
+v1::Machine MachineToMessage(const dynamics::Machine& machine);
+// The profile in a request: unset → paper-reference; otherwise checked as a profile file named
+// `source` would be (cli::CommandError with its message). An unset yaw_inertia_kg_m2 is null.
+dynamics::Machine MachineFromMessage(const v1::Machine& message, bool present,
+                                     const std::string& source);
+
+// Request options over the CLI's defaults (planner::PlanOptions). Not yet checked: see
+// cli::CheckPlanOptions.
+planner::PlanOptions PlanOptionsFromMessage(const v1::PlanOptions& message);
+
+// The plan file's message (contracts.md, "Plan"); options.lane_speed_mps is the speed in force.
+v1::Plan PlanToMessage(const planner::Plan& plan);
+
+v1::Route RouteToMessage(const planner::Route& route);
+
+v1::SimulatedSample SampleToMessage(const dynamics::Sample& sample);
+
+// The report of `trowel calibrate --report`, as a message.
+v1::CalibrationReport ReportToMessage(const dynamics::Machine& start,
+                                      const dynamics::CalibrationResult& result);
+
+}  // namespace trowel::server

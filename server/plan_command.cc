@@ -1,0 +1,144 @@
+// `trowel plan` (site in, verified plan out) and `trowel check` (a plan judged without trust).
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+#include "planner/check.h"
+#include "planner/plan.h"
+#include "server/commands.h"
+#include "server/inputs.h"
+#include "server/output.h"
+#include "server/plan_io.h"
+
+namespace trowel::cli {
+namespace {
+
+struct PlanArgs {
+  std::string site_path, machine_path;
+  int passes = 2;
+  double overlap = 0.5;
+  std::optional<double> angle_deg;
+  std::optional<double> lane_speed_mps;
+  unsigned long long seed = 1;
+  std::string out_json, out_svg, out_geojson;
+};
+
+// A progress bar on stderr, drawn only on a terminal so logs and pipes stay clean.
+class ProgressBar {
+ public:
+  ProgressBar() : enabled_(::isatty(STDERR_FILENO) == 1) {}
+  ~ProgressBar() {
+    if (enabled_ && drawn_) std::fprintf(stderr, "\n");
+  }
+  bool Update(double fraction, const std::string& stage) {
+    if (!enabled_) return true;
+    const int width = 30, filled = static_cast<int>(std::lround(fraction * width));
+    std::fprintf(stderr, "\r[%s%s] %3d%% %-24s", std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), static_cast<int>(std::lround(fraction * 100)),
+                 stage.c_str());
+    std::fflush(stderr);
+    drawn_ = true;
+    return true;
+  }
+
+ private:
+  bool enabled_;
+  bool drawn_ = false;
+};
+
+void RunPlan(const PlanArgs& a) {
+  const coverage::Site site = LoadSite(a.site_path);
+  const dynamics::Machine machine = LoadMachine(a.machine_path);
+  planner::PlanOptions options;
+  options.passes = a.passes;
+  options.overlap = a.overlap;
+  if (a.angle_deg) options.sweep_angle_rad = *a.angle_deg * dynamics::kPi / 180.0;
+  options.lane_speed_mps = a.lane_speed_mps;
+  options.seed = a.seed;
+  CheckPlanOptions(options, machine);
+  planner::Plan plan;
+  {
+    ProgressBar bar;
+    plan = planner::PlanSite(site, machine, options,
+                             [&](double f, const std::string& stage) { return bar.Update(f, stage); });
+  }
+  std::vector<PendingFile> files = {{a.out_json, PlanToJson(plan)}};
+  if (!a.out_svg.empty()) files.push_back({a.out_svg, PlanSvg(plan, site)});
+  if (!a.out_geojson.empty()) files.push_back({a.out_geojson, PlanGeoJson(plan)});
+  CommitAll(files);
+
+  const planner::PlanMetrics& m = plan.metrics;
+  std::printf("planned %s: %d passes, %d lanes, %d turns, %zu segments\n",
+              site.name.empty() ? a.site_path.c_str() : site.name.c_str(), options.passes, m.lane_count,
+              m.turn_count, plan.segments.size());
+  std::printf("duration %.1f s = %.3f x lower bound %.1f s; path %.1f m\n", m.duration_s,
+              m.lower_bound_duration_s > 0 ? m.duration_s / m.lower_bound_duration_s : 0.0,
+              m.lower_bound_duration_s, m.path_length_m);
+  std::printf("reachable %.1f of %.1f m2 (edge bands %.1f m2); coverage %.2f %%", m.reachable_area_m2,
+              m.pour_area_m2, m.edge_band_area_m2, 100.0 * m.coverage_ratio);
+  for (const auto& p : m.passes) std::printf(", pass %d %.2f %%", p.pass + 1, 100.0 * p.coverage_ratio);
+  std::printf("\nplanning took %.3f s\n", m.planning_time_s);
+  for (const auto& issue : plan.issues) std::printf("not covered: %s\n", issue.message.c_str());
+}
+
+struct CheckArgs {
+  std::string site_path, plan_path;
+  double min_coverage = 0.995;
+};
+
+int RunCheck(const CheckArgs& a) {
+  const coverage::Site site = LoadSite(a.site_path);
+  const planner::PlanRecord plan = ParsePlanJson(ReadTextFile(a.plan_path), a.plan_path);
+  planner::CheckOptions options;
+  options.min_coverage_ratio = a.min_coverage;
+  const planner::CheckReport r = planner::CheckPlan(site, plan, options);
+  auto verdict = [](bool ok) { return ok ? "ok  " : "FAIL"; };
+  std::printf("%s replay: max error %.3g m, %.3g rad over %zu segments\n", verdict(r.replay_ok),
+              r.max_replay_error_m, r.max_replay_heading_error_rad, plan.segments.size());
+  std::printf("%s sampling: %zu samples, max spacing %.3f s\n", verdict(r.sampling_ok), plan.trajectory.size(),
+              r.max_sample_spacing_s);
+  std::printf("%s contact: %d violations, smallest disc clearance %.4f m\n", verdict(r.contact_ok),
+              r.contact_violations, r.min_clearance_m);
+  std::printf("%s coverage: %.2f %% overall", verdict(r.coverage_ok), 100.0 * r.coverage_ratio);
+  for (size_t k = 0; k < r.pass_coverage_ratio.size(); ++k)
+    std::printf(", pass %zu %.2f %%", k + 1, 100.0 * r.pass_coverage_ratio[k]);
+  std::printf(" (need %.2f %% per pass)\n", 100.0 * a.min_coverage);
+  if (!r.first_violation.empty()) std::printf("first problem: %s\n", r.first_violation.c_str());
+  std::printf("%s\n", r.ok() ? "plan OK" : "plan FAILED");
+  return r.ok() ? 0 : 3;
+}
+
+}  // namespace
+
+void AddPlanCommand(CLI::App& app) {
+  auto args = std::make_shared<PlanArgs>();
+  CLI::App* cmd = app.add_subcommand("plan", "Plan the finishing of a site; write plan JSON, SVG and GeoJSON");
+  cmd->add_option("site", args->site_path, "Site GeoJSON")->required();
+  cmd->add_option("--machine", args->machine_path, "Machine profile JSON (default: paper-reference)");
+  cmd->add_option("--passes", args->passes, "Finishing passes (default 2)");
+  cmd->add_option("--overlap", args->overlap, "Lane overlap as a fraction of the swath (default 0.5)");
+  cmd->add_option("--angle-deg", args->angle_deg, "Lane direction of the first pass (default: best)");
+  cmd->add_option("--lane-speed-mps", args->lane_speed_mps, "Cruise speed on lanes (default: v_max)");
+  cmd->add_option("--seed", args->seed, "Seed (default 1): same inputs and seed, same plan");
+  cmd->add_option("-o,--output", args->out_json, "Output plan JSON")->required();
+  cmd->add_option("--svg", args->out_svg, "Output picture");
+  cmd->add_option("--geojson", args->out_geojson, "Output path as GeoJSON");
+  cmd->callback([args] { RunPlan(*args); });
+}
+
+void AddCheckCommand(CLI::App& app) {
+  auto args = std::make_shared<CheckArgs>();
+  CLI::App* cmd = app.add_subcommand("check", "Verify a plan by replaying it: coverage, contact, replay, sampling");
+  cmd->add_option("site", args->site_path, "Site GeoJSON")->required();
+  cmd->add_option("plan", args->plan_path, "Plan JSON")->required();
+  cmd->add_option("--min-coverage", args->min_coverage, "Coverage each pass must reach (default 0.995)");
+  cmd->callback([args] {
+    const int status = RunCheck(*args);
+    if (status != 0) throw CheckFailed(status);
+  });
+}
+
+}  // namespace trowel::cli

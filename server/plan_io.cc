@@ -1,0 +1,208 @@
+#include "server/plan_io.h"
+
+#include <cmath>
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <nlohmann/json.hpp>
+
+#include "server/messages.h"
+#include "server/output.h"
+#include "server/svg.h"
+
+namespace trowel::cli {
+namespace {
+
+using nlohmann::ordered_json;
+
+// A stretch of the trajectory driven in one pass and one role: samples [first, last], where
+// `first` is the sample the stretch leaves from (so consecutive runs join up).
+struct Run {
+  int pass = 0;
+  planner::SegmentRole role = planner::SegmentRole::kTransit;
+  size_t first = 0, last = 0;
+};
+
+std::vector<Run> RunsOf(const planner::Plan& plan) {
+  std::vector<Run> runs;
+  if (plan.trajectory.size() < 2 || plan.segments.empty()) return runs;
+  size_t seg = 0;
+  for (size_t i = 1; i < plan.trajectory.size(); ++i) {
+    // The segment in force over the step that ends at sample i.
+    while (seg + 1 < plan.segments.size() &&
+           plan.trajectory[i].t_s > plan.segments[seg].start_s + plan.segments[seg].duration_s + 1e-9)
+      ++seg;
+    const planner::PlanSegment& s = plan.segments[seg];
+    if (runs.empty() || runs.back().pass != s.pass || runs.back().role != s.role)
+      runs.push_back({s.pass, s.role, i - 1, i});
+    else
+      runs.back().last = i;
+  }
+  return runs;
+}
+
+}  // namespace
+
+std::string PlanToJson(const planner::Plan& plan) {
+  return server::ToJson(server::PlanToMessage(plan), /*pretty=*/true) + "\n";
+}
+
+planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& source) {
+  // Two readings of one text: as a generic JSON object, to name a missing field (proto3 cannot
+  // tell a missing number from a zero), and as the Plan message, for the values and their types.
+  google::protobuf::Struct doc;
+  if (!server::FromJson(text, &doc, false, nullptr))
+    throw CommandError(source + ": not a plan (invalid JSON or not an object)");
+  using Fields = google::protobuf::Map<std::string, google::protobuf::Value>;
+  auto need = [&](const Fields& object, const char* key,
+                  const std::string& where) -> const google::protobuf::Value& {
+    const auto found = object.find(key);
+    if (found == object.end())
+      throw CommandError(source + ": " + where + "missing \"" + key + "\"");
+    return found->second;
+  };
+  auto object_of = [](const google::protobuf::Value& v) -> const Fields& {
+    return v.struct_value().fields();  // an empty object when v is not one
+  };
+  const google::protobuf::Value& machine_json = need(doc.fields(), "machine", "");
+  const google::protobuf::Value& options_json = need(doc.fields(), "options", "");
+  need(object_of(options_json), "step_s", "options: ");
+  need(object_of(options_json), "passes", "options: ");
+  const google::protobuf::Value& segments_json = need(doc.fields(), "segments", "");
+  const google::protobuf::Value& trajectory_json = need(doc.fields(), "trajectory", "");
+  if (!segments_json.has_list_value() || !trajectory_json.has_list_value())
+    throw CommandError(source + ": segments and trajectory must be arrays");
+  const auto& segment_list = segments_json.list_value().values();
+  for (int i = 0; i < segment_list.size(); ++i)
+    for (const char* key : {"pass", "start_s", "duration_s", "theta1_rad", "theta2_rad",
+                            "omega1_radps", "omega2_radps"})
+      need(object_of(segment_list[i]), key, "segments[" + std::to_string(i) + "]: ");
+  const auto& trajectory_list = trajectory_json.list_value().values();
+  for (int i = 0; i < trajectory_list.size(); ++i)
+    for (const char* key : {"t_s", "x_m", "y_m", "heading_rad", "u_mps", "w_mps", "omega_radps"})
+      need(object_of(trajectory_list[i]), key, "trajectory[" + std::to_string(i) + "]: ");
+
+  v1::Plan plan;
+  std::string error;
+  if (!server::FromJson(text, &plan, /*ignore_unknown=*/true, &error))
+    throw CommandError(source + ": not a plan: " + error);
+  planner::PlanRecord record;
+  // The profile as its own reader sees it, so its faults are named as in a profile file.
+  std::string machine_text;
+  (void)google::protobuf::util::MessageToJsonString(machine_json, &machine_text);
+  auto machine = dynamics::ParseMachineJson(machine_text, &error);
+  if (!machine) throw CommandError(source + ": machine: " + error);
+  record.machine = *machine;
+
+  auto finite = [&](double v, const char* key, const std::string& where) {
+    if (!std::isfinite(v))
+      throw CommandError(source + ": " + where + "\"" + key + "\" must be a finite number");
+    return v;
+  };
+  record.step_s = finite(plan.options().step_s().value(), "step_s", "options: ");
+  record.passes = plan.options().passes().value();
+  if (!(record.step_s > 0.0) || record.passes < 1 || record.passes > 32)
+    throw CommandError(source + ": options: step_s must be positive and passes between 1 and 32");
+  for (int i = 0; i < plan.segments_size(); ++i) {
+    const std::string where = "segments[" + std::to_string(i) + "]: ";
+    const v1::PlanSegment& s = plan.segments(i);
+    planner::PlanSegment seg;
+    seg.pass = s.pass();
+    seg.start_s = finite(s.start_s(), "start_s", where);
+    seg.duration_s = finite(s.duration_s(), "duration_s", where);
+    seg.command = {finite(s.theta1_rad(), "theta1_rad", where),
+                   finite(s.theta2_rad(), "theta2_rad", where),
+                   finite(s.omega1_radps(), "omega1_radps", where),
+                   finite(s.omega2_radps(), "omega2_radps", where)};
+    if (!(seg.duration_s >= 0.0))
+      throw CommandError(source + ": " + where + "duration_s must not be negative");
+    record.segments.push_back(seg);
+  }
+  for (int i = 0; i < plan.trajectory_size(); ++i) {
+    const std::string where = "trajectory[" + std::to_string(i) + "]: ";
+    const v1::TrajectorySample& s = plan.trajectory(i);
+    dynamics::Sample sample;
+    sample.t_s = finite(s.t_s(), "t_s", where);
+    sample.state = {finite(s.x_m(), "x_m", where),         finite(s.y_m(), "y_m", where),
+                    finite(s.heading_rad(), "heading_rad", where), finite(s.u_mps(), "u_mps", where),
+                    finite(s.w_mps(), "w_mps", where),     finite(s.omega_radps(), "omega_radps", where)};
+    if (!record.trajectory.empty() && !(sample.t_s > record.trajectory.back().t_s))
+      throw CommandError(source + ": " + where + "time does not increase");
+    record.trajectory.push_back(sample);
+  }
+  record.sample_pass = planner::SamplePasses(record.segments, record.trajectory);
+  return record;
+}
+
+std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
+  svg::Canvas canvas(1100.0, 30.0);
+  svg::Style slab{"#555", 1.5, "#f4f1ea", 1.0, ""};
+  std::vector<std::vector<svg::Point>> rings;
+  auto ring_points = [](const coverage::Ring& r) {
+    std::vector<svg::Point> pts;
+    for (const auto& p : r.points) pts.push_back({p.x_m, p.y_m});
+    return pts;
+  };
+  rings.push_back(ring_points(site.pour.outer));
+  for (const auto& h : site.pour.holes) rings.push_back(ring_points(h));
+  canvas.Rings(rings, slab);
+  svg::Style band{"none", 0.0, "#f6c28b", 0.8, ""};
+  for (const auto& b : plan.coverage.region.edge_bands) {
+    std::vector<std::vector<svg::Point>> r = {ring_points(b.polygon.outer)};
+    for (const auto& h : b.polygon.holes) r.push_back(ring_points(h));
+    canvas.Rings(r, band);
+  }
+  svg::Style obstacle{"#222", 1.0, "#444", 1.0, ""};
+  for (const auto& o : site.obstacles) {
+    if (o.is_circle()) canvas.Circle({o.centre.x_m, o.centre.y_m}, o.radius_m, obstacle);
+    else canvas.Polygon(ring_points(o.polygon.outer), obstacle);
+  }
+  svg::Style cell{"#999", 0.6, "none", 1.0, "3 3"};
+  for (const auto& p : plan.coverage.passes)
+    for (const auto& c : p.decomposition.cells) canvas.Polygon(ring_points(c.boundary), cell);
+  // The driven path, split into runs of one pass and role.
+  for (const Run& run : RunsOf(plan)) {
+    std::vector<svg::Point> points;
+    for (size_t j = run.first; j <= run.last; ++j) points.push_back({plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m});
+    const bool lane = run.role == planner::SegmentRole::kLane, transit = run.role == planner::SegmentRole::kTransit;
+    svg::Style s{transit ? "#111" : svg::PaletteColour(run.pass), lane ? 1.2 : 0.9, "none", transit ? 0.9 : 0.8,
+                 transit ? "6 3" : (lane ? "" : "2 2")};
+    canvas.Polyline(points, s);
+  }
+  if (!plan.trajectory.empty()) {
+    const auto& a = plan.trajectory.front().state;
+    const auto& b = plan.trajectory.back().state;
+    svg::Style mark{"#000", 2.0, "none", 1.0, ""};
+    canvas.Circle({a.x_m, a.y_m}, plan.machine.disc_half_spacing_m + plan.machine.ring_outer_radius_m, {"#0a0", 2.0, "none", 1.0, ""});
+    canvas.Heading({a.x_m, a.y_m}, a.heading_rad, 22, mark);
+    canvas.Text({a.x_m, a.y_m}, "start", 12);
+    canvas.Circle({b.x_m, b.y_m}, plan.machine.disc_half_spacing_m + plan.machine.ring_outer_radius_m, {"#c00", 2.0, "none", 1.0, ""});
+    canvas.Text({b.x_m, b.y_m}, "end", 12);
+  }
+  for (size_t k = 0; k < plan.metrics.passes.size(); ++k)
+    canvas.Legend("pass " + std::to_string(k + 1) + " lanes (solid) and turns (dotted)", svg::PaletteColour(static_cast<int>(k)));
+  canvas.Legend("transits (dashed)", "#111");
+  canvas.Legend("edge bands: left for the edger", "#f6c28b");
+  canvas.Legend("obstacles", "#444");
+  char title[256];
+  std::snprintf(title, sizeof title, "trowel plan: %s, %d passes, %.0f s (lower bound %.0f s), coverage %.2f %%",
+                plan.site_name.empty() ? "site" : plan.site_name.c_str(), plan.options.passes, plan.metrics.duration_s,
+                plan.metrics.lower_bound_duration_s, 100.0 * plan.metrics.coverage_ratio);
+  return canvas.Render(title);
+}
+
+std::string PlanGeoJson(const planner::Plan& plan) {
+  ordered_json features = ordered_json::array();
+  for (const Run& run : RunsOf(plan)) {
+    ordered_json coordinates = ordered_json::array();
+    for (size_t j = run.first; j <= run.last; ++j)
+      coordinates.push_back({plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m});
+    features.push_back({{"type", "Feature"},
+                        {"properties", {{"pass", run.pass}, {"role", planner::SegmentRoleName(run.role)}}},
+                        {"geometry", {{"type", "LineString"}, {"coordinates", coordinates}}}});
+  }
+  ordered_json doc = {{"type", "FeatureCollection"}, {"name", plan.site_name + " path"}, {"features", features}};
+  return doc.dump() + "\n";
+}
+
+}  // namespace trowel::cli

@@ -1,0 +1,81 @@
+// The planning service of proto/trowel/v1/trowel.proto, served by `trowel serve`.
+//
+// Each method reads its request with the CLI's own readers and checks (inputs.h, messages.h),
+// so bad input gets INVALID_ARGUMENT with the message the CLI prints for the same input (the
+// file's path replaced by the request field's name), then runs the same library call the CLI
+// makes, so the same request and seed give the CLI's plan.
+//
+// Threading: gRPC's synchronous server runs each call on its own thread. The work itself
+// (planning, simulating, fitting) runs only in one of `ServiceLimits::worker_slots` slots; a call
+// that finds them all taken waits its turn, still honouring its deadline and cancellation, so a
+// burst of clients is queued, not refused, and the machine is not oversubscribed.
+//
+// Deadlines and cancellation: a coverage plan polls, through the planner's progress callback
+// (planner/plan.h, at least every 20 ms inside its loops), whether its call was cancelled (the
+// client went away, the server is shutting down) or its deadline passed, and stops with
+// CANCELLED or DEADLINE_EXCEEDED. Routes and simulations are bounded by the limits below and
+// checked before and after; a calibration (Ceres, no callback) runs to its end.
+//
+// Limits keep one call from taking the server down: requests larger than the server's message
+// limit are refused by gRPC itself; sites, simulations and logs larger than the limits here get
+// RESOURCE_EXHAUSTED with a message naming the limit.
+#pragma once
+
+#include <grpcpp/grpcpp.h>
+
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+
+#include "trowel/v1/trowel.grpc.pb.h"
+
+namespace trowel::server {
+
+struct ServiceLimits {
+  // Calls that compute at once; the others wait their turn. Must be positive.
+  int worker_slots = 2;
+  // Pour area (blockouts excluded) of a site to plan on; planning time and the plan's size grow
+  // with it (3 456 m² plan in ~6 s, ~100 k trajectory samples).
+  double max_site_area_m2 = 10000.0;
+  // Vertices of the pour and of polygon obstacles (a round column counts as its 32-gon).
+  int max_site_vertices = 10000;
+  // RK4 steps of one simulation (Σ duration / step) and the samples it records.
+  long long max_simulation_steps = 5'000'000;
+  long long max_simulation_samples = 1'000'000;
+  // Rows of all logs of one calibration.
+  long long max_calibration_samples = 200'000;
+};
+
+// A counting semaphore whose waiters give up when their call does.
+class WorkerSlots {
+ public:
+  explicit WorkerSlots(int slots) : free_(slots) {}
+  // Takes a slot; returns false, without one, once `stopped()` is true (polled every 10 ms).
+  bool Acquire(const std::function<bool()>& stopped);
+  void Release();
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable freed_;
+  int free_;
+};
+
+class PlanningService final : public v1::Planning::Service {
+ public:
+  explicit PlanningService(const ServiceLimits& limits);
+
+  grpc::Status PlanCoverage(grpc::ServerContext* context, const v1::PlanCoverageRequest* request,
+                            grpc::ServerWriter<v1::PlanCoverageUpdate>* writer) override;
+  grpc::Status PlanRoute(grpc::ServerContext* context, const v1::PlanRouteRequest* request,
+                         v1::Route* response) override;
+  grpc::Status Simulate(grpc::ServerContext* context, const v1::SimulateRequest* request,
+                        v1::SimulateResponse* response) override;
+  grpc::Status Calibrate(grpc::ServerContext* context, const v1::CalibrateRequest* request,
+                         v1::CalibrateResponse* response) override;
+
+ private:
+  ServiceLimits limits_;
+  WorkerSlots slots_;
+};
+
+}  // namespace trowel::server

@@ -1,0 +1,10 @@
+# Tests of the coverage library (one file per source) and of `trowel coverage`.
+trowel_add_test(coverage_geometry_test SOURCES geometry_test.cc LIBS trowel_coverage)
+trowel_add_test(coverage_site_test SOURCES site_test.cc LIBS trowel_coverage)
+trowel_add_test(coverage_region_test SOURCES region_test.cc LIBS trowel_coverage)
+trowel_add_test(coverage_decomposition_test SOURCES decomposition_test.cc LIBS trowel_coverage)
+trowel_add_test(coverage_lanes_test SOURCES lanes_test.cc LIBS trowel_coverage)
+trowel_add_test(coverage_sweep_direction_test SOURCES sweep_direction_test.cc LIBS trowel_coverage)
+trowel_add_test(coverage_verification_test SOURCES verification_test.cc LIBS trowel_coverage)
+trowel_add_test(coverage_plan_test SOURCES plan_test.cc LIBS trowel_coverage)
+trowel_add_test(coverage_cli_test SOURCES coverage_cli_test.cc LIBS trowel_coverage nlohmann_json::nlohmann_json)

@@ -1,0 +1,122 @@
+// `trowel plan` and `trowel check` through the real binary on real files.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/run_trowel.h"
+#include "tests/support/temp_dir.h"
+
+namespace trowel {
+namespace {
+
+using nlohmann::json;
+using testing::ReadFile;
+using testing::RunTrowel;
+using testing::SourcePath;
+using testing::TempDir;
+
+TEST(PlanCli, PlansChecksAndWritesTheContractFields) {
+  TempDir dir;
+  const std::string site = SourcePath("maps/rectangle.geojson");
+  const auto r = RunTrowel({"plan", site, "--passes", "1", "--lane-speed-mps", "0.8", "--seed", "3", "-o",
+                            dir.File("plan.json"), "--svg", dir.File("plan.svg"), "--geojson", dir.File("path.geojson")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "no progress bar off a terminal: " << r.err;
+  const json plan = json::parse(ReadFile(dir.File("plan.json")));
+  for (const char* key : {"site", "machine", "options", "metrics", "segments", "trajectory", "edge_bands"})
+    EXPECT_TRUE(plan.contains(key)) << key;
+  for (const char* key : {"pour_area_m2", "reachable_area_m2", "edge_band_area_m2", "covered_area_m2", "coverage_ratio",
+                          "path_length_m", "duration_s", "lane_count", "turn_count", "lower_bound_duration_s",
+                          "planning_time_s"})
+    EXPECT_TRUE(plan["metrics"].contains(key)) << key;
+  const json& segment = plan["segments"][0];
+  for (const char* key : {"primitive", "role", "pass", "start_s", "duration_s", "theta1_rad", "theta2_rad",
+                          "omega1_radps", "omega2_radps"})
+    EXPECT_TRUE(segment.contains(key)) << key;
+  for (const char* key : {"t_s", "x_m", "y_m", "heading_rad", "u_mps", "w_mps", "omega_radps"})
+    EXPECT_TRUE(plan["trajectory"][0].contains(key)) << key;
+  EXPECT_EQ(plan["options"]["lane_speed_mps"], 0.8);
+  EXPECT_EQ(plan["machine"]["name"], "paper-reference");
+  EXPECT_NE(ReadFile(dir.File("plan.svg")).find("<svg"), std::string::npos);
+  const json path = json::parse(ReadFile(dir.File("path.geojson")));
+  EXPECT_EQ(path["type"], "FeatureCollection");
+  EXPECT_EQ(path["features"][0]["geometry"]["type"], "LineString");
+
+  const auto check = RunTrowel({"check", site, dir.File("plan.json")});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_NE(check.out.find("plan OK"), std::string::npos) << check.out;
+}
+
+TEST(PlanCli, SameInputsAndSeedGiveTheSamePlanFile) {
+  TempDir dir;
+  const std::string site = SourcePath("maps/l_shape.geojson");
+  for (const char* name : {"a.json", "b.json"})
+    ASSERT_EQ(RunTrowel({"plan", site, "--seed", "9", "-o", dir.File(name)}).exit_code, 0);
+  json a = json::parse(ReadFile(dir.File("a.json"))), b = json::parse(ReadFile(dir.File("b.json")));
+  a["metrics"].erase("planning_time_s");
+  b["metrics"].erase("planning_time_s");
+  EXPECT_EQ(a.dump(), b.dump());
+}
+
+TEST(PlanCli, CheckRejectsATamperedPlan) {
+  TempDir dir;
+  const std::string site = SourcePath("maps/rectangle.geojson");
+  ASSERT_EQ(RunTrowel({"plan", site, "--passes", "1", "-o", dir.File("plan.json")}).exit_code, 0);
+  json plan = json::parse(ReadFile(dir.File("plan.json")));
+  plan["segments"][5]["duration_s"] = plan["segments"][5]["duration_s"].get<double>() * 1.5;
+  dir.Write("tampered.json", plan.dump());
+  const auto r = RunTrowel({"check", site, dir.File("tampered.json")});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.out.find("FAIL"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("plan FAILED"), std::string::npos) << r.out;
+}
+
+struct BadCase {
+  std::string name;
+  std::vector<std::string> args;  // "{dir}" and "{src}" are replaced
+  std::string message;            // the expected start of the one stderr line, after "error: "
+};
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class PlanCliBadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(PlanCliBadInput, OneLineNonZeroExitNoOutput) {
+  TempDir dir;
+  dir.Write("not_a_plan.json", "{\"segments\": 3}");
+  dir.Write("bad_machine.json", "{\"mass_kg\": 1}");
+  std::vector<std::string> args;
+  auto expand = [&](std::string a) {
+    for (const auto& [key, value] : {std::pair<std::string, std::string>{"{dir}", dir.path()}, {"{src}", SourcePath("")}}) {
+      const auto at = a.find(key);
+      if (at != std::string::npos) a.replace(at, key.size(), value);
+    }
+    return a;
+  };
+  for (const std::string& a : GetParam().args) args.push_back(expand(a));
+  const auto before = dir.Entries();
+  const auto r = RunTrowel(args);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(testing::LineCount(r.err), 1) << r.err;
+  const std::string expected = "error: " + expand(GetParam().message);
+  EXPECT_EQ(r.err.rfind(expected, 0), 0u) << r.err;
+  EXPECT_EQ(dir.Entries(), before) << "an output file was written";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, PlanCliBadInput,
+    ::testing::Values(
+        BadCase{"SiteWithTwoPours", {"plan", "{src}/tests/data/sites/two_pours.geojson", "-o", "{dir}/p.json", "--svg", "{dir}/p.svg"},
+                "{src}/tests/data/sites/two_pours.geojson: "},
+        BadCase{"MissingSite", {"plan", "{dir}/none.geojson", "-o", "{dir}/p.json"}, "{dir}/none.geojson: "},
+        BadCase{"BadMachine", {"plan", "{src}/maps/rectangle.geojson", "--machine", "{dir}/bad_machine.json", "-o", "{dir}/p.json"},
+                "{dir}/bad_machine.json: machine profile key \"yaw_inertia_kg_m2\": missing"},
+        BadCase{"LaneSpeedTooHigh", {"plan", "{src}/maps/rectangle.geojson", "--lane-speed-mps", "3", "-o", "{dir}/p.json"},
+                "--lane-speed-mps 3 exceeds the machine's v_max of 1.129 m/s"},
+        BadCase{"BadOverlap", {"plan", "{src}/maps/rectangle.geojson", "--overlap", "1.2", "-o", "{dir}/p.json"},
+                "overlap must be in [0, 1)"},
+        BadCase{"NotAPlan", {"check", "{src}/maps/rectangle.geojson", "{dir}/not_a_plan.json"},
+                "{dir}/not_a_plan.json: missing \"machine\""}),
+    [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace trowel

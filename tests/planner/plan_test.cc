@@ -1,0 +1,149 @@
+// The plan on every map, judged by the independent check; determinism; sites that cannot be
+// covered everywhere.
+#include "planner/plan.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "planner/check.h"
+#include "tests/coverage/test_sites.h"
+
+namespace trowel::planner {
+namespace {
+
+using coverage::testing::LoadMap;
+using coverage::testing::MapNames;
+
+PlanRecord RecordOf(const Plan& plan) {
+  PlanRecord r;
+  r.machine = plan.machine;
+  r.step_s = plan.options.step_s;
+  r.passes = plan.options.passes;
+  r.segments = plan.segments;
+  r.trajectory = plan.trajectory;
+  r.sample_pass = plan.sample_pass;
+  return r;
+}
+
+class PlanOnMap : public ::testing::TestWithParam<std::string> {};
+
+// Must show: on every site in maps/, with 2 passes, `trowel check` passes (coverage ≥ 99.5 % per
+// pass, no disc contact, replay within 1 cm, samples ≤ 0.1 s apart).
+TEST_P(PlanOnMap, PassesTheIndependentCheck) {
+  const coverage::Site site = LoadMap(GetParam());
+  const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
+  EXPECT_TRUE(plan.issues.empty()) << plan.issues.front().message;
+  const CheckReport r = CheckPlan(site, RecordOf(plan));
+  EXPECT_TRUE(r.replay_ok);
+  EXPECT_LE(r.max_replay_error_m, 0.01);
+  EXPECT_TRUE(r.sampling_ok);
+  EXPECT_LE(r.max_sample_spacing_s, 0.1 + 1e-9);
+  EXPECT_TRUE(r.contact_ok) << r.first_violation;
+  ASSERT_EQ(r.pass_coverage_ratio.size(), 2u);
+  for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995);
+  // The plan's own metrics agree with the check.
+  EXPECT_NEAR(plan.metrics.coverage_ratio, r.coverage_ratio, 1e-9);
+  EXPECT_GT(plan.metrics.duration_s, plan.metrics.lower_bound_duration_s * 0.5);
+  RecordProperty("duration_over_lower_bound", std::to_string(plan.metrics.duration_s / plan.metrics.lower_bound_duration_s));
+}
+
+INSTANTIATE_TEST_SUITE_P(Maps, PlanOnMap, ::testing::ValuesIn(MapNames()),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+TEST(Plan, SegmentsTileTimeAndTheTrajectoryIsTheirReplay) {
+  const coverage::Site site = LoadMap("rectangle");
+  PlanOptions options;
+  options.passes = 1;
+  options.lane_speed_mps = 0.6;
+  const Plan plan = PlanSite(site, dynamics::Machine{}, options);
+  ASSERT_FALSE(plan.segments.empty());
+  double t = 0.0;
+  for (const PlanSegment& s : plan.segments) {
+    EXPECT_NEAR(s.start_s, t, 1e-9);
+    t += s.duration_s;
+    std::string error;
+    EXPECT_TRUE(dynamics::ValidateCommand(plan.machine, s.command, &error)) << error;
+    if (s.role == SegmentRole::kLane && s.duration_s > 5.0) {
+      // Cruising on a lane holds the lane speed.
+      EXPECT_NEAR(dynamics::SteadyStateOf(plan.machine, s.command).u_mps, 0.6, 1e-9);
+    }
+  }
+  EXPECT_NEAR(plan.metrics.duration_s, t, 1e-9);
+  EXPECT_EQ(plan.trajectory.front().state.x_m, plan.start.x_m);
+  EXPECT_GT(plan.metrics.lane_count, 10);
+  EXPECT_EQ(plan.metrics.turn_count, plan.metrics.lane_count - 1);
+}
+
+TEST(Plan, SameInputsSameSeedSamePlan) {
+  const coverage::Site site = LoadMap("deck_with_holes");
+  const Plan a = PlanSite(site, dynamics::Machine{}, PlanOptions{});
+  const Plan b = PlanSite(site, dynamics::Machine{}, PlanOptions{});
+  ASSERT_EQ(a.segments.size(), b.segments.size());
+  for (size_t i = 0; i < a.segments.size(); ++i) {
+    EXPECT_EQ(a.segments[i].duration_s, b.segments[i].duration_s);
+    EXPECT_EQ(a.segments[i].command.theta1_rad, b.segments[i].command.theta1_rad);
+  }
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  EXPECT_EQ(a.trajectory.back().state.x_m, b.trajectory.back().state.x_m);
+  EXPECT_EQ(a.metrics.coverage_ratio, b.metrics.coverage_ratio);
+}
+
+// Two rooms joined by a doorway narrower than the machine: the far room is reported, by cell and
+// reason, and the near room is still planned.
+TEST(Plan, UnreachableCellsAreReportedAndTheRestIsPlanned) {
+  coverage::Site site = coverage::testing::SiteFromOuter(coverage::Ring{{{0, 0}, {10, 0}, {10, 4.5}, {14, 4.5}, {14, 0}, {24, 0},
+                                                                         {24, 10}, {14, 10}, {14, 5.5}, {10, 5.5}, {10, 10}, {0, 10}}});
+  site.entry = coverage::Pose2{2.0, 2.0, 0.0};
+  PlanOptions options;
+  options.passes = 1;
+  const Plan plan = PlanSite(site, dynamics::Machine{}, options);
+  ASSERT_FALSE(plan.issues.empty());
+  for (const PlanIssue& issue : plan.issues) {
+    EXPECT_GE(issue.cell, 0);
+    EXPECT_NE(issue.message.find("cell " + std::to_string(issue.cell)), std::string::npos) << issue.message;
+    EXPECT_NE(issue.message.find("cannot be reached"), std::string::npos) << issue.message;
+  }
+  EXPECT_GT(plan.metrics.lane_count, 0);
+  // The near room (x < 10) is covered: about half the reachable area.
+  EXPECT_GT(plan.metrics.coverage_ratio, 0.4);
+  EXPECT_LT(plan.metrics.coverage_ratio, 0.6);
+  for (const auto& s : plan.trajectory) EXPECT_LT(s.state.x_m, 10.0);
+}
+
+TEST(Plan, RejectsBadOptions) {
+  const coverage::Site site = LoadMap("rectangle");
+  PlanOptions options;
+  options.lane_speed_mps = 5.0;
+  try {
+    PlanSite(site, dynamics::Machine{}, options);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("lane speed 5 m/s exceeds the machine's v_max", 0), 0u) << e.what();
+  }
+  options = PlanOptions{};
+  options.passes = 0;
+  EXPECT_THROW(PlanSite(site, dynamics::Machine{}, options), std::invalid_argument);
+  options = PlanOptions{};
+  options.sample_period_s = 0.2;
+  EXPECT_THROW(PlanSite(site, dynamics::Machine{}, options), std::invalid_argument);
+}
+
+TEST(Plan, ProgressReachesTheEndAndCanCancel) {
+  const coverage::Site site = LoadMap("rectangle");
+  std::vector<double> seen;
+  PlanSite(site, dynamics::Machine{}, PlanOptions{}, [&](double f, const std::string&) {
+    seen.push_back(f);
+    return true;
+  });
+  ASSERT_GE(seen.size(), 4u);
+  EXPECT_EQ(seen.front(), 0.0);
+  EXPECT_EQ(seen.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_THROW(PlanSite(site, dynamics::Machine{}, PlanOptions{},
+                        [](double f, const std::string&) { return f < 0.5; }),
+               PlanCancelled);
+}
+
+}  // namespace
+}  // namespace trowel::planner

@@ -1,0 +1,108 @@
+#include "planner/primitives.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace trowel::planner {
+namespace {
+
+using dynamics::kPi;
+
+TEST(BangBang, ClosedFormCoversTheAmount) {
+  for (double tau : {0.3, 0.73, 1.1}) {
+    for (double amount : {0.01, 0.3, 1.0, 5.0, 40.0}) {
+      const double w = 1.2;
+      const double t1 = BangBangSwitchTime(amount, w, tau);
+      const double t2 = BangBangBrakeTime(t1, tau);
+      // Integrate the lag numerically: x' = v, v' = (±w − v)/τ.
+      double v = 0.0, x = 0.0;
+      const int n = 200000;
+      for (int i = 0; i < n; ++i) {
+        const double h = (t1 + t2) / n, t = (i + 0.5) * h;
+        const double command = t < t1 ? w : -w;
+        const double dv = (command - v) / tau * h;
+        x += (v + 0.5 * dv) * h;
+        v += dv;
+      }
+      EXPECT_NEAR(x, amount, 1e-3 * amount + 1e-6) << tau << " " << amount;
+      EXPECT_NEAR(v, 0.0, 1e-3) << tau << " " << amount;
+    }
+  }
+  EXPECT_EQ(BangBangSwitchTime(0.0, 1.0, 1.0), 0.0);
+}
+
+TEST(Executor, RotationsAndLinesEndAtRestOnTarget) {
+  const dynamics::Machine m;
+  Executor ex(m, dynamics::State{});
+  ex.Advance(12.5, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
+  EXPECT_NEAR(ex.state().x_m, 12.5, 1e-7);
+  EXPECT_NEAR(ex.state().y_m, 0.0, 1e-12);
+  EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-6);
+  ex.RotateTo(kPi / 2, SegmentRole::kTurn, 0);
+  EXPECT_NEAR(ex.state().heading_rad, kPi / 2, 1e-8);
+  EXPECT_NEAR(ex.state().omega_radps, 0.0, 1e-6);
+  EXPECT_NEAR(ex.state().x_m, 12.5, 1e-7);  // turning in place does not move the centre
+  ex.Advance(0.9, 0.6, SegmentRole::kTurn, 0);
+  EXPECT_NEAR(ex.state().y_m, 0.9, 1e-7);
+  ex.RotateTo(-kPi, SegmentRole::kTurn, 0);
+  EXPECT_NEAR(std::fabs(WrapAngle(ex.state().heading_rad - kPi)), 0.0, 1e-8);
+  ex.MoveTo({-3.0, 4.0}, 0.8, SegmentRole::kTransit, 1);
+  EXPECT_NEAR(ex.state().x_m, -3.0, 1e-6);
+  EXPECT_NEAR(ex.state().y_m, 4.0, 1e-6);
+  // The segments replayed by the simulator give the same end, and tilts stay in range.
+  std::vector<dynamics::HeldCommand> schedule;
+  double t = 0.0;
+  for (const PlanSegment& s : ex.segments()) {
+    EXPECT_NEAR(s.start_s, t, 1e-9);
+    t += s.duration_s;
+    EXPECT_LE(std::fabs(s.command.theta1_rad), m.tilt_limit_rad + 1e-12);
+    schedule.push_back({s.command, s.duration_s});
+  }
+  EXPECT_NEAR(ex.time_s(), t, 1e-9);
+  const auto samples = dynamics::Simulate(m, dynamics::State{}, schedule, {});
+  EXPECT_EQ(samples.back().state.x_m, ex.state().x_m);
+  EXPECT_EQ(samples.back().state.y_m, ex.state().y_m);
+  EXPECT_EQ(ex.segments().back().pass, 1);
+}
+
+TEST(Executor, LaneSpeedIsHeldWhileCruising) {
+  const dynamics::Machine m;
+  Executor ex(m, dynamics::State{});
+  ex.Advance(20.0, 0.5, SegmentRole::kLane, 0);
+  ASSERT_EQ(ex.segments().size(), 3u);  // accelerate, cruise, brake
+  const dynamics::SteadyMotion cruise = dynamics::SteadyStateOf(m, ex.segments()[1].command);
+  EXPECT_NEAR(cruise.u_mps, 0.5, 1e-12);
+  EXPECT_EQ(cruise.primitive, dynamics::Primitive::kLine);
+  // Mid-cruise the machine is at the lane speed.
+  const auto at = dynamics::Propagate(m, dynamics::State{}, ex.segments()[0].command, ex.segments()[0].duration_s);
+  EXPECT_NEAR(at.u_mps, 0.5, 1e-6);
+  EXPECT_NEAR(ex.state().x_m, 20.0, 1e-7);
+  // Rest to rest at cruise speed takes longer than at full speed.
+  Executor fast(m, dynamics::State{});
+  fast.Advance(20.0, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
+  EXPECT_LT(fast.time_s(), ex.time_s());
+}
+
+// A long rest-to-rest move costs the kinematic time plus 2·ln 2·τ ≈ 1.39 τ: the price of one stop
+// (planning-evidence.md measured the same 1.39 τ).
+TEST(Executor, RestToRestCostsTwoLnTwoTimeConstants) {
+  const dynamics::Machine m;
+  Executor ex(m, dynamics::State{});
+  ex.Advance(8.0, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
+  const double tau = dynamics::TimeConstantsOf(m, ex.segments()[0].command).surge_s;
+  EXPECT_NEAR(ex.time_s(), 8.0 / dynamics::MaxSpeed(m) + 2.0 * std::log(2.0) * tau, 1e-4);
+}
+
+TEST(Executor, RejectsBadMoves) {
+  const dynamics::Machine m;
+  Executor ex(m, dynamics::State{});
+  EXPECT_THROW(ex.Advance(-1.0, 0.5, SegmentRole::kLane, 0), std::invalid_argument);
+  EXPECT_THROW(ex.Advance(1.0, 5.0, SegmentRole::kLane, 0), std::invalid_argument);
+  dynamics::Machine bad;
+  bad.mass_kg = -1;
+  EXPECT_THROW(Executor(bad, dynamics::State{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace trowel::planner

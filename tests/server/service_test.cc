@@ -1,0 +1,676 @@
+// The planning service (server/service.cc) through a real `trowel serve` and real gRPC clients:
+// each method against the CLI (or the library, for routes) on the same input and seed, every
+// bad-input class of contracts.md against the CLI's message, limits, deadlines, cancellation,
+// concurrent clients, and the README's Python client.
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "coverage/region.h"
+#include "coverage/site.h"
+#include "dynamics/machine.h"
+#include "planner/plan.h"
+#include "planner/routes.h"
+#include "tests/server/client.h"
+#include "tests/server/serve_process.h"
+#include "tests/support/run_trowel.h"
+#include "tests/support/temp_dir.h"
+
+namespace trowel {
+namespace {
+
+using testing::Connect;
+using testing::CoverageRequest;
+using testing::MessageFromJsonFile;
+using testing::Now;
+using testing::PlanDifferences;
+using testing::ReadFile;
+using testing::RunTrowel;
+using testing::ServeProcess;
+using testing::SourcePath;
+using testing::TempDir;
+
+constexpr double kPi = 3.14159265358979323846;
+
+// The message `trowel` printed on stderr for a failed command, without "error: " and newline.
+std::string CliError(const std::vector<std::string>& args) {
+  const auto r = RunTrowel(args);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  std::string line = r.err;
+  if (line.rfind("error: ", 0) == 0) line = line.substr(7);
+  while (!line.empty() && line.back() == '\n') line.pop_back();
+  return line;
+}
+
+// `text` with the first occurrence of `from` replaced by `to`.
+std::string Replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// One server for the tests that need nothing special of it (2 worker slots), started once.
+class Service : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    server_ = new ServeProcess(dir_->File("trowel.sock"), {"--threads", "2"});
+    ASSERT_TRUE(server_->WaitServing()) << server_->Stderr();
+  }
+  static void TearDownTestSuite() {
+    delete server_;
+    delete dir_;
+  }
+  std::unique_ptr<v1::Planning::Stub> Stub() const {
+    return v1::Planning::NewStub(Connect(server_->socket()));
+  }
+  static TempDir* dir_;
+  static ServeProcess* server_;
+};
+TempDir* Service::dir_ = nullptr;
+ServeProcess* Service::server_ = nullptr;
+
+// ---- Happy paths: the served answer is the CLI's ----
+
+TEST_F(Service, PlanCoverageStreamsProgressThenTheCliPlan) {
+  TempDir dir;
+  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1",
+                       "--lane-speed-mps", "0.8", "--seed", "3", "-o", dir.File("cli.json")})
+                .exit_code,
+            0);
+  v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
+  request.mutable_options()->mutable_passes()->set_value(1);
+  request.mutable_options()->mutable_lane_speed_mps()->set_value(0.8);
+  request.mutable_options()->mutable_seed()->set_value(3);
+  const auto stub = Stub();
+  const testing::PlanCall call = testing::PlanCoverage(*stub, request);
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  ASSERT_TRUE(call.plan.has_value());
+  EXPECT_EQ(call.updates_after_plan, 0);
+  ASSERT_FALSE(call.progress.empty());
+  for (size_t i = 0; i < call.progress.size(); ++i) {
+    EXPECT_GE(call.progress[i].fraction(), 0.0);
+    EXPECT_LE(call.progress[i].fraction(), 1.0);
+    if (i > 0) EXPECT_GE(call.progress[i].fraction(), call.progress[i - 1].fraction());
+  }
+  EXPECT_EQ(call.progress.front().stage(), "coverage");
+  const v1::Plan cli = MessageFromJsonFile<v1::Plan>(dir.File("cli.json"));
+  EXPECT_EQ(PlanDifferences(*call.plan, cli), "");
+  EXPECT_GT(call.plan->trajectory_size(), 1000);
+}
+
+TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
+  TempDir dir;
+  dynamics::Machine heavy;
+  heavy.name = "heavier";
+  heavy.mass_kg = 420.0;
+  const std::string profile = dir.Write("heavy.json", dynamics::MachineToJson(heavy));
+  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/narrow_strip.geojson"), "--machine", profile,
+                       "--angle-deg", "30", "-o", dir.File("cli.json")})
+                .exit_code,
+            0);
+  v1::PlanCoverageRequest request = CoverageRequest("maps/narrow_strip.geojson");
+  *request.mutable_machine() = MessageFromJsonFile<v1::Machine>(profile);
+  request.mutable_options()->mutable_sweep_angle_rad()->set_value(30 * kPi / 180.0);
+  const auto stub = Stub();
+  const testing::PlanCall call = testing::PlanCoverage(*stub, request);
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  ASSERT_TRUE(call.plan.has_value());
+  EXPECT_EQ(call.plan->machine().name(), "heavier");
+  EXPECT_EQ(PlanDifferences(*call.plan, MessageFromJsonFile<v1::Plan>(dir.File("cli.json"))), "");
+}
+
+TEST_F(Service, PlanRouteIsTheLibrarysRoute) {
+  const std::string text = ReadFile(SourcePath("maps/warehouse_bay.geojson"));
+  std::string error;
+  const auto site = coverage::ReadSite(text, &error);
+  ASSERT_TRUE(site) << error;
+  const dynamics::Machine machine;
+  const auto reach = coverage::ReachableRegion(*site, planner::CoverageFootprintOf(machine));
+  const planner::RoutePlanner planner(reach.admissible_centres,
+                                      planner::RouteOptions::ForMachine(machine));
+  const auto stub = Stub();
+  struct Query {
+    coverage::Pose2 start, goal;
+    bool heading_matters;
+  };
+  for (const Query& q : {Query{{2, 2, 0}, {70, 46, kPi}, true}, Query{{2, 2, 0}, {40, 3, 0}, false},
+                         Query{{2, 2, 0}, {-30, 5, 0}, true}}) {
+    const planner::Route expected = planner.Plan(q.start, q.goal, q.heading_matters);
+    v1::PlanRouteRequest request;
+    request.set_site_geojson(text);
+    request.mutable_start()->set_x_m(q.start.x_m);
+    request.mutable_start()->set_y_m(q.start.y_m);
+    request.mutable_start()->set_heading_rad(q.start.heading_rad);
+    request.mutable_goal()->set_x_m(q.goal.x_m);
+    request.mutable_goal()->set_y_m(q.goal.y_m);
+    request.mutable_goal()->set_heading_rad(q.goal.heading_rad);
+    request.set_goal_heading_matters(q.heading_matters);
+    request.mutable_margin_m()->set_value(0.05);
+    grpc::ClientContext context;
+    v1::Route route;
+    const grpc::Status status = stub->PlanRoute(&context, request, &route);
+    ASSERT_TRUE(status.ok()) << status.error_message();
+    EXPECT_EQ(route.found(), expected.found);
+    EXPECT_EQ(route.message(), expected.message);
+    EXPECT_EQ(route.time_s(), expected.time_s);
+    EXPECT_EQ(route.length_m(), expected.length_m);
+    EXPECT_EQ(route.turn_rad(), expected.turn_rad);
+    ASSERT_EQ(route.waypoints_size(), static_cast<int>(expected.waypoints.size()));
+    for (int i = 0; i < route.waypoints_size(); ++i) {
+      EXPECT_EQ(route.waypoints(i).x_m(), expected.waypoints[i].x_m);
+      EXPECT_EQ(route.waypoints(i).y_m(), expected.waypoints[i].y_m);
+    }
+  }
+  // The first goes round columns; the last lies off the slab: a result, not an error.
+  EXPECT_TRUE(planner.Plan({2, 2, 0}, {70, 46, kPi}, true).found);
+  EXPECT_FALSE(planner.Plan({2, 2, 0}, {-30, 5, 0}, true).found);
+}
+
+TEST_F(Service, SimulateIsTheClisSimulation) {
+  TempDir dir;
+  const std::string commands = dir.Write(
+      "s.csv",
+      "duration_s,theta1_rad,theta2_rad,omega1_radps,omega2_radps\n"
+      "3,0.05,-0.05,3.14159,-3.14159\n2.55,-0.026,-0.05,3.14159,-3.14159\n1,0,0,3,-3\n");
+  ASSERT_EQ(RunTrowel({"simulate", "--commands", commands, "--sample-period-s", "0.1",
+                       "--start-x-m", "1", "--start-y-m", "2", "--start-heading-deg", "30", "-o",
+                       dir.File("out.csv")})
+                .exit_code,
+            0);
+  v1::SimulateRequest request;
+  request.mutable_start()->set_x_m(1);
+  request.mutable_start()->set_y_m(2);
+  request.mutable_start()->set_heading_rad(30 * (kPi / 180.0));  // as the CLI converts degrees
+  request.mutable_sample_period_s()->set_value(0.1);
+  for (const auto& [d, t1, t2, w1, w2] : {std::tuple{3.0, 0.05, -0.05, 3.14159, -3.14159},
+                                           {2.55, -0.026, -0.05, 3.14159, -3.14159},
+                                           {1.0, 0.0, 0.0, 3.0, -3.0}}) {
+    v1::HeldCommand* c = request.add_commands();
+    c->set_duration_s(d);
+    c->set_theta1_rad(t1);
+    c->set_theta2_rad(t2);
+    c->mutable_omega1_radps()->set_value(w1);
+    c->mutable_omega2_radps()->set_value(w2);
+  }
+  const auto stub = Stub();
+  grpc::ClientContext context;
+  v1::SimulateResponse response;
+  const grpc::Status status = stub->Simulate(&context, request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  // The CLI writes %.10g: the served samples, printed the same way, are its lines.
+  std::istringstream csv(ReadFile(dir.File("out.csv")));
+  std::string line;
+  std::getline(csv, line);  // header
+  int row = 0;
+  for (; std::getline(csv, line); ++row) {
+    ASSERT_LT(row, response.samples_size());
+    const v1::SimulatedSample& s = response.samples(row);
+    std::string served;
+    for (double v : {s.t_s(), s.x_m(), s.y_m(), s.heading_rad(), s.theta1_rad(), s.theta2_rad(),
+                     s.omega1_radps(), s.omega2_radps(), s.u_mps(), s.w_mps(), s.omega_radps()}) {
+      char buffer[40];
+      std::snprintf(buffer, sizeof buffer, "%.10g", v);
+      served += (served.empty() ? "" : ",") + std::string(buffer);
+    }
+    ASSERT_EQ(served, line) << "row " << row;
+  }
+  EXPECT_EQ(row, response.samples_size());
+  EXPECT_GT(row, 60);
+}
+
+TEST_F(Service, CalibrateIsTheClisCalibration) {
+  TempDir dir;
+  // Two tilts from rest: a speed (k) and rise times (μ); tracking noise and two glitches.
+  dir.Write("s.csv", "duration_s,theta1_rad,theta2_rad\n8,0.0524,-0.0524\n6,0.0262,-0.0262\n");
+  ASSERT_EQ(RunTrowel({"simulate", "--commands", dir.File("s.csv"), "--sample-period-s", "0.1",
+                       "--pose-noise-m", "0.01", "--heading-noise-deg", "1", "--outlier-fraction",
+                       "0.02", "--seed", "4", "-o", dir.File("run.csv")})
+                .exit_code,
+            0);
+  const auto cli = RunTrowel({"calibrate", dir.File("run.csv"), "-o", dir.File("fitted.json"),
+                              "--report", dir.File("report.json")});
+  ASSERT_EQ(cli.exit_code, 0) << cli.err;
+  v1::CalibrateRequest request;
+  v1::CalibrationLog* log = request.add_logs();
+  log->set_source(dir.File("run.csv"));
+  log->set_csv(ReadFile(dir.File("run.csv")));
+  const auto stub = Stub();
+  grpc::ClientContext context;
+  v1::CalibrateResponse response;
+  const grpc::Status status = stub->Calibrate(&context, request, &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  const v1::Machine fitted = MessageFromJsonFile<v1::Machine>(dir.File("fitted.json"));
+  EXPECT_EQ(fitted.DebugString(), response.machine().DebugString());
+  EXPECT_EQ(response.machine().name(), "paper-reference (calibrated)");
+  const nlohmann::json report = nlohmann::json::parse(ReadFile(dir.File("report.json")));
+  ASSERT_EQ(response.report().estimates_size(), 2);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(response.report().estimates(i).parameter(), report["estimates"][i]["parameter"]);
+    EXPECT_EQ(response.report().estimates(i).value(), report["estimates"][i]["value"]);
+    EXPECT_EQ(response.report().estimates(i).std_error().value(),
+              report["estimates"][i]["std_error"]);
+  }
+  EXPECT_EQ(response.report().iterations(), report["iterations"]);
+  EXPECT_EQ(response.report().runs(0).outlier_samples(), report["runs"][0]["outlier_samples"]);
+}
+
+// ---- Bad input: INVALID_ARGUMENT with the CLI's message ----
+
+grpc::Status CallPlanCoverage(v1::Planning::Stub& stub, const v1::PlanCoverageRequest& request) {
+  return testing::PlanCoverage(stub, request, 30.0).status;
+}
+
+grpc::Status CallPlanRoute(v1::Planning::Stub& stub, const v1::PlanRouteRequest& request) {
+  grpc::ClientContext context;
+  v1::Route route;
+  return stub.PlanRoute(&context, request, &route);
+}
+
+// Every bad site file of tests/data/sites (one per fault contracts.md lists): the CLI's message
+// with the path replaced by "site", for coverage and for routes.
+TEST_F(Service, EveryBadSiteGetsTheClisMessage) {
+  TempDir dir;
+  const auto stub = Stub();
+  int cases = 0;
+  for (const char* name :
+       {"not_json", "not_feature_collection", "no_pour", "two_pours", "unknown_role", "open_ring",
+        "self_intersecting", "hole_outside", "overlapping_holes", "too_few_points",
+        "nan_coordinate", "infinite_coordinate", "entry_outside", "obstacle_outside"}) {
+    const std::string path = SourcePath(std::string("tests/data/sites/") + name + ".geojson");
+    const std::string expected =
+        Replaced(CliError({"plan", path, "-o", dir.File("p.json")}), path, "site");
+    ASSERT_EQ(expected.rfind("site: ", 0), 0u) << name << ": " << expected;
+    v1::PlanCoverageRequest request;
+    request.set_site_geojson(ReadFile(path));
+    const grpc::Status status = CallPlanCoverage(*stub, request);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_EQ(status.error_message(), expected) << name;
+    v1::PlanRouteRequest route;
+    route.set_site_geojson(ReadFile(path));
+    const grpc::Status route_status = CallPlanRoute(*stub, route);
+    EXPECT_EQ(route_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_EQ(route_status.error_message(), expected) << name;
+    ++cases;
+  }
+  EXPECT_EQ(cases, 14);
+}
+
+TEST_F(Service, BadProfilesGetTheClisMessage) {
+  TempDir dir;
+  const auto stub = Stub();
+  const std::string good = dynamics::MachineToJson(dynamics::Machine{});
+  struct Case {
+    const char* name;
+    std::string profile;
+  };
+  auto edit = [&](const std::function<void(nlohmann::ordered_json&)>& change) {
+    nlohmann::ordered_json j = nlohmann::ordered_json::parse(good);
+    change(j);
+    return j.dump();
+  };
+  const std::vector<Case> cases = {
+      {"ring_inner_not_below_outer", edit([](auto& j) { j["ring_inner_radius_m"] = 0.5; })},
+      {"negative_mass", edit([](auto& j) { j["mass_kg"] = -1; })},
+      {"disc_speeds_same_sign", edit([](auto& j) { j["disc_speed_radps"] = {3, 3}; })},
+      {"three_disc_speeds", edit([](auto& j) { j["disc_speed_radps"] = {3, -3, 1}; })},
+      {"tilt_beyond_theta_max", edit([](auto& j) { j["tilt_limit_rad"] = 0.5; })},
+      {"stick_ratio_above_one", edit([](auto& j) { j["mortar"]["stick_ratio"] = 1.5; })},
+      {"no_mortar", edit([](auto& j) { j.erase("mortar"); })},
+  };
+  for (const Case& c : cases) {
+    const std::string path = dir.Write(std::string(c.name) + ".json", c.profile);
+    const std::string expected =
+        Replaced(CliError({"plan", SourcePath("maps/rectangle.geojson"), "--machine", path, "-o",
+                           dir.File("p.json")}),
+                 path, "machine");
+    ASSERT_EQ(expected.rfind("machine: machine profile", 0), 0u) << c.name << ": " << expected;
+    v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
+    *request.mutable_machine() = MessageFromJsonFile<v1::Machine>(path);
+    const grpc::Status status = CallPlanCoverage(*stub, request);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.name;
+    EXPECT_EQ(status.error_message(), expected) << c.name;
+  }
+}
+
+TEST_F(Service, BadPlanOptionsGetTheClisMessage) {
+  TempDir dir;
+  const auto stub = Stub();
+  const std::string site = SourcePath("maps/rectangle.geojson");
+  struct Case {
+    std::vector<std::string> flags;
+    std::function<void(v1::PlanOptions*)> set;
+  };
+  const std::vector<Case> cases = {
+      {{"--overlap", "1.2"}, [](v1::PlanOptions* o) { o->mutable_overlap()->set_value(1.2); }},
+      {{"--overlap", "-0.1"}, [](v1::PlanOptions* o) { o->mutable_overlap()->set_value(-0.1); }},
+      {{"--passes", "0"}, [](v1::PlanOptions* o) { o->mutable_passes()->set_value(0); }},
+      {{"--passes", "40"}, [](v1::PlanOptions* o) { o->mutable_passes()->set_value(40); }},
+      {{"--lane-speed-mps", "3"},
+       [](v1::PlanOptions* o) { o->mutable_lane_speed_mps()->set_value(3); }},
+      {{"--lane-speed-mps", "-1"},
+       [](v1::PlanOptions* o) { o->mutable_lane_speed_mps()->set_value(-1); }},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"plan", site, "-o", dir.File("p.json")};
+    args.insert(args.end(), c.flags.begin(), c.flags.end());
+    const std::string expected = CliError(args);
+    v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
+    c.set(request.mutable_options());
+    const grpc::Status status = CallPlanCoverage(*stub, request);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.flags[0];
+    EXPECT_EQ(status.error_message(), expected) << c.flags[0];
+  }
+  // Options the CLI does not expose get the planner's own message.
+  v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
+  request.mutable_options()->mutable_sample_period_s()->set_value(0.2);
+  const grpc::Status status = CallPlanCoverage(*stub, request);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), "sample_period_s must be at most 0.1 s (contracts.md)");
+}
+
+// Every bad log of tests/data/logs (missing column, non-number, time going backwards, empty,
+// header only), a tilt beyond θ_max and a bad --fit: the CLI's message, the log's source being
+// the path the CLI was given.
+TEST_F(Service, BadLogsGetTheClisMessage) {
+  TempDir dir;
+  const auto stub = Stub();
+  dir.Write("steep.csv",
+            "t_s,x_m,y_m,heading_rad,theta1_rad,theta2_rad,omega1_radps,omega2_radps\n"
+            "0,0,0,0,0.3,-0.3,3.14,-3.14\n0.1,0,0,0,0.3,-0.3,3.14,-3.14\n"
+            "0.2,0,0,0,0.3,-0.3,3.14,-3.14\n0.3,0,0,0,0.3,-0.3,3.14,-3.14\n");
+  std::vector<std::string> logs;
+  for (const char* name :
+       {"empty", "header_only", "missing_column", "text_in_number", "time_backwards"})
+    logs.push_back(SourcePath(std::string("tests/data/logs/") + name + ".csv"));
+  logs.push_back(dir.File("steep.csv"));
+  for (const std::string& path : logs) {
+    const std::string expected = CliError({"calibrate", path, "-o", dir.File("f.json")});
+    EXPECT_NE(expected.find(path), std::string::npos) << expected;
+    v1::CalibrateRequest request;
+    request.add_logs()->set_source(path);
+    request.mutable_logs(0)->set_csv(ReadFile(path));
+    grpc::ClientContext context;
+    v1::CalibrateResponse response;
+    const grpc::Status status = stub->Calibrate(&context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << path;
+    EXPECT_EQ(status.error_message(), expected) << path;
+  }
+  const std::string run = logs.back();
+  const std::string expected =
+      CliError({"calibrate", run, "--fit", "k,xyz", "-o", dir.File("f.json")});
+  v1::CalibrateRequest request;
+  request.add_logs()->set_csv(ReadFile(run));
+  request.mutable_options()->add_fit("k");
+  request.mutable_options()->add_fit("xyz");
+  grpc::ClientContext context;
+  v1::CalibrateResponse response;
+  const grpc::Status status = stub->Calibrate(&context, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), expected);
+}
+
+// A bad schedule row: the CLI names the file and line, the service the command's index.
+TEST_F(Service, BadCommandsGetTheClisMessage) {
+  TempDir dir;
+  const auto stub = Stub();
+  struct Case {
+    double duration_s, theta1_rad, theta2_rad;
+  };
+  for (const Case& c : {Case{1, 0.5, -0.05}, Case{0, 0.05, -0.05}, Case{1, 0.05, NAN}}) {
+    char row[120];
+    std::snprintf(row, sizeof row, "%.17g,%.17g,%.17g\n", c.duration_s, c.theta1_rad,
+                  c.theta2_rad);
+    const std::string path =
+        dir.Write("s.csv", std::string("duration_s,theta1_rad,theta2_rad\n0.5,0,0\n") + row);
+    const std::string expected = Replaced(
+        CliError({"simulate", "--commands", path, "-o", dir.File("o.csv")}), path + " line 3: ",
+        "commands[1]: ");
+    ASSERT_EQ(expected.rfind("commands[1]: ", 0), 0u) << expected;
+    v1::SimulateRequest request;
+    request.add_commands()->set_duration_s(0.5);
+    v1::HeldCommand* bad = request.add_commands();
+    bad->set_duration_s(c.duration_s);
+    bad->set_theta1_rad(c.theta1_rad);
+    bad->set_theta2_rad(c.theta2_rad);
+    grpc::ClientContext context;
+    v1::SimulateResponse response;
+    const grpc::Status status = stub->Simulate(&context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(status.error_message(), expected);
+  }
+  // The step, as `--step-s 0` gets it.
+  dir.Write("ok.csv", "duration_s,theta1_rad,theta2_rad\n1,0,0\n");
+  const std::string expected = CliError(
+      {"simulate", "--commands", dir.File("ok.csv"), "--step-s", "0", "-o", dir.File("o.csv")});
+  v1::SimulateRequest request;
+  request.add_commands()->set_duration_s(1);
+  request.mutable_step_s()->set_value(0);
+  grpc::ClientContext context;
+  v1::SimulateResponse response;
+  const grpc::Status status = stub->Simulate(&context, request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), expected);
+}
+
+TEST_F(Service, BadRouteQueriesAreInvalidArguments) {
+  const auto stub = Stub();
+  v1::PlanRouteRequest request;
+  request.set_site_geojson(ReadFile(SourcePath("maps/rectangle.geojson")));
+  request.mutable_start()->set_x_m(NAN);
+  grpc::Status status = CallPlanRoute(*stub, request);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), "start: x_m must be a finite number");
+  request.mutable_start()->set_x_m(2);
+  request.mutable_margin_m()->set_value(20);
+  status = CallPlanRoute(*stub, request);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), "margin_m must be a number in [0, 10) m");
+}
+
+// ---- Limits ----
+
+TEST(ServiceLimits, LargeRequestsAndSitesGetResourceExhausted) {
+  TempDir dir;
+  ServeProcess server(dir.File("s.sock"), {"--max-message-bytes", "65536", "--max-site-area-m2",
+                                           "500", "--max-site-vertices", "5"});
+  ASSERT_TRUE(server.WaitServing()) << server.Stderr();
+  const auto stub = v1::Planning::NewStub(Connect(server.socket()));
+
+  v1::PlanCoverageRequest big = CoverageRequest("maps/rectangle.geojson");
+  big.mutable_site_geojson()->append(100000, ' ');
+  grpc::Status status = CallPlanCoverage(*stub, big);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(status.error_message().find("larger than max"), std::string::npos)
+      << status.error_message();
+
+  status = CallPlanCoverage(*stub, CoverageRequest("maps/rectangle.geojson"));  // 600 m2
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status.error_message(),
+            "site: the pour covers 600.0 m2; this server plans at most 500.0 m2 "
+            "(trowel serve --max-site-area-m2)");
+
+  status = CallPlanCoverage(*stub, CoverageRequest("maps/l_shape.geojson"));  // 6 + 32 vertices
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status.error_message(),
+            "site: 38 vertices; this server takes at most 5 (trowel serve --max-site-vertices)");
+
+  v1::SimulateRequest simulate;
+  simulate.add_commands()->set_duration_s(1e6);
+  grpc::ClientContext context;
+  v1::SimulateResponse response;
+  status = stub->Simulate(&context, simulate, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(status.error_message(), "commands: 1e+08 simulator steps; this server takes at most 5e+06");
+  EXPECT_TRUE(server.running()) << "a refused request must not take the server down";
+}
+
+// ---- Deadlines, cancellation, concurrency ----
+
+// How long a small route takes when a slot is free: the yardstick for "the slot came back".
+double RouteLatency(v1::Planning::Stub& stub) {
+  v1::PlanRouteRequest request;
+  request.set_site_geojson(ReadFile(SourcePath("maps/rectangle.geojson")));
+  request.mutable_start()->set_x_m(2);
+  request.mutable_start()->set_y_m(2);
+  request.mutable_goal()->set_x_m(25);
+  request.mutable_goal()->set_y_m(15);
+  const double start = Now();
+  grpc::ClientContext context;
+  v1::Route route;
+  EXPECT_TRUE(stub.PlanRoute(&context, request, &route).ok());
+  EXPECT_TRUE(route.found());
+  return Now() - start;
+}
+
+// With one worker slot, a route asked right after a coverage plan ends can only run once the
+// planner has let go of the slot: its latency over the idle latency bounds how long the planner
+// ran on after the plan's call ended.
+class OneSlot : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    server_ = std::make_unique<ServeProcess>(dir_.File("one.sock"),
+                                             std::vector<std::string>{"--threads", "1"});
+    ASSERT_TRUE(server_->WaitServing()) << server_->Stderr();
+    stub_ = v1::Planning::NewStub(Connect(server_->socket()));
+    idle_s_ = 1e9;
+    for (int i = 0; i < 3; ++i) idle_s_ = std::min(idle_s_, RouteLatency(*stub_));
+  }
+  TempDir dir_;
+  std::unique_ptr<ServeProcess> server_;
+  std::unique_ptr<v1::Planning::Stub> stub_;
+  double idle_s_ = 0.0;
+};
+
+TEST_F(OneSlot, ACancelledCoveragePlanStopsWithin200Ms) {
+  // The warehouse bay plans in ~6 s; cancel once the planner is laying passes.
+  double cancelled_at = 0.0;
+  const testing::PlanCall call = testing::PlanCoverage(
+      *stub_, CoverageRequest("maps/warehouse_bay.geojson"), 60.0,
+      [&](const v1::PlanProgress& p, grpc::ClientContext& context) {
+        if (cancelled_at == 0.0 && p.stage().rfind("pass", 0) == 0) {
+          cancelled_at = Now();
+          context.TryCancel();
+        }
+      });
+  EXPECT_EQ(call.status.error_code(), grpc::StatusCode::CANCELLED);
+  ASSERT_GT(cancelled_at, 0.0);
+  EXPECT_FALSE(call.plan.has_value());
+  RouteLatency(*stub_);
+  const double stopped_s = Now() - cancelled_at - idle_s_;
+  std::printf("cancelled in stage \"%s\": the slot was free %.1f ms after the cancel (idle route "
+              "%.1f ms)\n",
+              call.progress.back().stage().c_str(), 1e3 * stopped_s, 1e3 * idle_s_);
+  EXPECT_LT(stopped_s, 0.2);
+}
+
+TEST_F(OneSlot, AnExpiredDeadlineStopsThePlanner) {
+  const double start = Now();
+  const testing::PlanCall call =
+      testing::PlanCoverage(*stub_, CoverageRequest("maps/warehouse_bay.geojson"), 1.5);
+  const double ended = Now();
+  EXPECT_EQ(call.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_FALSE(call.plan.has_value());
+  EXPECT_LT(ended - start, 1.7);
+  RouteLatency(*stub_);
+  const double stopped_s = Now() - ended - idle_s_;
+  std::printf("deadline 1.5 s: status after %.3f s, slot free %.1f ms later\n", ended - start,
+              1e3 * stopped_s);
+  EXPECT_LT(stopped_s, 0.2);
+}
+
+TEST_F(OneSlot, ACallWaitingForASlotHonoursItsDeadline) {
+  std::atomic<bool> has_slot{false};
+  std::thread busy([&] {
+    testing::PlanCoverage(*stub_, CoverageRequest("maps/warehouse_bay.geojson"), 2.0,
+                          [&](const v1::PlanProgress&, grpc::ClientContext&) { has_slot = true; });
+  });
+  // The plan reports progress only once it holds the one slot.
+  for (int i = 0; i < 2000 && !has_slot; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(has_slot);
+  const double start = Now();
+  const testing::PlanCall waiting =
+      testing::PlanCoverage(*stub_, CoverageRequest("maps/narrow_strip.geojson"), 0.5);
+  EXPECT_EQ(waiting.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_TRUE(waiting.progress.empty());
+  EXPECT_LT(Now() - start, 1.0);
+  busy.join();
+}
+
+TEST_F(Service, SixteenConcurrentClientsAreAllAnswered) {
+  TempDir dir;
+  ASSERT_EQ(
+      RunTrowel({"plan", SourcePath("maps/narrow_strip.geojson"), "-o", dir.File("cli.json")})
+          .exit_code,
+      0);
+  const v1::Plan expected = MessageFromJsonFile<v1::Plan>(dir.File("cli.json"));
+  constexpr int kClients = 16;
+  std::vector<std::string> differences(kClients, "not run");
+  std::vector<std::thread> clients;
+  const double start = Now();
+  for (int i = 0; i < kClients; ++i)
+    clients.emplace_back([&, i] {
+      // Each client has its own channel (its own connection).
+      const auto stub = v1::Planning::NewStub(Connect(server_->socket()));
+      if (i % 4 == 3) {  // a quarter ask for routes meanwhile
+        differences[i] = RouteLatency(*stub) > 0 ? "" : "route failed";
+        return;
+      }
+      const testing::PlanCall call =
+          testing::PlanCoverage(*stub, CoverageRequest("maps/narrow_strip.geojson"), 60.0);
+      if (!call.status.ok())
+        differences[i] = call.status.error_message();
+      else if (!call.plan)
+        differences[i] = "no plan";
+      else
+        differences[i] = PlanDifferences(*call.plan, expected);
+    });
+  for (std::thread& t : clients) t.join();
+  std::printf("16 clients (12 plans, 4 routes) answered in %.2f s\n", Now() - start);
+  for (int i = 0; i < kClients; ++i) EXPECT_EQ(differences[i], "") << "client " << i;
+}
+
+// ---- The README's Python client ----
+
+TEST_F(Service, ThePythonClientSavesTheCliPlan) {
+#ifndef TROWEL_PYTHON3
+  GTEST_SKIP() << "no python3 with grpc_tools at configure time";
+#else
+  TempDir dir;
+  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1", "--seed",
+                       "5", "--angle-deg", "20", "-o", dir.File("cli.json")})
+                .exit_code,
+            0);
+  const auto r = testing::RunProgram(
+      {TROWEL_PYTHON3, SourcePath("scripts/plan_client.py"), "--socket", server_->socket(),
+       SourcePath("maps/rectangle.geojson"), "--passes", "1", "--seed", "5", "--angle-deg", "20",
+       "-o", dir.File("py.json")},
+      {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("coverage"), std::string::npos) << r.out;
+  EXPECT_EQ(PlanDifferences(MessageFromJsonFile<v1::Plan>(dir.File("py.json")),
+                            MessageFromJsonFile<v1::Plan>(dir.File("cli.json"))),
+            "");
+  // A bad site: the service's message, exit status 1, no file.
+  const auto bad = testing::RunProgram(
+      {TROWEL_PYTHON3, SourcePath("scripts/plan_client.py"), "--socket", server_->socket(),
+       SourcePath("tests/data/sites/two_pours.geojson"), "-o", dir.File("bad.json")},
+      {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(bad.err.rfind("error: INVALID_ARGUMENT: site: ", 0), 0u) << bad.err;
+  EXPECT_FALSE(testing::FileExists(dir.File("bad.json")));
+#endif
+}
+
+}  // namespace
+}  // namespace trowel
