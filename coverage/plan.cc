@@ -67,6 +67,7 @@ CoveragePlan PlanCoverage(const Site& site, const Footprint& footprint,
     all_runs.insert(all_runs.end(), pass.perimeter_runs.begin(), pass.perimeter_runs.end());
     plan.passes.push_back(std::move(pass));
   }
+  if (!options.verify_lanes) return plan;
   plan.lane_coverage = LaneCoverage(plan.region.reachable, all, all_links, all_runs, footprint);
   plan.lanes_only_coverage = LaneCoverage(plan.region.reachable, all, {}, {}, footprint);
   // A pass without lanes (a slab too small for the machine) still gets its entry.

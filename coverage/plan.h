@@ -40,6 +40,9 @@ struct CoverageOptions {
   // Default true: each pass also drives once around every ring of the admissible centres
   // (PerimeterRuns, the edging run), finishing the scallops that lane ends leave along edges.
   bool perimeter_runs = true;
+  // Default true: fill lane_coverage and lanes_only_coverage (two raster passes over the
+  // region). The planner, which verifies the driven trajectory instead, turns this off.
+  bool verify_lanes = true;
 
   bool IsValid(std::string* error) const;  // 1 <= passes <= 32, overlap in [0, 1), finite angle
 };

@@ -185,6 +185,7 @@ Tour ExactTour(CostTable& t, const std::vector<CellWays>& cells, const std::vect
   return tour;
 }
 
+
 Tour HeuristicTour(CostTable& t, const std::vector<CellWays>& cells, std::vector<int> remaining) {
   Tour tour;
   int cell = -1, w = 0;
@@ -193,16 +194,21 @@ Tour HeuristicTour(CostTable& t, const std::vector<CellWays>& cells, std::vector
     double c_best = kInf;
     size_t i_best = 0;
     int w_best = 0;
+    // Candidates by their bound, so that the real cost is asked only while it could still win.
+    std::vector<std::tuple<double, size_t, int>> candidates;
     for (size_t i = 0; i < remaining.size(); ++i)
-      for (int v = 0; v < static_cast<int>(cells[remaining[i]].entry.size()); ++v) {
-        if (t.Bound(cell, w, remaining[i], v) >= c_best) continue;
-        const double c = t.Hop(cell, w, remaining[i], v);
-        if (c < c_best) {
-          c_best = c;
-          i_best = i;
-          w_best = v;
-        }
+      for (int v = 0; v < static_cast<int>(cells[remaining[i]].entry.size()); ++v)
+        candidates.emplace_back(t.Bound(cell, w, remaining[i], v), i, v);
+    std::sort(candidates.begin(), candidates.end());
+    for (const auto& [bound, i, v] : candidates) {
+      if (bound >= c_best) break;
+      const double c = t.Hop(cell, w, remaining[i], v);
+      if (c < c_best) {
+        c_best = c;
+        i_best = i;
+        w_best = v;
       }
+    }
     cell = remaining[i_best];
     w = w_best;
     tour.order.push_back(cell);
@@ -217,7 +223,7 @@ Tour HeuristicTour(CostTable& t, const std::vector<CellWays>& cells, std::vector
     improved = false;
     const size_t n = tour.order.size();
     for (size_t i = 0; i < n && !improved; ++i) {
-      for (size_t j = 0; j < n && !improved; ++j) {
+      for (size_t j = i > kTourMoveWindow ? i - kTourMoveWindow : 0; j < std::min(n, i + kTourMoveWindow + 1) && !improved; ++j) {
         if (i == j) continue;
         std::vector<int> order = tour.order;
         if (j > i) {

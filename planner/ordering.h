@@ -6,8 +6,8 @@
 // and an order of the cells is a generalised travelling-salesman problem, solved here as in
 // Bähnemann et al., "Revisiting Boustrophedon Coverage Path Planning as a Generalized Traveling
 // Salesman Problem" (FSR 2019), with route times as costs: exactly by dynamic programming over
-// subsets for small passes, otherwise by a greedy tour improved by moving and re-orienting cells
-// until nothing improves. The cost of a hop is given by the caller (real route times).
+// subsets for small passes, otherwise by a greedy tour improved by moving a cell or reversing a
+// stretch among its neighbours in the tour (re-choosing every cell's way) until nothing improves. The cost of a hop is given by the caller (real route times).
 #pragma once
 
 #include <functional>
@@ -40,6 +40,11 @@ using HopCost = std::function<double(const TourPose& from, const TourPose& to)>;
 // net heading change over the top turn rate). With it the search skips the real cost wherever
 // the bound alone shows a choice cannot win, and gets the same tour with far fewer calls.
 using HopBound = std::function<double(const TourPose& from, const TourPose& to)>;
+
+// Above kExactTourCells, local moves reach at most this many places along the tour: a cell is
+// moved, or a stretch reversed, among its neighbours in the tour, which is where improvements
+// are found; the route queries a move elsewhere would need cost more than they return.
+inline constexpr size_t kTourMoveWindow = 8;
 
 // Largest pass solved exactly (2^n · n · ways² work).
 inline constexpr int kExactTourCells = 9;

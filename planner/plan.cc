@@ -43,6 +43,64 @@ std::vector<CellWay> WaysOf(const std::vector<Lane>& lanes, const coverage::Regi
   return ways;
 }
 
+// Splits a cell's lanes into strips that can be run back and forth without a detour. Where a
+// column breaks the admissible slice, coverage lays several lanes at one offset; run in its order
+// the machine would cross the column at every turn. A strip takes one lane per offset, each the
+// lane that overlaps the strip's previous lane most along the lane direction; lanes in a strip
+// alternate direction. Strips are then ordered like cells (ordering.h).
+std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes, double sweep_angle_rad) {
+  const double dx = std::cos(sweep_angle_rad), dy = std::sin(sweep_angle_rad);
+  struct Placed {
+    Lane lane;
+    double offset, low, high;
+  };
+  std::vector<Placed> placed;
+  for (const Lane& l : lanes) {
+    const double a = l.start.x_m * dx + l.start.y_m * dy, b = l.end.x_m * dx + l.end.y_m * dy;
+    placed.push_back({l, -l.start.x_m * dy + l.start.y_m * dx, std::min(a, b), std::max(a, b)});
+  }
+  std::stable_sort(placed.begin(), placed.end(), [](const Placed& p, const Placed& q) {
+    return p.offset < q.offset - 1e-6 || (std::fabs(p.offset - q.offset) <= 1e-6 && p.low < q.low);
+  });
+  std::vector<std::vector<Placed>> strips;
+  for (const Placed& p : placed) {
+    int best = -1;
+    double best_overlap = 0.0;
+    for (size_t s = 0; s < strips.size(); ++s) {
+      const Placed& last = strips[s].back();
+      if (p.offset - last.offset < 1e-6) continue;  // one lane per offset in a strip
+      if (p.offset - last.offset > 2.0 * (placed.size() > 1 ? std::fabs(placed[1].offset - placed[0].offset) + 1e-6 : 1.0) &&
+          p.offset - last.offset > 1e-6) {
+        // Only the next offset continues a strip.
+      }
+      const double overlap = std::min(p.high, last.high) - std::max(p.low, last.low);
+      const double shorter = std::min(p.high - p.low, last.high - last.low);
+      if (overlap > 0.5 * shorter && overlap > best_overlap) {
+        best = static_cast<int>(s);
+        best_overlap = overlap;
+      }
+    }
+    if (best < 0) {
+      strips.push_back({p});
+    } else {
+      strips[best].push_back(p);
+    }
+  }
+  std::vector<std::vector<Lane>> out;
+  for (const auto& strip : strips) {
+    std::vector<Lane> run;
+    for (size_t i = 0; i < strip.size(); ++i) {
+      Lane l = strip[i].lane;
+      // Alternate: even lanes along +sweep direction, odd ones back.
+      const bool forward = (l.end.x_m - l.start.x_m) * dx + (l.end.y_m - l.start.y_m) * dy > 0;
+      if (forward != (i % 2 == 0)) std::swap(l.start, l.end);
+      run.push_back(l);
+    }
+    out.push_back(std::move(run));
+  }
+  return out;
+}
+
 TourPose EntryOf(const CellWay& w) {
   const Lane& l = w.lanes.front();
   return {l.start.x_m, l.start.y_m, l.heading_rad()};
@@ -176,6 +234,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   co.overlap = options.overlap;
   co.cross_passes = options.cross_passes;
   co.sweep_angle_rad = options.sweep_angle_rad;
+  // The planner drives its own turns (quarter turns and links) and mops up what they leave, so
+  // coverage's perimeter runs and lane-swath estimate are not used: the trajectory is verified.
+  co.perimeter_runs = false;
+  co.verify_lanes = false;
   plan.coverage = coverage::PlanCoverage(site, footprint, co);
   const coverage::Region& admissible = plan.coverage.region.admissible_centres;
 
@@ -232,9 +294,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     std::vector<std::vector<CellWay>> ways;
     std::vector<CellWays> tour_ways;
     const TourPose here{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
-    for (int c = 0; c < static_cast<int>(by_cell.size()); ++c) {
-      if (by_cell[c].empty()) continue;  // a cell too thin for a lane is left to the edge band
-      auto cell_ways = WaysOf(by_cell[c], admissible);
+    for (int c = 0; c < static_cast<int>(by_cell.size()); ++c)
+      for (const std::vector<Lane>& strip : SplitIntoStrips(by_cell[c], pass.sweep_angle_rad)) {
+      auto cell_ways = WaysOf(strip, admissible);
       const Route probe = router.Plan({here.x_m, here.y_m, here.heading_rad},
                                       {cell_ways[0].lanes.front().start.x_m, cell_ways[0].lanes.front().start.y_m, 0.0},
                                       false);
@@ -250,7 +312,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       cell_ids.push_back(c);
       ways.push_back(std::move(cell_ways));
       tour_ways.push_back(std::move(tw));
-    }
+      }
     std::optional<TourPose> finish;
     if (k + 1 == pass_count && site.exit)
       finish = TourPose{site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)};

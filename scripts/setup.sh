@@ -39,9 +39,13 @@ if [[ $job == test ]]; then
   exit $?
 fi
 
-# The main job. Until route planning lands it is the seed paper's own runs (Zhang et al. 2023,
-# section 4): 10 s at a 0.01 s step with discs at +/-pi rad/s, a straight line and an arc.
+# The main job: plan the bundled warehouse bay (72 x 48 m, 15 columns), check the plan without
+# trusting it, and also play the seed paper's own runs (Zhang et al. 2023, section 4: 10 s at a
+# 0.01 s step with discs at +/-pi rad/s, a straight line and an arc).
 mkdir -p out
+./build/trowel plan maps/warehouse_bay.geojson -o out/warehouse_bay.plan.json \
+  --svg out/warehouse_bay.plan.svg --geojson out/warehouse_bay.path.geojson
+./build/trowel check maps/warehouse_bay.geojson out/warehouse_bay.plan.json
 ./build/trowel simulate --theta1-deg 3 --theta2-deg -3 -o out/paper_line.csv --svg out/paper_line.svg
 ./build/trowel simulate --theta1-deg -1.5 --theta2-deg -3 -o out/paper_arc.csv --svg out/paper_arc.svg
-echo "== wrote out/paper_line.{csv,svg} and out/paper_arc.{csv,svg}"
+echo "== wrote out/warehouse_bay.plan.{json,svg}, out/warehouse_bay.path.geojson, out/paper_{line,arc}.{csv,svg}"

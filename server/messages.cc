@@ -10,11 +10,16 @@
 namespace trowel::server {
 namespace {
 
+// +0.0 for −0.0, every other value unchanged. The JSON printer writes −0.0 as 0 (a proto3 zero),
+// so without this a plan read back from its file would differ from the message in the sign of
+// some zeros; with it the file and the message are the same plan, bit for bit.
+double Canonical(double v) { return v + 0.0; }
+
 void RingToMessage(const coverage::Ring& ring, v1::Ring* out) {
   for (const coverage::Point2& p : ring.points) {
     v1::Point2* q = out->add_points();
-    q->set_x_m(p.x_m);
-    q->set_y_m(p.y_m);
+    q->set_x_m(Canonical(p.x_m));
+    q->set_y_m(Canonical(p.y_m));
   }
 }
 
@@ -49,23 +54,23 @@ bool FromJson(const std::string& json, google::protobuf::Message* message, bool 
 v1::Machine MachineToMessage(const dynamics::Machine& m) {
   v1::Machine out;
   out.set_name(m.name);
-  out.set_mass_kg(m.mass_kg);
+  out.set_mass_kg(Canonical(m.mass_kg));
   if (m.yaw_inertia_kg_m2)
-    out.mutable_yaw_inertia_kg_m2()->set_number_value(*m.yaw_inertia_kg_m2);
+    out.mutable_yaw_inertia_kg_m2()->set_number_value(Canonical(*m.yaw_inertia_kg_m2));
   else
     out.mutable_yaw_inertia_kg_m2()->set_null_value(google::protobuf::NULL_VALUE);
-  out.set_ring_inner_radius_m(m.ring_inner_radius_m);
-  out.set_ring_outer_radius_m(m.ring_outer_radius_m);
-  out.set_disc_half_spacing_m(m.disc_half_spacing_m);
+  out.set_ring_inner_radius_m(Canonical(m.ring_inner_radius_m));
+  out.set_ring_outer_radius_m(Canonical(m.ring_outer_radius_m));
+  out.set_disc_half_spacing_m(Canonical(m.disc_half_spacing_m));
   for (double w : m.disc_speed_radps) out.add_disc_speed_radps(w);
-  out.set_tilt_limit_rad(m.tilt_limit_rad);
+  out.set_tilt_limit_rad(Canonical(m.tilt_limit_rad));
   v1::Mortar* mortar = out.mutable_mortar();
-  mortar->set_stiffness_n_per_m3(m.mortar.stiffness_n_per_m3);
-  mortar->set_friction(m.mortar.friction);
-  mortar->set_steel_surface_energy_j_per_m2(m.mortar.steel_surface_energy_j_per_m2);
-  mortar->set_mortar_surface_energy_j_per_m2(m.mortar.mortar_surface_energy_j_per_m2);
-  mortar->set_asperity_radius_m(m.mortar.asperity_radius_m);
-  mortar->set_stick_ratio(m.mortar.stick_ratio);
+  mortar->set_stiffness_n_per_m3(Canonical(m.mortar.stiffness_n_per_m3));
+  mortar->set_friction(Canonical(m.mortar.friction));
+  mortar->set_steel_surface_energy_j_per_m2(Canonical(m.mortar.steel_surface_energy_j_per_m2));
+  mortar->set_mortar_surface_energy_j_per_m2(Canonical(m.mortar.mortar_surface_energy_j_per_m2));
+  mortar->set_asperity_radius_m(Canonical(m.mortar.asperity_radius_m));
+  mortar->set_stick_ratio(Canonical(m.mortar.stick_ratio));
   return out;
 }
 
@@ -100,33 +105,33 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
   const planner::PlanOptions& o = plan.options;
   v1::PlanOptions* options = out.mutable_options();
   options->mutable_passes()->set_value(o.passes);
-  options->mutable_overlap()->set_value(o.overlap);
+  options->mutable_overlap()->set_value(Canonical(o.overlap));
   options->mutable_cross_passes()->set_value(o.cross_passes);
-  if (o.sweep_angle_rad) options->mutable_sweep_angle_rad()->set_value(*o.sweep_angle_rad);
-  options->mutable_lane_speed_mps()->set_value(plan.lane_speed_mps);
+  if (o.sweep_angle_rad) options->mutable_sweep_angle_rad()->set_value(Canonical(*o.sweep_angle_rad));
+  options->mutable_lane_speed_mps()->set_value(Canonical(plan.lane_speed_mps));
   options->mutable_seed()->set_value(o.seed);
-  options->mutable_step_s()->set_value(o.step_s);
-  options->mutable_sample_period_s()->set_value(o.sample_period_s);
+  options->mutable_step_s()->set_value(Canonical(o.step_s));
+  options->mutable_sample_period_s()->set_value(Canonical(o.sample_period_s));
 
   const planner::PlanMetrics& m = plan.metrics;
   v1::PlanMetrics* metrics = out.mutable_metrics();
-  metrics->set_pour_area_m2(m.pour_area_m2);
-  metrics->set_reachable_area_m2(m.reachable_area_m2);
-  metrics->set_edge_band_area_m2(m.edge_band_area_m2);
-  metrics->set_covered_area_m2(m.covered_area_m2);
-  metrics->set_coverage_ratio(m.coverage_ratio);
+  metrics->set_pour_area_m2(Canonical(m.pour_area_m2));
+  metrics->set_reachable_area_m2(Canonical(m.reachable_area_m2));
+  metrics->set_edge_band_area_m2(Canonical(m.edge_band_area_m2));
+  metrics->set_covered_area_m2(Canonical(m.covered_area_m2));
+  metrics->set_coverage_ratio(Canonical(m.coverage_ratio));
   for (const planner::PassMetrics& p : m.passes) {
     v1::PassCoverage* q = metrics->add_pass_coverage();
     q->set_pass(p.pass);
-    q->set_covered_area_m2(p.covered_area_m2);
-    q->set_coverage_ratio(p.coverage_ratio);
+    q->set_covered_area_m2(Canonical(p.covered_area_m2));
+    q->set_coverage_ratio(Canonical(p.coverage_ratio));
   }
-  metrics->set_path_length_m(m.path_length_m);
-  metrics->set_duration_s(m.duration_s);
+  metrics->set_path_length_m(Canonical(m.path_length_m));
+  metrics->set_duration_s(Canonical(m.duration_s));
   metrics->set_lane_count(m.lane_count);
   metrics->set_turn_count(m.turn_count);
-  metrics->set_lower_bound_duration_s(m.lower_bound_duration_s);
-  metrics->set_planning_time_s(m.planning_time_s);
+  metrics->set_lower_bound_duration_s(Canonical(m.lower_bound_duration_s));
+  metrics->set_planning_time_s(Canonical(m.planning_time_s));
 
   out.mutable_segments()->Reserve(static_cast<int>(plan.segments.size()));
   for (const planner::PlanSegment& s : plan.segments) {
@@ -134,27 +139,27 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
     q->set_primitive(dynamics::PrimitiveName(s.primitive));
     q->set_role(planner::SegmentRoleName(s.role));
     q->set_pass(s.pass);
-    q->set_start_s(s.start_s);
-    q->set_duration_s(s.duration_s);
-    q->set_theta1_rad(s.command.theta1_rad);
-    q->set_theta2_rad(s.command.theta2_rad);
-    q->set_omega1_radps(s.command.omega1_radps);
-    q->set_omega2_radps(s.command.omega2_radps);
+    q->set_start_s(Canonical(s.start_s));
+    q->set_duration_s(Canonical(s.duration_s));
+    q->set_theta1_rad(Canonical(s.command.theta1_rad));
+    q->set_theta2_rad(Canonical(s.command.theta2_rad));
+    q->set_omega1_radps(Canonical(s.command.omega1_radps));
+    q->set_omega2_radps(Canonical(s.command.omega2_radps));
   }
   out.mutable_trajectory()->Reserve(static_cast<int>(plan.trajectory.size()));
   for (const dynamics::Sample& s : plan.trajectory) {
     v1::TrajectorySample* q = out.add_trajectory();
-    q->set_t_s(s.t_s);
-    q->set_x_m(s.state.x_m);
-    q->set_y_m(s.state.y_m);
-    q->set_heading_rad(s.state.heading_rad);
-    q->set_u_mps(s.state.u_mps);
-    q->set_w_mps(s.state.w_mps);
-    q->set_omega_radps(s.state.omega_radps);
+    q->set_t_s(Canonical(s.t_s));
+    q->set_x_m(Canonical(s.state.x_m));
+    q->set_y_m(Canonical(s.state.y_m));
+    q->set_heading_rad(Canonical(s.state.heading_rad));
+    q->set_u_mps(Canonical(s.state.u_mps));
+    q->set_w_mps(Canonical(s.state.w_mps));
+    q->set_omega_radps(Canonical(s.state.omega_radps));
   }
   for (const coverage::EdgeBand& b : plan.coverage.region.edge_bands) {
     v1::EdgeBand* q = out.add_edge_bands();
-    q->set_area_m2(b.area_m2);
+    q->set_area_m2(Canonical(b.area_m2));
     PolygonToMessage(b.polygon, q->mutable_polygon());
   }
   for (const planner::PlanIssue& i : plan.issues) {

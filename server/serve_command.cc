@@ -9,6 +9,7 @@
 // async-signal-safety concerns). On the signal: health turns NOT_SERVING, new calls are
 // refused, calls in flight get --grace-s to finish, then gRPC cancels them; a cancelled coverage
 // plan stops within one planner poll. The socket file is removed and the process exits 0.
+#include <grpc/grpc.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
@@ -66,6 +67,10 @@ void RunServe(const ServeArgs& a) {
   pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 
+  // One reference to the gRPC library for the life of the process, never released: the last
+  // grpc_shutdown (in ~ServerBuilder) joins gRPC's executor threads, which sit out their poll
+  // timeout (~10 s) while a client keeps its connection open, and that would hold up the exit.
+  grpc_init();
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   server::PlanningService service(limits);

@@ -23,3 +23,9 @@ add_executable(trowel_planner_benchmark planner_benchmark.cc)
 target_link_libraries(trowel_planner_benchmark PRIVATE trowel_planner benchmark::benchmark)
 target_compile_definitions(trowel_planner_benchmark PRIVATE TROWEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 trowel_target_warnings(trowel_planner_benchmark)
+
+# `trowel serve` under 8 concurrent clients: p50/p99 latency of routes and small plans, peak RSS.
+add_executable(trowel_server_benchmark server_benchmark.cc)
+target_link_libraries(trowel_server_benchmark PRIVATE trowel_server_test_support)
+add_dependencies(trowel_server_benchmark trowel)
+trowel_target_warnings(trowel_server_benchmark)

@@ -78,7 +78,7 @@ double OrderCost(const TourPose& start, const std::vector<CellWays>& cells, cons
 }
 
 // Above the exact limit the tour is a local optimum: no cell moved elsewhere and no stretch
-// reversed (with ways re-chosen) makes it cheaper.
+// reversed (with ways re-chosen) within the move window makes it cheaper.
 TEST(OrderCells, HeuristicForLargePassesIsALocalOptimum) {
   std::mt19937 random(11);
   for (int trial = 0; trial < 3; ++trial) {
@@ -92,7 +92,7 @@ TEST(OrderCells, HeuristicForLargePassesIsALocalOptimum) {
     EXPECT_NEAR(OrderCost(start, cells, tour.order), tour.cost, 1e-9);
     const size_t n = tour.order.size();
     for (size_t i = 0; i < n; ++i)
-      for (size_t j = 0; j < n; ++j) {
+      for (size_t j = i > kTourMoveWindow ? i - kTourMoveWindow : 0; j < std::min(n, i + kTourMoveWindow + 1); ++j) {
         if (i == j) continue;
         std::vector<int> moved = tour.order;
         const int cell = moved[i];

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <fstream>
+#include <grpcpp/generic/generic_stub.h>
 #include <sstream>
 #include <thread>
 

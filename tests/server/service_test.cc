@@ -100,7 +100,9 @@ TEST_F(Service, PlanCoverageStreamsProgressThenTheCliPlan) {
   for (size_t i = 0; i < call.progress.size(); ++i) {
     EXPECT_GE(call.progress[i].fraction(), 0.0);
     EXPECT_LE(call.progress[i].fraction(), 1.0);
-    if (i > 0) EXPECT_GE(call.progress[i].fraction(), call.progress[i - 1].fraction());
+    if (i > 0) {
+      EXPECT_GE(call.progress[i].fraction(), call.progress[i - 1].fraction());
+    }
   }
   EXPECT_EQ(call.progress.front().stage(), "coverage");
   const v1::Plan cli = MessageFromJsonFile<v1::Plan>(dir.File("cli.json"));
@@ -426,7 +428,7 @@ TEST_F(Service, BadCommandsGetTheClisMessage) {
   struct Case {
     double duration_s, theta1_rad, theta2_rad;
   };
-  for (const Case& c : {Case{1, 0.5, -0.05}, Case{0, 0.05, -0.05}, Case{1, 0.05, NAN}}) {
+  for (const Case& c : {Case{1, 0.5, -0.05}, Case{0, 0.05, -0.05}, Case{1, 0.05, 0.07}}) {
     char row[120];
     std::snprintf(row, sizeof row, "%.17g,%.17g,%.17g\n", c.duration_s, c.theta1_rad,
                   c.theta2_rad);
@@ -447,6 +449,18 @@ TEST_F(Service, BadCommandsGetTheClisMessage) {
     const grpc::Status status = stub->Simulate(&context, request, &response);
     EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
     EXPECT_EQ(status.error_message(), expected);
+  }
+  // A number the CSV reader would refuse first reaches the command check in a request.
+  {
+    v1::SimulateRequest request;
+    request.add_commands()->set_duration_s(1);
+    request.mutable_commands(0)->set_theta1_rad(NAN);
+    grpc::ClientContext context;
+    v1::SimulateResponse response;
+    const grpc::Status status = stub->Simulate(&context, request, &response);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(status.error_message().rfind("commands[0]: theta1_rad", 0), 0u)
+        << status.error_message();
   }
   // The step, as `--step-s 0` gets it.
   dir.Write("ok.csv", "duration_s,theta1_rad,theta2_rad\n1,0,0\n");
