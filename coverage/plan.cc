@@ -44,13 +44,14 @@ CoveragePlan PlanCoverage(const Site& site, const Footprint& footprint,
   double angle = options.sweep_angle_rad.value_or(0.0);
   if (!options.sweep_angle_rad) {
     plan.sweep_search = BestSweepAngle(plan.region.reachable, plan.region.admissible_centres,
-                                       footprint, lane_options);
+                                       footprint, lane_options, options.checkpoint);
     angle = plan.sweep_search->best_sweep_angle_rad;
   }
   std::vector<Lane> all;
   std::vector<Link> all_links;
   std::vector<PerimeterRun> all_runs;
   for (int k = 0; k < options.passes; ++k) {
+    if (options.checkpoint) options.checkpoint();
     PassPlan pass;
     pass.pass = k;
     pass.sweep_angle_rad =

@@ -13,6 +13,7 @@
 // strings them together for the CLI and the planner.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,9 @@ struct CoverageOptions {
   // Default true: fill lane_coverage and lanes_only_coverage (two raster passes over the
   // region). The planner, which verifies the driven trajectory instead, turns this off.
   bool verify_lanes = true;
+  // Called between stages (each direction tried, each pass); it may throw to abandon the run,
+  // which is how a cancelled plan stops promptly. Unset: never called.
+  std::function<void()> checkpoint;
 
   bool IsValid(std::string* error) const;  // 1 <= passes <= 32, overlap in [0, 1), finite angle
 };

@@ -19,7 +19,8 @@ double Normalised(double angle_rad) {
 }  // namespace
 
 SweepSearch BestSweepAngle(const Region& reachable, const Region& admissible_centres,
-                           const Footprint& footprint, const LaneOptions& options) {
+                           const Footprint& footprint, const LaneOptions& options,
+                           const std::function<void()>& checkpoint) {
   std::string error;
   if (!footprint.IsValid(&error)) throw std::invalid_argument("BestSweepAngle: " + error);
   if (!options.IsValid(&error)) throw std::invalid_argument("BestSweepAngle: " + error);
@@ -58,6 +59,7 @@ SweepSearch BestSweepAngle(const Region& reachable, const Region& admissible_cen
   const SweepCandidate* best = nullptr;
   for (size_t i = 0; i < search.candidates.size(); ++i) {
     SweepCandidate& c = search.candidates[i];
+    if (checkpoint) checkpoint();
     const Decomposition d =
         DecomposeRegion(reachable, c.sweep_angle_rad, {footprint.swath_width_m()});
     c.cell_count = static_cast<int>(d.cells.size());

@@ -8,6 +8,8 @@
 // minima. Candidates are reported ranked by altitude.
 #pragma once
 
+#include <functional>
+
 #include <vector>
 
 #include "coverage/footprint.h"
@@ -32,7 +34,10 @@ struct SweepSearch {
 inline constexpr int kSweepGridSteps = 18;
 
 // @throws std::invalid_argument if the footprint or options are not valid.
+// `checkpoint`, when given, is called before each candidate is decomposed; it may throw to
+// abandon the search (a caller's cancellation).
 SweepSearch BestSweepAngle(const Region& reachable, const Region& admissible_centres,
-                           const Footprint& footprint, const LaneOptions& options);
+                           const Footprint& footprint, const LaneOptions& options,
+                           const std::function<void()>& checkpoint = {});
 
 }  // namespace trowel::coverage

@@ -19,7 +19,8 @@ std::vector<std::string> SplitFields(const std::string& line) {
   size_t begin = 0;
   while (true) {
     const size_t comma = line.find(',', begin);
-    fields.push_back(Trim(line.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin)));
+    fields.push_back(
+        Trim(line.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin)));
     if (comma == std::string::npos) break;
     begin = comma + 1;
   }
@@ -52,12 +53,16 @@ std::optional<CsvTable> ParseCsv(const std::string& text, const std::string& sou
     if (!have_header) {
       for (size_t i = 0; i < fields.size(); ++i) {
         if (fields[i].empty()) {
-          if (error) *error = source + " line " + std::to_string(line_number) + ": empty column name in the header";
+          if (error)
+            *error = source + " line " + std::to_string(line_number) +
+                     ": empty column name in the header";
           return std::nullopt;
         }
         for (size_t j = 0; j < i; ++j) {
           if (fields[j] == fields[i]) {
-            if (error) *error = source + " line " + std::to_string(line_number) + ": column " + fields[i] + " appears twice in the header";
+            if (error)
+              *error = source + " line " + std::to_string(line_number) + ": column " + fields[i] +
+                       " appears twice in the header";
             return std::nullopt;
           }
         }
@@ -68,8 +73,9 @@ std::optional<CsvTable> ParseCsv(const std::string& text, const std::string& sou
     }
     if (fields.size() != table.header.size()) {
       if (error)
-        *error = source + " line " + std::to_string(line_number) + ": " + std::to_string(fields.size()) +
-                 " fields, but the header has " + std::to_string(table.header.size());
+        *error = source + " line " + std::to_string(line_number) + ": " +
+                 std::to_string(fields.size()) + " fields, but the header has " +
+                 std::to_string(table.header.size());
       return std::nullopt;
     }
     table.rows.push_back({line_number, std::move(fields)});

@@ -5,8 +5,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <vector>
 #include <sstream>
+#include <vector>
 
 #include "dynamics/model.h"
 
@@ -46,7 +46,8 @@ bool ReadNumber(const json& object, const std::string& prefix, const std::string
   const std::string full = prefix + key;
   const auto it = object.find(key);
   if (it == object.end()) return Fail(error, full, "missing");
-  if (!it->is_number()) return Fail(error, full, "must be a number, got " + std::string(it->type_name()));
+  if (!it->is_number())
+    return Fail(error, full, "must be a number, got " + std::string(it->type_name()));
   *out = it->get<double>();
   return true;
 }
@@ -126,7 +127,8 @@ bool ValidateMachine(const Machine& m, std::string* error) {
       return Fail(error, "disc_speed_radps", "must hold finite numbers");
   }
   if (m.disc_speed_radps[0] == 0.0 || m.disc_speed_radps[1] == 0.0)
-    return Fail(error, "disc_speed_radps", "disc speeds must not be zero (a still disc does not drive)");
+    return Fail(error, "disc_speed_radps",
+                "disc speeds must not be zero (a still disc does not drive)");
   if (Sign(m.disc_speed_radps[0]) == Sign(m.disc_speed_radps[1]))
     return Fail(error, "disc_speed_radps",
                 "the two discs must counter-rotate (speeds of opposite sign), got " +
@@ -134,15 +136,17 @@ bool ValidateMachine(const Machine& m, std::string* error) {
   const Mortar& mo = m.mortar;
   if (!CheckPositive(error, "mortar.stiffness_n_per_m3", mo.stiffness_n_per_m3)) return false;
   if (!CheckPositive(error, "mortar.friction", mo.friction)) return false;
-  if (!CheckNonNegative(error, "mortar.steel_surface_energy_j_per_m2", mo.steel_surface_energy_j_per_m2))
+  if (!CheckNonNegative(error, "mortar.steel_surface_energy_j_per_m2",
+                        mo.steel_surface_energy_j_per_m2))
     return false;
-  if (!CheckNonNegative(error, "mortar.mortar_surface_energy_j_per_m2", mo.mortar_surface_energy_j_per_m2))
+  if (!CheckNonNegative(error, "mortar.mortar_surface_energy_j_per_m2",
+                        mo.mortar_surface_energy_j_per_m2))
     return false;
   if (!CheckNonNegative(error, "mortar.asperity_radius_m", mo.asperity_radius_m)) return false;
   if (!CheckNonNegative(error, "mortar.stick_ratio", mo.stick_ratio)) return false;
   if (mo.stick_ratio > 1.0)
-    return Fail(error, "mortar.stick_ratio", "must not exceed 1 (stick zone inside the contact), got " +
-                                                 Number(mo.stick_ratio));
+    return Fail(error, "mortar.stick_ratio",
+                "must not exceed 1 (stick zone inside the contact), got " + Number(mo.stick_ratio));
   if (!CheckPositive(error, "tilt_limit_rad", m.tilt_limit_rad)) return false;
   const double max_tilt = MaxModelTilt(m, mo.stiffness_n_per_m3);
   if (m.tilt_limit_rad >= max_tilt)
@@ -196,9 +200,12 @@ std::optional<Machine> ParseMachineJson(const std::string& text, std::string* er
     if (!ReadNumber(doc, "", "yaw_inertia_kg_m2", &inertia, error)) return std::nullopt;
     m.yaw_inertia_kg_m2 = inertia;
   }
-  if (!ReadNumber(doc, "", "ring_inner_radius_m", &m.ring_inner_radius_m, error)) return std::nullopt;
-  if (!ReadNumber(doc, "", "ring_outer_radius_m", &m.ring_outer_radius_m, error)) return std::nullopt;
-  if (!ReadNumber(doc, "", "disc_half_spacing_m", &m.disc_half_spacing_m, error)) return std::nullopt;
+  if (!ReadNumber(doc, "", "ring_inner_radius_m", &m.ring_inner_radius_m, error))
+    return std::nullopt;
+  if (!ReadNumber(doc, "", "ring_outer_radius_m", &m.ring_outer_radius_m, error))
+    return std::nullopt;
+  if (!ReadNumber(doc, "", "disc_half_spacing_m", &m.disc_half_spacing_m, error))
+    return std::nullopt;
   if (!ReadNumber(doc, "", "tilt_limit_rad", &m.tilt_limit_rad, error)) return std::nullopt;
   {
     const auto it = doc.find("disc_speed_radps");
@@ -221,16 +228,20 @@ std::optional<Machine> ParseMachineJson(const std::string& text, std::string* er
     Fail(error, "mortar", "must be an object");
     return std::nullopt;
   }
-  const std::set<std::string> mortar_keys = {"stiffness_n_per_m3", "friction",
+  const std::set<std::string> mortar_keys = {"stiffness_n_per_m3",
+                                             "friction",
                                              "steel_surface_energy_j_per_m2",
-                                             "mortar_surface_energy_j_per_m2", "asperity_radius_m",
+                                             "mortar_surface_energy_j_per_m2",
+                                             "asperity_radius_m",
                                              "stick_ratio"};
   if (!CheckKeys(*mortar, "mortar.", mortar_keys, error)) return std::nullopt;
   Mortar& mo = m.mortar;
   if (!ReadNumber(*mortar, "mortar.", "stiffness_n_per_m3", &mo.stiffness_n_per_m3, error) ||
       !ReadNumber(*mortar, "mortar.", "friction", &mo.friction, error) ||
-      !ReadNumber(*mortar, "mortar.", "steel_surface_energy_j_per_m2", &mo.steel_surface_energy_j_per_m2, error) ||
-      !ReadNumber(*mortar, "mortar.", "mortar_surface_energy_j_per_m2", &mo.mortar_surface_energy_j_per_m2, error) ||
+      !ReadNumber(*mortar, "mortar.", "steel_surface_energy_j_per_m2",
+                  &mo.steel_surface_energy_j_per_m2, error) ||
+      !ReadNumber(*mortar, "mortar.", "mortar_surface_energy_j_per_m2",
+                  &mo.mortar_surface_energy_j_per_m2, error) ||
       !ReadNumber(*mortar, "mortar.", "asperity_radius_m", &mo.asperity_radius_m, error) ||
       !ReadNumber(*mortar, "mortar.", "stick_ratio", &mo.stick_ratio, error))
     return std::nullopt;

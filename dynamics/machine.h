@@ -20,12 +20,12 @@ inline constexpr double kGravity_mps2 = 9.81;
 
 // Mortar and contact parameters. Stiffness and friction are what calibration fits.
 struct Mortar {
-  double stiffness_n_per_m3 = 1.4e5;            // Winkler k: pressure per metre of sink
-  double friction = 0.30;                       // dynamic friction factor μ, steel on mortar
-  double steel_surface_energy_j_per_m2 = 0.04;  // γ1
+  double stiffness_n_per_m3 = 1.4e5;              // Winkler k: pressure per metre of sink
+  double friction = 0.30;                         // dynamic friction factor μ, steel on mortar
+  double steel_surface_energy_j_per_m2 = 0.04;    // γ1
   double mortar_surface_energy_j_per_m2 = 0.073;  // γ2
-  double asperity_radius_m = 0.005;             // R_a of the adhesive contact (P5)
-  double stick_ratio = 1.0;                     // c/a of the tangential contact (P6); 1 = no partial slip
+  double asperity_radius_m = 0.005;               // R_a of the adhesive contact (P5)
+  double stick_ratio = 1.0;  // c/a of the tangential contact (P6); 1 = no partial slip
 };
 
 struct Machine {

@@ -43,7 +43,7 @@ struct BodyState {
   T omega_radps{0.0};
 
   BodyState operator+(const BodyState& o) const {
-    return {x_m + o.x_m, y_m + o.y_m, heading_rad + o.heading_rad,
+    return {x_m + o.x_m,     y_m + o.y_m,     heading_rad + o.heading_rad,
             u_mps + o.u_mps, w_mps + o.w_mps, omega_radps + o.omega_radps};
   }
   BodyState operator*(double s) const {
@@ -74,8 +74,8 @@ inline double RingArea(const Machine& m) {
 
 // JKR pull-off force of one disc, |F_A| = (3/2)·γ12·π·R_a with γ12 = 2·√(γ1·γ2) (P5).
 inline double AdhesionForce(const Machine& m) {
-  const double gamma12 =
-      2.0 * std::sqrt(m.mortar.steel_surface_energy_j_per_m2 * m.mortar.mortar_surface_energy_j_per_m2);
+  const double gamma12 = 2.0 * std::sqrt(m.mortar.steel_surface_energy_j_per_m2 *
+                                         m.mortar.mortar_surface_energy_j_per_m2);
   return 1.5 * gamma12 * kPi * m.mortar.asperity_radius_m;
 }
 
@@ -126,7 +126,8 @@ DiscContact<T> ContactOf(const Machine& m, const MortarFit<T>& p, double tilt_ra
 
   DiscContact<T> c;
   const T drive = mu_k * (kPi * tilt_rad * spin_sign * cubes / 3.0);
-  const T tangential = mu_k * sink * RingArea(m) * (1.0 - stick_cubed) * Sign(tilt_rad * disc_speed_radps);
+  const T tangential =
+      mu_k * sink * RingArea(m) * (1.0 - stick_cubed) * Sign(tilt_rad * disc_speed_radps);
   c.drive_n = drive + tangential;
   c.damping_n_s_per_m = mu_k * sink * (kPi * (r2 - r1) / std::fabs(disc_speed_radps));
   c.spin_torque_n_m = mu_k * sink * (-spin_sign * 2.0 * kPi * cubes / 3.0);
@@ -137,7 +138,8 @@ DiscContact<T> ContactOf(const Machine& m, const MortarFit<T>& p, double tilt_ra
 template <typename T>
 std::array<DiscContact<T>, 2> ContactsOf(const Machine& m, const MortarFit<T>& p,
                                          const DiscCommand& c) {
-  return {ContactOf(m, p, c.theta1_rad, c.omega1_radps), ContactOf(m, p, c.theta2_rad, c.omega2_radps)};
+  return {ContactOf(m, p, c.theta1_rad, c.omega1_radps),
+          ContactOf(m, p, c.theta2_rad, c.omega2_radps)};
 }
 
 // Rigid-body equations of docs/dynamics-model.md ("The rigid body"). Disc 1 sits at body

@@ -74,7 +74,8 @@ std::vector<Sample> Simulate(const Machine& machine, const State& start,
   for (size_t k = 0; k < schedule.size(); ++k) {
     const double d = schedule[k].duration_s;
     if (!std::isfinite(d) || d < 0.0)
-      throw std::invalid_argument("segment " + std::to_string(k) + ": duration_s must be a non-negative number");
+      throw std::invalid_argument("segment " + std::to_string(k) +
+                                  ": duration_s must be a non-negative number");
     if (!ValidateCommand(machine, schedule[k].command, &error))
       throw std::invalid_argument("segment " + std::to_string(k) + ": " + error);
   }
@@ -83,7 +84,8 @@ std::vector<Sample> Simulate(const Machine& machine, const State& start,
   const long every = StepsPerSample(options);
   std::vector<Sample> samples;
   long total_steps = 0;
-  for (const HeldCommand& held : schedule) total_steps += StepCount(held.duration_s, options.step_s);
+  for (const HeldCommand& held : schedule)
+    total_steps += StepCount(held.duration_s, options.step_s);
   samples.reserve(static_cast<size_t>(total_steps / every) + schedule.size() + 1);
   State s = start;
   double t0 = 0.0;
@@ -93,15 +95,16 @@ std::vector<Sample> Simulate(const Machine& machine, const State& start,
     const HeldCommand& held = schedule[k];
     // The command recorded with a segment's end sample is the next one in force.
     const DiscCommand& next = (k + 1 < schedule.size()) ? schedule[k + 1].command : held.command;
-    StepSegment(machine, inertia, held.command, held.duration_s, options.step_s, &s,
-                [&](long done, bool last) {
-                  if (last) {
-                    // Boundary times are sums of durations, not of steps, so they do not drift.
-                    samples.push_back({t0 + held.duration_s, s, next});
-                  } else if (done % every == 0) {
-                    samples.push_back({t0 + options.step_s * static_cast<double>(done), s, held.command});
-                  }
-                });
+    StepSegment(
+        machine, inertia, held.command, held.duration_s, options.step_s, &s,
+        [&](long done, bool last) {
+          if (last) {
+            // Boundary times are sums of durations, not of steps, so they do not drift.
+            samples.push_back({t0 + held.duration_s, s, next});
+          } else if (done % every == 0) {
+            samples.push_back({t0 + options.step_s * static_cast<double>(done), s, held.command});
+          }
+        });
     t0 += held.duration_s;
   }
   return samples;

@@ -24,7 +24,8 @@ double RingMoment(const Machine& m) {
 
 double TangentialSpeed(const Machine& m, double disc_speed_radps) {
   const double c = m.mortar.stick_ratio;
-  return std::fabs(disc_speed_radps) * (m.ring_inner_radius_m + m.ring_outer_radius_m) * (1.0 - c * c * c);
+  return std::fabs(disc_speed_radps) * (m.ring_inner_radius_m + m.ring_outer_radius_m) *
+         (1.0 - c * c * c);
 }
 
 }  // namespace
@@ -37,9 +38,12 @@ double SaturationSpeed(const Machine& m, double tilt_rad, double disc_speed_radp
 
 const char* PrimitiveName(Primitive p) {
   switch (p) {
-    case Primitive::kLine: return "line";
-    case Primitive::kArc: return "arc";
-    case Primitive::kRotate: return "rotate";
+    case Primitive::kLine:
+      return "line";
+    case Primitive::kArc:
+      return "arc";
+    case Primitive::kRotate:
+      return "rotate";
   }
   return "?";
 }
@@ -83,7 +87,8 @@ double MaxSpeed(const Machine& m) {
 double MaxYawRate(const Machine& m) { return MaxSpeed(m) / m.disc_half_spacing_m; }
 
 bool InsideDiamond(const Machine& m, double u_mps, double omega_radps) {
-  return std::fabs(u_mps) + m.disc_half_spacing_m * std::fabs(omega_radps) <= MaxSpeed(m) * (1.0 + 1e-12);
+  return std::fabs(u_mps) + m.disc_half_spacing_m * std::fabs(omega_radps) <=
+         MaxSpeed(m) * (1.0 + 1e-12);
 }
 
 std::optional<double> TiltForSpeed(const Machine& m, double target_mps, double disc_speed_radps) {
@@ -105,7 +110,9 @@ std::optional<double> TiltForSpeed(const Machine& m, double target_mps, double d
 std::optional<DiscCommand> Allocate(const Machine& m, double u_mps, double omega_radps,
                                     std::string* error) {
   auto fail = [&](const std::string& why) -> std::optional<DiscCommand> {
-    if (error) *error = "cannot hold u = " + Number(u_mps) + " m/s, omega = " + Number(omega_radps) + " rad/s: " + why;
+    if (error)
+      *error = "cannot hold u = " + Number(u_mps) + " m/s, omega = " + Number(omega_radps) +
+               " rad/s: " + why;
     return std::nullopt;
   };
   if (!std::isfinite(u_mps) || !std::isfinite(omega_radps)) return fail("not a finite number");
@@ -121,8 +128,8 @@ std::optional<DiscCommand> Allocate(const Machine& m, double u_mps, double omega
     const double target = std::clamp(targets[i], -limit, limit);
     const auto tilt = TiltForSpeed(m, target, m.disc_speed_radps[i]);
     if (!tilt)
-      return fail("disc " + std::to_string(i + 1) + " would need saturation speed " + Number(target) +
-                  " m/s, inside its dead band (stick_ratio < 1)");
+      return fail("disc " + std::to_string(i + 1) + " would need saturation speed " +
+                  Number(target) + " m/s, inside its dead band (stick_ratio < 1)");
     tilts[i] = *tilt;
   }
   return DiscCommand{tilts[0], tilts[1], m.disc_speed_radps[0], m.disc_speed_radps[1]};
@@ -141,15 +148,17 @@ bool ValidateCommand(const Machine& m, const DiscCommand& c, std::string* error)
     }
     if (std::fabs(t.tilt) > m.tilt_limit_rad * (1.0 + 1e-9)) {
       if (error)
-        *error = std::string(t.name) + " = " + Number(t.tilt) + " rad (" + Number(t.tilt * 180.0 / kPi) +
-                 " deg) exceeds the push-rod tilt limit of " + Number(m.tilt_limit_rad) + " rad (" +
-                 Number(m.tilt_limit_rad * 180.0 / kPi) + " deg)";
+        *error = std::string(t.name) + " = " + Number(t.tilt) + " rad (" +
+                 Number(t.tilt * 180.0 / kPi) + " deg) exceeds the push-rod tilt limit of " +
+                 Number(m.tilt_limit_rad) + " rad (" + Number(m.tilt_limit_rad * 180.0 / kPi) +
+                 " deg)";
       return false;
     }
     if (std::fabs(t.tilt) >= max_tilt) {
       if (error)
-        *error = std::string(t.name) + " = " + Number(t.tilt) + " rad is beyond the model's limit theta_max = " +
-                 Number(max_tilt) + " rad: the ring would lift off the mortar";
+        *error = std::string(t.name) + " = " + Number(t.tilt) +
+                 " rad is beyond the model's limit theta_max = " + Number(max_tilt) +
+                 " rad: the ring would lift off the mortar";
       return false;
     }
   }
@@ -165,8 +174,9 @@ bool ValidateCommand(const Machine& m, const DiscCommand& c, std::string* error)
   }
   if (Sign(c.omega1_radps) == Sign(c.omega2_radps)) {
     if (error)
-      *error = "omega1_radps and omega2_radps must have opposite signs (counter-rotating discs), got " +
-               Number(c.omega1_radps) + " and " + Number(c.omega2_radps);
+      *error =
+          "omega1_radps and omega2_radps must have opposite signs (counter-rotating discs), got " +
+          Number(c.omega1_radps) + " and " + Number(c.omega2_radps);
     return false;
   }
   return true;

@@ -22,7 +22,8 @@ double SegmentDistance(Point2 a, Point2 b, Point2 c, Point2 d) {
     return (p.x_m - o.x_m) * (q.y_m - o.y_m) - (p.y_m - o.y_m) * (q.x_m - o.x_m);
   };
   const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
-  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return 0.0;
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+    return 0.0;
   return std::min({coverage::DistanceToSegment(a, c, d), coverage::DistanceToSegment(b, c, d),
                    coverage::DistanceToSegment(c, a, b), coverage::DistanceToSegment(d, a, b)});
 }
@@ -101,7 +102,8 @@ class BoundaryIndex {
 };
 
 std::string ObstacleLabel(const coverage::Obstacle& o, size_t index) {
-  std::string label = "obstacle " + std::to_string(o.feature_index >= 0 ? o.feature_index : static_cast<int>(index));
+  std::string label = "obstacle " + std::to_string(o.feature_index >= 0 ? o.feature_index
+                                                                        : static_cast<int>(index));
   if (!o.name.empty()) label += " (\"" + o.name + "\")";
   return label;
 }
@@ -121,14 +123,16 @@ std::vector<int> SamplePasses(const std::vector<PlanSegment>& segments,
   return passes;
 }
 
-CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan, const CheckOptions& options) {
+CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
+                      const CheckOptions& options) {
   CheckReport r;
   const dynamics::Machine& m = plan.machine;
 
   // Sampling.
   r.sampling_ok = !plan.trajectory.empty();
   for (size_t i = 1; i < plan.trajectory.size(); ++i)
-    r.max_sample_spacing_s = std::max(r.max_sample_spacing_s, plan.trajectory[i].t_s - plan.trajectory[i - 1].t_s);
+    r.max_sample_spacing_s =
+        std::max(r.max_sample_spacing_s, plan.trajectory[i].t_s - plan.trajectory[i - 1].t_s);
   if (r.max_sample_spacing_s > options.max_sample_spacing_s + 1e-9) r.sampling_ok = false;
 
   // Replay each segment from the sampled state at its start.
@@ -143,7 +147,8 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan, const 
     std::string why;
     if (!dynamics::ValidateCommand(m, seg.command, &why)) {
       r.replay_ok = false;
-      if (r.first_violation.empty()) r.first_violation = "segment at t = " + std::to_string(seg.start_s) + " s: " + why;
+      if (r.first_violation.empty())
+        r.first_violation = "segment at t = " + std::to_string(seg.start_s) + " s: " + why;
       continue;
     }
     const dynamics::Sample* a = sample_at(seg.start_s);
@@ -152,17 +157,21 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan, const 
       r.sampling_ok = r.replay_ok = false;
       continue;
     }
-    const dynamics::State end = dynamics::Propagate(m, a->state, seg.command, seg.duration_s, plan.step_s);
-    r.max_replay_error_m = std::max(r.max_replay_error_m, std::hypot(end.x_m - b->state.x_m, end.y_m - b->state.y_m));
+    const dynamics::State end =
+        dynamics::Propagate(m, a->state, seg.command, seg.duration_s, plan.step_s);
+    r.max_replay_error_m =
+        std::max(r.max_replay_error_m, std::hypot(end.x_m - b->state.x_m, end.y_m - b->state.y_m));
     r.max_replay_heading_error_rad =
-        std::max(r.max_replay_heading_error_rad, std::fabs(WrapAngle(end.heading_rad - b->state.heading_rad)));
+        std::max(r.max_replay_heading_error_rad,
+                 std::fabs(WrapAngle(end.heading_rad - b->state.heading_rad)));
   }
   if (r.max_replay_error_m > options.replay_tolerance_m) r.replay_ok = false;
 
   // Contact, at the simulator's own step along the whole replay from the first sample.
   BoundaryIndex boundaries(2.0);
   boundaries.AddRing(site.pour.outer, 0.0, "the slab edge");
-  for (size_t h = 0; h < site.pour.holes.size(); ++h) boundaries.AddRing(site.pour.holes[h], 0.0, "blockout " + std::to_string(h));
+  for (size_t h = 0; h < site.pour.holes.size(); ++h)
+    boundaries.AddRing(site.pour.holes[h], 0.0, "blockout " + std::to_string(h));
   for (size_t i = 0; i < site.obstacles.size(); ++i) {
     const coverage::Obstacle& o = site.obstacles[i];
     if (o.is_circle()) {
@@ -234,7 +243,8 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan, const 
     poses.push_back({plan.trajectory[i].t_s, st.x_m, st.y_m, st.heading_rad,
                      i < plan.sample_pass.size() ? plan.sample_pass[i] : 0});
   }
-  const coverage::CoverageReport covered = coverage::VerifyCoverage(region.reachable, poses, footprint);
+  const coverage::CoverageReport covered =
+      coverage::VerifyCoverage(region.reachable, poses, footprint);
   r.coverage_ratio = covered.coverage_ratio;
   r.coverage_ok = region.reachable_area_m2 > 0.0;
   for (int k = 0; k < plan.passes; ++k) {

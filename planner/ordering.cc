@@ -83,7 +83,8 @@ void BestWays(CostTable& t, const std::vector<CellWays>& cells, const std::vecto
         continue;
       }
       for (size_t p = 0; p < best[i - 1].size(); ++p) {
-        if (best[i - 1][p] + t.Bound(order[i - 1], static_cast<int>(p), order[i], w) >= best[i][w]) continue;
+        if (best[i - 1][p] + t.Bound(order[i - 1], static_cast<int>(p), order[i], w) >= best[i][w])
+          continue;
         const double c = best[i - 1][p] + t.Hop(order[i - 1], static_cast<int>(p), order[i], w);
         if (c < best[i][w]) {
           best[i][w] = c;
@@ -112,12 +113,14 @@ void BestWays(CostTable& t, const std::vector<CellWays>& cells, const std::vecto
 // Lower bound of the best cost of an order: the layered shortest path on bounds alone.
 double OrderBound(CostTable& t, const std::vector<CellWays>& cells, const std::vector<int>& order) {
   std::vector<double> best;
-  for (int w = 0; w < static_cast<int>(cells[order[0]].entry.size()); ++w) best.push_back(t.Bound(-1, 0, order[0], w));
+  for (int w = 0; w < static_cast<int>(cells[order[0]].entry.size()); ++w)
+    best.push_back(t.Bound(-1, 0, order[0], w));
   for (size_t i = 1; i < order.size(); ++i) {
     std::vector<double> next(cells[order[i]].entry.size(), kInf);
     for (size_t w = 0; w < next.size(); ++w)
       for (size_t p = 0; p < best.size(); ++p)
-        next[w] = std::min(next[w], best[p] + t.Bound(order[i - 1], static_cast<int>(p), order[i], static_cast<int>(w)));
+        next[w] = std::min(next[w], best[p] + t.Bound(order[i - 1], static_cast<int>(p), order[i],
+                                                      static_cast<int>(w)));
     best = next;
   }
   return *std::min_element(best.begin(), best.end());
@@ -185,7 +188,6 @@ Tour ExactTour(CostTable& t, const std::vector<CellWays>& cells, const std::vect
   return tour;
 }
 
-
 Tour HeuristicTour(CostTable& t, const std::vector<CellWays>& cells, std::vector<int> remaining) {
   Tour tour;
   int cell = -1, w = 0;
@@ -223,11 +225,13 @@ Tour HeuristicTour(CostTable& t, const std::vector<CellWays>& cells, std::vector
     improved = false;
     const size_t n = tour.order.size();
     for (size_t i = 0; i < n && !improved; ++i) {
-      for (size_t j = i > kTourMoveWindow ? i - kTourMoveWindow : 0; j < std::min(n, i + kTourMoveWindow + 1) && !improved; ++j) {
+      for (size_t j = i > kTourMoveWindow ? i - kTourMoveWindow : 0;
+           j < std::min(n, i + kTourMoveWindow + 1) && !improved; ++j) {
         if (i == j) continue;
         std::vector<int> order = tour.order;
         if (j > i) {
-          std::reverse(order.begin() + static_cast<long>(i), order.begin() + static_cast<long>(j) + 1);
+          std::reverse(order.begin() + static_cast<long>(i),
+                       order.begin() + static_cast<long>(j) + 1);
         } else {
           const int moved = order[i];
           order.erase(order.begin() + static_cast<long>(i));

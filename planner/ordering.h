@@ -7,7 +7,8 @@
 // Bähnemann et al., "Revisiting Boustrophedon Coverage Path Planning as a Generalized Traveling
 // Salesman Problem" (FSR 2019), with route times as costs: exactly by dynamic programming over
 // subsets for small passes, otherwise by a greedy tour improved by moving a cell or reversing a
-// stretch among its neighbours in the tour (re-choosing every cell's way) until nothing improves. The cost of a hop is given by the caller (real route times).
+// stretch among its neighbours in the tour (re-choosing every cell's way) until nothing improves.
+// The cost of a hop is given by the caller (real route times).
 #pragma once
 
 #include <functional>

@@ -48,7 +48,8 @@ std::vector<CellWay> WaysOf(const std::vector<Lane>& lanes, const coverage::Regi
 // the machine would cross the column at every turn. A strip takes one lane per offset, each the
 // lane that overlaps the strip's previous lane most along the lane direction; lanes in a strip
 // alternate direction. Strips are then ordered like cells (ordering.h).
-std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes, double sweep_angle_rad) {
+std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes,
+                                               double sweep_angle_rad) {
   const double dx = std::cos(sweep_angle_rad), dy = std::sin(sweep_angle_rad);
   struct Placed {
     Lane lane;
@@ -69,7 +70,9 @@ std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes, d
     for (size_t s = 0; s < strips.size(); ++s) {
       const Placed& last = strips[s].back();
       if (p.offset - last.offset < 1e-6) continue;  // one lane per offset in a strip
-      if (p.offset - last.offset > 2.0 * (placed.size() > 1 ? std::fabs(placed[1].offset - placed[0].offset) + 1e-6 : 1.0) &&
+      if (p.offset - last.offset >
+              2.0 * (placed.size() > 1 ? std::fabs(placed[1].offset - placed[0].offset) + 1e-6
+                                       : 1.0) &&
           p.offset - last.offset > 1e-6) {
         // Only the next offset continues a strip.
       }
@@ -120,9 +123,11 @@ std::vector<coverage::TimedPose> PosesOf(const dynamics::Machine& m, const dynam
                                          const std::vector<PlanSegment>& segments, size_t first,
                                          const PlanOptions& options, int pass) {
   std::vector<dynamics::HeldCommand> schedule;
-  for (size_t i = first; i < segments.size(); ++i) schedule.push_back({segments[i].command, segments[i].duration_s});
+  for (size_t i = first; i < segments.size(); ++i)
+    schedule.push_back({segments[i].command, segments[i].duration_s});
   std::vector<coverage::TimedPose> poses;
-  for (const auto& s : dynamics::Simulate(m, start, schedule, {options.step_s, options.sample_period_s}))
+  for (const auto& s :
+       dynamics::Simulate(m, start, schedule, {options.step_s, options.sample_period_s}))
     poses.push_back({s.t_s, s.state.x_m, s.state.y_m, s.state.heading_rad, pass});
   return poses;
 }
@@ -138,7 +143,9 @@ coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Poi
     for (size_t i = 0; i < q.size(); ++i) {
       const coverage::Point2 a = q[i], b = q[(i + 1) % q.size()];
       const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
-      const double t = len2 > 0 ? std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0) : 0.0;
+      const double t =
+          len2 > 0 ? std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0)
+                   : 0.0;
       const coverage::Point2 c{a.x_m + t * dx, a.y_m + t * dy};
       const double d = std::hypot(c.x_m - p.x_m, c.y_m - p.y_m);
       if (d < best_d) {
@@ -174,14 +181,17 @@ bool PlanOptions::IsValid(std::string* error) const {
     return false;
   };
   if (passes < 1 || passes > 32) return fail("passes must be between 1 and 32");
-  if (!std::isfinite(overlap) || overlap < 0.0 || overlap >= 1.0) return fail("overlap must be in [0, 1)");
-  if (sweep_angle_rad && !std::isfinite(*sweep_angle_rad)) return fail("sweep angle must be finite");
+  if (!std::isfinite(overlap) || overlap < 0.0 || overlap >= 1.0)
+    return fail("overlap must be in [0, 1)");
+  if (sweep_angle_rad && !std::isfinite(*sweep_angle_rad))
+    return fail("sweep angle must be finite");
   if (lane_speed_mps && (!std::isfinite(*lane_speed_mps) || !(*lane_speed_mps > 0.0)))
     return fail("lane speed must be a positive number");
   dynamics::SimulationOptions sim{step_s, sample_period_s};
   std::string why;
   if (!sim.IsValid(&why)) return fail(why);
-  if (sample_period_s > 0.1 + 1e-12) return fail("sample_period_s must be at most 0.1 s (contracts.md)");
+  if (sample_period_s > 0.1 + 1e-12)
+    return fail("sample_period_s must be at most 0.1 s (contracts.md)");
   return true;
 }
 
@@ -238,6 +248,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   // coverage's perimeter runs and lane-swath estimate are not used: the trajectory is verified.
   co.perimeter_runs = false;
   co.verify_lanes = false;
+  co.checkpoint = poll;
   plan.coverage = coverage::PlanCoverage(site, footprint, co);
   const coverage::Region& admissible = plan.coverage.region.admissible_centres;
 
@@ -284,7 +295,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   const int pass_count = static_cast<int>(plan.coverage.passes.size());
   for (int k = 0; k < pass_count; ++k) {
     const coverage::PassPlan& pass = plan.coverage.passes[k];
-    report(0.2 + 0.6 * k / pass_count, "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
+    report(0.2 + 0.6 * k / pass_count,
+           "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
     // Group lanes by cell, keeping coverage's order inside a cell.
     std::vector<std::vector<Lane>> by_cell(pass.decomposition.cells.size());
     for (const Lane& l : pass.lanes)
@@ -296,22 +308,26 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     const TourPose here{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
     for (int c = 0; c < static_cast<int>(by_cell.size()); ++c)
       for (const std::vector<Lane>& strip : SplitIntoStrips(by_cell[c], pass.sweep_angle_rad)) {
-      auto cell_ways = WaysOf(strip, admissible);
-      const Route probe = router.Plan({here.x_m, here.y_m, here.heading_rad},
-                                      {cell_ways[0].lanes.front().start.x_m, cell_ways[0].lanes.front().start.y_m, 0.0},
-                                      false);
-      if (!probe.found) {
-        plan.issues.push_back({k, c, CellName(k, c) + " cannot be reached from the machine's position: " + probe.message});
-        continue;
-      }
-      CellWays tw;
-      for (const CellWay& w : cell_ways) {
-        tw.entry.push_back(EntryOf(w));
-        tw.exit.push_back(ExitOf(w));
-      }
-      cell_ids.push_back(c);
-      ways.push_back(std::move(cell_ways));
-      tour_ways.push_back(std::move(tw));
+        auto cell_ways = WaysOf(strip, admissible);
+        const Route probe = router.Plan(
+            {here.x_m, here.y_m, here.heading_rad},
+            {cell_ways[0].lanes.front().start.x_m, cell_ways[0].lanes.front().start.y_m, 0.0},
+            false);
+        if (!probe.found) {
+          plan.issues.push_back(
+              {k, c,
+               CellName(k, c) +
+                   " cannot be reached from the machine's position: " + probe.message});
+          continue;
+        }
+        CellWays tw;
+        for (const CellWay& w : cell_ways) {
+          tw.entry.push_back(EntryOf(w));
+          tw.exit.push_back(ExitOf(w));
+        }
+        cell_ids.push_back(c);
+        ways.push_back(std::move(cell_ways));
+        tour_ways.push_back(std::move(tw));
       }
     std::optional<TourPose> finish;
     if (k + 1 == pass_count && site.exit)
@@ -329,7 +345,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       const Route in = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                                    {first.start.x_m, first.start.y_m, first.heading_rad()}, true);
       if (!in.found) {
-        plan.issues.push_back({k, cell, CellName(k, cell) + ": no route to its first lane: " + in.message});
+        plan.issues.push_back(
+            {k, cell, CellName(k, cell) + ": no route to its first lane: " + in.message});
         continue;
       }
       follow(in, SegmentRole::kTransit, k, v_max);
@@ -345,11 +362,13 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         if (way.link_after[j]) {
           ex.MoveTo({next.start.x_m, next.start.y_m}, lane_speed, SegmentRole::kTurn, k);
         } else {
-          const Route turn = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                         {next.start.x_m, next.start.y_m, next.heading_rad()}, true);
+          const Route turn =
+              router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                          {next.start.x_m, next.start.y_m, next.heading_rad()}, true);
           if (!turn.found) {
-            plan.issues.push_back({k, cell, CellName(k, cell) + ": no way from lane " + std::to_string(j) +
-                                                " to the next: " + turn.message});
+            plan.issues.push_back({k, cell,
+                                   CellName(k, cell) + ": no way from lane " + std::to_string(j) +
+                                       " to the next: " + turn.message});
             break;
           }
           follow(turn, SegmentRole::kTurn, k, lane_speed);
@@ -360,11 +379,16 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // edge square on; where it meets it at a slant a little is left. Verify the pass and send the
     // machine to each patch left, for a full turn in place at the nearest admissible centre.
     for (int round = 0; round < 2; ++round) {
-      const auto poses = PosesOf(machine, pass_start, ex.segments(), pass_first_segment, options, k);
+      poll();
+      const auto poses =
+          PosesOf(machine, pass_start, ex.segments(), pass_first_segment, options, k);
+      poll();
       const coverage::CoverageReport pass_cover =
           coverage::VerifyCoverage(plan.coverage.region.reachable, poses, footprint);
+      poll();
       std::vector<coverage::Point2> targets;
-      const double smallest = pass_cover.coverage_ratio < kMopUpTargetRatio ? kMopUpNoise_m2 : kMopUpPatch_m2;
+      const double smallest =
+          pass_cover.coverage_ratio < kMopUpTargetRatio ? kMopUpNoise_m2 : kMopUpPatch_m2;
       for (const coverage::PolygonWithHoles& patch : pass_cover.uncovered) {
         if (coverage::Area(patch) < smallest) continue;
         coverage::Point2 centre{0, 0};
@@ -381,11 +405,13 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           if (std::hypot(targets[t].x_m - ex.state().x_m, targets[t].y_m - ex.state().y_m) <
               std::hypot(targets[best].x_m - ex.state().x_m, targets[best].y_m - ex.state().y_m))
             best = t;
+        poll();
         const coverage::Point2 target = targets[best];
         targets.erase(targets.begin() + static_cast<long>(best));
         bool near_visited = false;
         for (const auto& v : visited)
-          near_visited |= std::hypot(v.x_m - target.x_m, v.y_m - target.y_m) < 0.5 * footprint.reach_m();
+          near_visited |=
+              std::hypot(v.x_m - target.x_m, v.y_m - target.y_m) < 0.5 * footprint.reach_m();
         if (near_visited) continue;
         const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                                      {target.x_m, target.y_m, 0.0}, false);
@@ -397,12 +423,14 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
   }
   if (site.exit) {
-    const Route out = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                  {site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)},
-                                  site.exit_heading_rad.has_value());
+    const Route out =
+        router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                    {site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)},
+                    site.exit_heading_rad.has_value());
     if (out.found) {
       follow(out, SegmentRole::kTransit, pass_count - 1, v_max);
-      if (site.exit_heading_rad) ex.RotateTo(*site.exit_heading_rad, SegmentRole::kTransit, pass_count - 1);
+      if (site.exit_heading_rad)
+        ex.RotateTo(*site.exit_heading_rad, SegmentRole::kTransit, pass_count - 1);
     } else {
       plan.issues.push_back({pass_count - 1, -1, "the exit cannot be reached: " + out.message});
     }
@@ -422,7 +450,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     size_t seg = 0;
     for (size_t i = 0; i < plan.trajectory.size(); ++i) {
       while (seg + 1 < plan.segments.size() &&
-             plan.trajectory[i].t_s > plan.segments[seg].start_s + plan.segments[seg].duration_s + 1e-9)
+             plan.trajectory[i].t_s >
+                 plan.segments[seg].start_s + plan.segments[seg].duration_s + 1e-9)
         ++seg;
       plan.sample_pass[i] = plan.segments.empty() ? 0 : plan.segments[seg].pass;
     }

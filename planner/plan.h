@@ -40,9 +40,9 @@ struct PlanOptions {
   // Cruise speed on lanes and links; unset: v_max of the machine (the fastest finish the model
   // allows). Finishing passes often run slower.
   std::optional<double> lane_speed_mps;
-  unsigned long long seed = 1;            // for any randomised step (OMPL); same seed, same plan
-  double step_s = 0.01;                   // simulator step
-  double sample_period_s = 0.1;           // trajectory sample spacing (contracts.md: ≤ 0.1 s)
+  unsigned long long seed = 1;   // for any randomised step (OMPL); same seed, same plan
+  double step_s = 0.01;          // simulator step
+  double sample_period_s = 0.1;  // trajectory sample spacing (contracts.md: ≤ 0.1 s)
 
   bool IsValid(std::string* error) const;
 };

@@ -29,7 +29,8 @@ struct Phase {
   Primitive primitive;
 };
 
-State PlayPhases(const dynamics::Machine& m, State s, const std::vector<Phase>& phases, double step_s) {
+State PlayPhases(const dynamics::Machine& m, State s, const std::vector<Phase>& phases,
+                 double step_s) {
   for (const Phase& p : phases) s = dynamics::Propagate(m, s, p.command, p.duration_s, step_s);
   return s;
 }
@@ -38,9 +39,12 @@ State PlayPhases(const dynamics::Machine& m, State s, const std::vector<Phase>& 
 
 const char* SegmentRoleName(SegmentRole role) {
   switch (role) {
-    case SegmentRole::kLane: return "lane";
-    case SegmentRole::kTurn: return "turn";
-    case SegmentRole::kTransit: return "transit";
+    case SegmentRole::kLane:
+      return "lane";
+    case SegmentRole::kTurn:
+      return "turn";
+    case SegmentRole::kTransit:
+      return "transit";
   }
   return "?";
 }
@@ -154,7 +158,8 @@ void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass
   RotateTo(std::atan2(dy, dx), role, pass);
   // Measure again after the rotation (it leaves the centre where it was, to rounding).
   const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
-  Advance(dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad), speed_mps, role, pass);
+  Advance(dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad), speed_mps, role,
+          pass);
 }
 
 }  // namespace trowel::planner

@@ -42,9 +42,19 @@ def parse_args():
 def main():
     args = parse_args()
     sys.path.insert(0, args.stubs)
-    import grpc
-    from google.protobuf import json_format
-    from trowel.v1 import trowel_pb2, trowel_pb2_grpc
+    try:
+        import grpc
+        from google.protobuf import json_format
+    except ImportError as e:
+        print(f"error: {e}: needs Debian's python3-grpcio and python3-protobuf "
+              f"(run with /usr/bin/python3)", file=sys.stderr)
+        return 1
+    try:
+        from trowel.v1 import trowel_pb2, trowel_pb2_grpc
+    except ImportError as e:
+        print(f"error: {e}: no stubs in {args.stubs} (build the trowel_python_stubs target, "
+              f"or give --stubs / TROWEL_PY_STUBS)", file=sys.stderr)
+        return 1
 
     request = trowel_pb2.PlanCoverageRequest()
     with open(args.site) as f:

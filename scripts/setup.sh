@@ -14,7 +14,7 @@ packages=(
   libeigen3-dev libcgal-dev libompl-dev libboost-filesystem-dev libceres-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-grpcio python3-grpc-tools
+  python3 python3-grpcio python3-grpc-tools python3-protobuf
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -107,7 +107,8 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
   options->mutable_passes()->set_value(o.passes);
   options->mutable_overlap()->set_value(Canonical(o.overlap));
   options->mutable_cross_passes()->set_value(o.cross_passes);
-  if (o.sweep_angle_rad) options->mutable_sweep_angle_rad()->set_value(Canonical(*o.sweep_angle_rad));
+  if (o.sweep_angle_rad)
+    options->mutable_sweep_angle_rad()->set_value(Canonical(*o.sweep_angle_rad));
   options->mutable_lane_speed_mps()->set_value(Canonical(plan.lane_speed_mps));
   options->mutable_seed()->set_value(o.seed);
   options->mutable_step_s()->set_value(Canonical(o.step_s));

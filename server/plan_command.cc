@@ -37,8 +37,8 @@ class ProgressBar {
     if (!enabled_) return true;
     const int width = 30, filled = static_cast<int>(std::lround(fraction * width));
     std::fprintf(stderr, "\r[%s%s] %3d%% %-24s", std::string(filled, '#').c_str(),
-                 std::string(width - filled, ' ').c_str(), static_cast<int>(std::lround(fraction * 100)),
-                 stage.c_str());
+                 std::string(width - filled, ' ').c_str(),
+                 static_cast<int>(std::lround(fraction * 100)), stage.c_str());
     std::fflush(stderr);
     drawn_ = true;
     return true;
@@ -62,8 +62,9 @@ void RunPlan(const PlanArgs& a) {
   planner::Plan plan;
   {
     ProgressBar bar;
-    plan = planner::PlanSite(site, machine, options,
-                             [&](double f, const std::string& stage) { return bar.Update(f, stage); });
+    plan = planner::PlanSite(site, machine, options, [&](double f, const std::string& stage) {
+      return bar.Update(f, stage);
+    });
   }
   std::vector<PendingFile> files = {{a.out_json, PlanToJson(plan)}};
   if (!a.out_svg.empty()) files.push_back({a.out_svg, PlanSvg(plan, site)});
@@ -72,14 +73,15 @@ void RunPlan(const PlanArgs& a) {
 
   const planner::PlanMetrics& m = plan.metrics;
   std::printf("planned %s: %d passes, %d lanes, %d turns, %zu segments\n",
-              site.name.empty() ? a.site_path.c_str() : site.name.c_str(), options.passes, m.lane_count,
-              m.turn_count, plan.segments.size());
+              site.name.empty() ? a.site_path.c_str() : site.name.c_str(), options.passes,
+              m.lane_count, m.turn_count, plan.segments.size());
   std::printf("duration %.1f s = %.3f x lower bound %.1f s; path %.1f m\n", m.duration_s,
               m.lower_bound_duration_s > 0 ? m.duration_s / m.lower_bound_duration_s : 0.0,
               m.lower_bound_duration_s, m.path_length_m);
-  std::printf("reachable %.1f of %.1f m2 (edge bands %.1f m2); coverage %.2f %%", m.reachable_area_m2,
-              m.pour_area_m2, m.edge_band_area_m2, 100.0 * m.coverage_ratio);
-  for (const auto& p : m.passes) std::printf(", pass %d %.2f %%", p.pass + 1, 100.0 * p.coverage_ratio);
+  std::printf("reachable %.1f of %.1f m2 (edge bands %.1f m2); coverage %.2f %%",
+              m.reachable_area_m2, m.pour_area_m2, m.edge_band_area_m2, 100.0 * m.coverage_ratio);
+  for (const auto& p : m.passes)
+    std::printf(", pass %d %.2f %%", p.pass + 1, 100.0 * p.coverage_ratio);
   std::printf("\nplanning took %.3f s\n", m.planning_time_s);
   for (const auto& issue : plan.issues) std::printf("not covered: %s\n", issue.message.c_str());
 }
@@ -98,8 +100,8 @@ int RunCheck(const CheckArgs& a) {
   auto verdict = [](bool ok) { return ok ? "ok  " : "FAIL"; };
   std::printf("%s replay: max error %.3g m, %.3g rad over %zu segments\n", verdict(r.replay_ok),
               r.max_replay_error_m, r.max_replay_heading_error_rad, plan.segments.size());
-  std::printf("%s sampling: %zu samples, max spacing %.3f s\n", verdict(r.sampling_ok), plan.trajectory.size(),
-              r.max_sample_spacing_s);
+  std::printf("%s sampling: %zu samples, max spacing %.3f s\n", verdict(r.sampling_ok),
+              plan.trajectory.size(), r.max_sample_spacing_s);
   std::printf("%s contact: %d violations, smallest disc clearance %.4f m\n", verdict(r.contact_ok),
               r.contact_violations, r.min_clearance_m);
   std::printf("%s coverage: %.2f %% overall", verdict(r.coverage_ok), 100.0 * r.coverage_ratio);
@@ -115,13 +117,18 @@ int RunCheck(const CheckArgs& a) {
 
 void AddPlanCommand(CLI::App& app) {
   auto args = std::make_shared<PlanArgs>();
-  CLI::App* cmd = app.add_subcommand("plan", "Plan the finishing of a site; write plan JSON, SVG and GeoJSON");
+  CLI::App* cmd =
+      app.add_subcommand("plan", "Plan the finishing of a site; write plan JSON, SVG and GeoJSON");
   cmd->add_option("site", args->site_path, "Site GeoJSON")->required();
-  cmd->add_option("--machine", args->machine_path, "Machine profile JSON (default: paper-reference)");
+  cmd->add_option("--machine", args->machine_path,
+                  "Machine profile JSON (default: paper-reference)");
   cmd->add_option("--passes", args->passes, "Finishing passes (default 2)");
-  cmd->add_option("--overlap", args->overlap, "Lane overlap as a fraction of the swath (default 0.5)");
-  cmd->add_option("--angle-deg", args->angle_deg, "Lane direction of the first pass (default: best)");
-  cmd->add_option("--lane-speed-mps", args->lane_speed_mps, "Cruise speed on lanes (default: v_max)");
+  cmd->add_option("--overlap", args->overlap,
+                  "Lane overlap as a fraction of the swath (default 0.5)");
+  cmd->add_option("--angle-deg", args->angle_deg,
+                  "Lane direction of the first pass (default: best)");
+  cmd->add_option("--lane-speed-mps", args->lane_speed_mps,
+                  "Cruise speed on lanes (default: v_max)");
   cmd->add_option("--seed", args->seed, "Seed (default 1): same inputs and seed, same plan");
   cmd->add_option("-o,--output", args->out_json, "Output plan JSON")->required();
   cmd->add_option("--svg", args->out_svg, "Output picture");
@@ -131,10 +138,12 @@ void AddPlanCommand(CLI::App& app) {
 
 void AddCheckCommand(CLI::App& app) {
   auto args = std::make_shared<CheckArgs>();
-  CLI::App* cmd = app.add_subcommand("check", "Verify a plan by replaying it: coverage, contact, replay, sampling");
+  CLI::App* cmd = app.add_subcommand(
+      "check", "Verify a plan by replaying it: coverage, contact, replay, sampling");
   cmd->add_option("site", args->site_path, "Site GeoJSON")->required();
   cmd->add_option("plan", args->plan_path, "Plan JSON")->required();
-  cmd->add_option("--min-coverage", args->min_coverage, "Coverage each pass must reach (default 0.995)");
+  cmd->add_option("--min-coverage", args->min_coverage,
+                  "Coverage each pass must reach (default 0.995)");
   cmd->callback([args] {
     const int status = RunCheck(*args);
     if (status != 0) throw CheckFailed(status);

@@ -1,9 +1,9 @@
 #include "server/plan_io.h"
 
-#include <cmath>
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "server/messages.h"
@@ -123,9 +123,12 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
     const v1::TrajectorySample& s = plan.trajectory(i);
     dynamics::Sample sample;
     sample.t_s = finite(s.t_s(), "t_s", where);
-    sample.state = {finite(s.x_m(), "x_m", where),         finite(s.y_m(), "y_m", where),
-                    finite(s.heading_rad(), "heading_rad", where), finite(s.u_mps(), "u_mps", where),
-                    finite(s.w_mps(), "w_mps", where),     finite(s.omega_radps(), "omega_radps", where)};
+    sample.state = {finite(s.x_m(), "x_m", where),
+                    finite(s.y_m(), "y_m", where),
+                    finite(s.heading_rad(), "heading_rad", where),
+                    finite(s.u_mps(), "u_mps", where),
+                    finite(s.w_mps(), "w_mps", where),
+                    finite(s.omega_radps(), "omega_radps", where)};
     if (!record.trajectory.empty() && !(sample.t_s > record.trajectory.back().t_s))
       throw CommandError(source + ": " + where + "time does not increase");
     record.trajectory.push_back(sample);

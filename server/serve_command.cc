@@ -42,8 +42,9 @@ struct ServeArgs {
 };
 
 void RunServe(const ServeArgs& a) {
-  const int threads =
-      a.threads > 0 ? a.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = a.threads > 0
+                          ? a.threads
+                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   if (a.threads < 0) throw CommandError("--threads must be at least 1 (0: one per core)");
   if (!std::isfinite(a.grace_s) || a.grace_s < 0.0)
     throw CommandError("--grace-s must be a number of seconds, 0 or more");
@@ -86,7 +87,8 @@ void RunServe(const ServeArgs& a) {
   if (!grpc_server) throw CommandError("unix:" + a.socket + ": cannot listen on this socket");
   ::chmod(a.socket.c_str(), 0660);
   const auto socket_identity = server::FileIdentity(a.socket);
-  std::printf("trowel serve: listening on unix:%s (%d worker threads)\n", a.socket.c_str(), threads);
+  std::printf("trowel serve: listening on unix:%s (%d worker threads)\n", a.socket.c_str(),
+              threads);
   std::fflush(stdout);
 
   int signal_number = 0;

@@ -1,9 +1,11 @@
 #include "server/service.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <new>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -106,14 +108,16 @@ coverage::Site SiteOf(const std::string& geojson, const ServiceLimits& limits) {
     for (const coverage::Ring& h : o.polygon.holes) vertices += h.points.size();
   }
   if (vertices > limits.max_site_vertices)
-    throw LimitExceeded(Format("site: %.0f vertices; this server takes at most %.0f "
-                               "(trowel serve --max-site-vertices)",
-                               static_cast<double>(vertices), limits.max_site_vertices));
+    throw LimitExceeded(
+        Format("site: %.0f vertices; this server takes at most %.0f "
+               "(trowel serve --max-site-vertices)",
+               static_cast<double>(vertices), limits.max_site_vertices));
   const double area_m2 = coverage::Area(site.pour);
   if (area_m2 > limits.max_site_area_m2)
-    throw LimitExceeded(Format("site: the pour covers %.1f m2; this server plans at most %.1f m2 "
-                               "(trowel serve --max-site-area-m2)",
-                               area_m2, limits.max_site_area_m2));
+    throw LimitExceeded(
+        Format("site: the pour covers %.1f m2; this server plans at most %.1f m2 "
+               "(trowel serve --max-site-area-m2)",
+               area_m2, limits.max_site_area_m2));
   return site;
 }
 
@@ -160,20 +164,50 @@ class ProgressStream {
 
 bool WorkerSlots::Acquire(const std::function<bool()>& stopped) {
   std::unique_lock<std::mutex> lock(mutex_);
-  while (free_ == 0) {
-    if (stopped()) return false;
-    freed_.wait_for(lock, std::chrono::milliseconds(10));
+  if (free_ > 0 && queue_.empty()) {
+    --free_;
+    return true;
   }
-  --free_;
+  Waiter me;
+  queue_.push_back(&me);
+  while (!me.granted) {
+    if (stopped()) {
+      queue_.erase(std::find(queue_.begin(), queue_.end(), &me));
+      return false;
+    }
+    me.wake.wait_for(lock, std::chrono::milliseconds(10));
+  }
   return true;
 }
 
 void WorkerSlots::Release() {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (queue_.empty()) {
     ++free_;
+    return;
   }
-  freed_.notify_one();
+  // Straight to the longest waiter: the slot is never free for a newcomer to take.
+  Waiter* next = queue_.front();
+  queue_.pop_front();
+  next->granted = true;
+  next->wake.notify_one();
+}
+
+std::shared_ptr<const planner::RoutePlanner> RoutePlannerCache::Find(const std::string& key) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto it = entries_.begin(); it != entries_.end(); ++it)
+    if (it->first == key) {
+      entries_.splice(entries_.begin(), entries_, it);
+      return entries_.front().second;
+    }
+  return nullptr;
+}
+
+void RoutePlannerCache::Store(const std::string& key,
+                              std::shared_ptr<const planner::RoutePlanner> planner) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  entries_.emplace_front(key, std::move(planner));
+  if (entries_.size() > capacity_) entries_.pop_back();
 }
 
 PlanningService::PlanningService(const ServiceLimits& limits)
@@ -218,23 +252,36 @@ grpc::Status PlanningService::PlanRoute(grpc::ServerContext* context,
                                         const v1::PlanRouteRequest* request, v1::Route* response) {
   const CallState call(context);
   return Guarded("PlanRoute", call, [&]() -> grpc::Status {
-    const coverage::Site site = SiteOf(request->site_geojson(), limits_);
-    const dynamics::Machine machine =
-        MachineFromMessage(request->machine(), request->has_machine(), "machine");
-    planner::RouteOptions options = planner::RouteOptions::ForMachine(machine);
-    if (request->has_margin_m()) options.margin_m = request->margin_m().value();
-    std::string error;
-    if (!options.IsValid(&error)) throw cli::CommandError(error);
     CheckPose(request->start(), "start");
     CheckPose(request->goal(), "goal");
+    // A planner is determined by the site's text, the profile and the margin: the cache key. A
+    // text found in the cache was read and checked when it was stored.
+    const std::string key = ToJson(request->machine(), false) + '\n' +
+                            std::to_string(request->has_margin_m()) + ' ' +
+                            ToJson(request->margin_m(), false) + '\n' + request->site_geojson();
+    std::shared_ptr<const planner::RoutePlanner> planner = routes_.Find(key);
+    std::optional<coverage::Site> site;
+    dynamics::Machine machine;
+    planner::RouteOptions options;
+    if (!planner) {
+      site = SiteOf(request->site_geojson(), limits_);
+      machine = MachineFromMessage(request->machine(), request->has_machine(), "machine");
+      options = planner::RouteOptions::ForMachine(machine);
+      if (request->has_margin_m()) options.margin_m = request->margin_m().value();
+      std::string error;
+      if (!options.IsValid(&error)) throw cli::CommandError(error);
+    }
 
     const SlotGuard slot(&slots_, call);
     if (!slot.held()) return call.StoppedStatus("PlanRoute");
-    const auto reach = coverage::ReachableRegion(site, planner::CoverageFootprintOf(machine));
-    if (call.Stopped()) return call.StoppedStatus("PlanRoute");
-    const planner::RoutePlanner planner(reach.admissible_centres, options);
-    *response = RouteToMessage(planner.Plan(PoseOf(request->start()), PoseOf(request->goal()),
-                                            request->goal_heading_matters()));
+    if (!planner) {
+      const auto reach = coverage::ReachableRegion(*site, planner::CoverageFootprintOf(machine));
+      if (call.Stopped()) return call.StoppedStatus("PlanRoute");
+      planner = std::make_shared<const planner::RoutePlanner>(reach.admissible_centres, options);
+      routes_.Store(key, planner);
+    }
+    *response = RouteToMessage(planner->Plan(PoseOf(request->start()), PoseOf(request->goal()),
+                                             request->goal_heading_matters()));
     return grpc::Status::OK;
   });
 }
@@ -248,7 +295,8 @@ grpc::Status PlanningService::Simulate(grpc::ServerContext* context,
         MachineFromMessage(request->machine(), request->has_machine(), "machine");
     dynamics::SimulationOptions options;
     if (request->has_step_s()) options.step_s = request->step_s().value();
-    if (request->has_sample_period_s()) options.sample_period_s = request->sample_period_s().value();
+    if (request->has_sample_period_s())
+      options.sample_period_s = request->sample_period_s().value();
     cli::CheckSimulationOptions(options);
     CheckPose(request->start(), "start");
     if (request->commands().empty())
@@ -264,9 +312,10 @@ grpc::Status PlanningService::Simulate(grpc::ServerContext* context,
         throw cli::CommandError(where + "give both omega1_radps and omega2_radps or neither");
       dynamics::HeldCommand held;
       held.duration_s = c.duration_s();
-      held.command = {c.theta1_rad(), c.theta2_rad(),
-                      c.has_omega1_radps() ? c.omega1_radps().value() : machine.disc_speed_radps[0],
-                      c.has_omega2_radps() ? c.omega2_radps().value() : machine.disc_speed_radps[1]};
+      held.command = {
+          c.theta1_rad(), c.theta2_rad(),
+          c.has_omega1_radps() ? c.omega1_radps().value() : machine.disc_speed_radps[0],
+          c.has_omega2_radps() ? c.omega2_radps().value() : machine.disc_speed_radps[1]};
       cli::CheckHeldCommand(machine, held, where);
       steps += std::ceil(held.duration_s / options.step_s);
       samples += std::ceil(held.duration_s / sample_every_s) + 1.0;
@@ -276,9 +325,10 @@ grpc::Status PlanningService::Simulate(grpc::ServerContext* context,
       throw LimitExceeded(Format("commands: %.4g simulator steps; this server takes at most %.4g",
                                  steps, static_cast<double>(limits_.max_simulation_steps)));
     if (samples > static_cast<double>(limits_.max_simulation_samples))
-      throw LimitExceeded(Format("commands: %.4g samples; this server records at most %.4g "
-                                 "(raise sample_period_s)",
-                                 samples, static_cast<double>(limits_.max_simulation_samples)));
+      throw LimitExceeded(
+          Format("commands: %.4g samples; this server records at most %.4g "
+                 "(raise sample_period_s)",
+                 samples, static_cast<double>(limits_.max_simulation_samples)));
 
     const SlotGuard slot(&slots_, call);
     if (!slot.held()) return call.StoppedStatus("Simulate");

@@ -11,10 +11,13 @@
 // burst of clients is queued, not refused, and the machine is not oversubscribed.
 //
 // Deadlines and cancellation: a coverage plan polls, through the planner's progress callback
-// (planner/plan.h, at least every 20 ms inside its loops), whether its call was cancelled (the
-// client went away, the server is shutting down) or its deadline passed, and stops with
-// CANCELLED or DEADLINE_EXCEEDED. Routes and simulations are bounded by the limits below and
-// checked before and after; a calibration (Ceres, no callback) runs to its end.
+// (planner/plan.h: at every stage, and every 20 ms inside the loops of routes and passes),
+// whether its call was cancelled (the client went away, the server is shutting down) or its
+// deadline passed, and stops with CANCELLED or DEADLINE_EXCEEDED. The planner's first stage
+// (coverage::PlanCoverage: cells and lanes) is not polled inside, so a cancel during it waits for
+// its end. A call waiting for a slot gives up as soon as it is cancelled. Routes and simulations
+// are bounded by the limits below and checked before and after; a calibration (Ceres, no
+// callback) runs to its end.
 //
 // Limits keep one call from taking the server down: requests larger than the server's message
 // limit are refused by gRPC itself; sites, simulations and logs larger than the limits here get
@@ -24,9 +27,15 @@
 #include <grpcpp/grpcpp.h>
 
 #include <condition_variable>
+#include <deque>
 #include <functional>
+#include <list>
+#include <memory>
 #include <mutex>
+#include <string>
+#include <utility>
 
+#include "planner/routes.h"
 #include "trowel/v1/trowel.grpc.pb.h"
 
 namespace trowel::server {
@@ -46,7 +55,9 @@ struct ServiceLimits {
   long long max_calibration_samples = 200'000;
 };
 
-// A counting semaphore whose waiters give up when their call does.
+// A counting semaphore that hands slots out first come, first served, and whose waiters give up
+// when their call does. First come, first served keeps the wait of a burst of calls even: with
+// a plain condition variable a late caller may take a freed slot ahead of earlier ones.
 class WorkerSlots {
  public:
   explicit WorkerSlots(int slots) : free_(slots) {}
@@ -55,9 +66,30 @@ class WorkerSlots {
   void Release();
 
  private:
+  struct Waiter {
+    std::condition_variable wake;
+    bool granted = false;
+  };
   std::mutex mutex_;
-  std::condition_variable freed_;
+  std::deque<Waiter*> queue_;  // in arrival order
   int free_;
+};
+
+// The route planners of the last few sites asked about. Building one (the reachable region,
+// then the visibility graph) is most of a route request's time, and a client asking for routes
+// usually asks many on one site.
+class RoutePlannerCache {
+ public:
+  explicit RoutePlannerCache(size_t capacity) : capacity_(capacity) {}
+  // The planner stored under `key`, or null.
+  std::shared_ptr<const planner::RoutePlanner> Find(const std::string& key);
+  void Store(const std::string& key, std::shared_ptr<const planner::RoutePlanner> planner);
+
+ private:
+  std::mutex mutex_;
+  size_t capacity_;
+  // Most recently used first.
+  std::list<std::pair<std::string, std::shared_ptr<const planner::RoutePlanner>>> entries_;
 };
 
 class PlanningService final : public v1::Planning::Service {
@@ -76,6 +108,7 @@ class PlanningService final : public v1::Planning::Service {
  private:
   ServiceLimits limits_;
   WorkerSlots slots_;
+  RoutePlannerCache routes_{8};
 };
 
 }  // namespace trowel::server

@@ -45,7 +45,8 @@ struct SimulateArgs {
 
 // Reads a command schedule: header naming duration_s, theta1_rad, theta2_rad and optionally
 // omega1_radps, omega2_radps (else the profile's disc speeds); one held command per row.
-std::vector<dynamics::HeldCommand> ReadSchedule(const std::string& path, const dynamics::Machine& m) {
+std::vector<dynamics::HeldCommand> ReadSchedule(const std::string& path,
+                                                const dynamics::Machine& m) {
   std::string error;
   const auto table = dynamics::ParseCsv(ReadTextFile(path), path, &error);
   if (!table) throw CommandError(error);
@@ -66,7 +67,8 @@ std::vector<dynamics::HeldCommand> ReadSchedule(const std::string& path, const d
   for (const dynamics::CsvRow& row : table->rows) {
     auto number = [&](int column, double fallback) {
       double value = fallback;
-      if (column >= 0 && !dynamics::CsvNumber(*table, row, column, &value, &error)) throw CommandError(error);
+      if (column >= 0 && !dynamics::CsvNumber(*table, row, column, &value, &error))
+        throw CommandError(error);
       return value;
     };
     dynamics::HeldCommand held;
@@ -86,11 +88,21 @@ std::string Format(double v) {
 }
 
 std::string LogCsv(const std::vector<dynamics::Sample>& samples) {
-  std::string out = "t_s,x_m,y_m,heading_rad,theta1_rad,theta2_rad,omega1_radps,omega2_radps,u_mps,w_mps,omega_radps\n";
+  std::string out =
+      "t_s,x_m,y_m,heading_rad,theta1_rad,theta2_rad,omega1_radps,omega2_radps,u_mps,w_mps,omega_"
+      "radps\n";
   for (const dynamics::Sample& s : samples) {
-    const double fields[] = {s.t_s, s.state.x_m, s.state.y_m, s.state.heading_rad,
-                             s.command.theta1_rad, s.command.theta2_rad, s.command.omega1_radps,
-                             s.command.omega2_radps, s.state.u_mps, s.state.w_mps, s.state.omega_radps};
+    const double fields[] = {s.t_s,
+                             s.state.x_m,
+                             s.state.y_m,
+                             s.state.heading_rad,
+                             s.command.theta1_rad,
+                             s.command.theta2_rad,
+                             s.command.omega1_radps,
+                             s.command.omega2_radps,
+                             s.state.u_mps,
+                             s.state.w_mps,
+                             s.state.omega_radps};
     for (size_t i = 0; i < std::size(fields); ++i) {
       out += Format(fields[i]);
       out += (i + 1 < std::size(fields)) ? ',' : '\n';
@@ -176,7 +188,8 @@ void RunSimulate(const SimulateArgs& a) {
     throw CommandError("give both --theta1-deg and --theta2-deg");
   if (!std::isfinite(a.duration_s) || !(a.duration_s > 0.0))
     throw CommandError("--duration-s must be a positive number");
-  if (a.pose_noise_m < 0.0 || a.heading_noise_deg < 0.0 || !(a.outlier_fraction >= 0.0 && a.outlier_fraction <= 1.0) || a.outlier_m < 0.0)
+  if (a.pose_noise_m < 0.0 || a.heading_noise_deg < 0.0 ||
+      !(a.outlier_fraction >= 0.0 && a.outlier_fraction <= 1.0) || a.outlier_m < 0.0)
     throw CommandError("noise options must be non-negative and --outlier-fraction within [0, 1]");
   dynamics::SimulationOptions options;
   options.step_s = a.step_s;
@@ -215,18 +228,21 @@ void RunSimulate(const SimulateArgs& a) {
   CommitAll(files);
 
   const dynamics::Sample& end = samples.back();
-  std::printf("simulated %.3f s in %zu samples: end pose x = %.4f m, y = %.4f m, heading = %.2f deg; "
-              "u = %.5f m/s, w = %.5f m/s, omega = %.5f rad/s\n",
-              end.t_s, samples.size(), end.state.x_m, end.state.y_m, end.state.heading_rad / kDegree,
-              end.state.u_mps, end.state.w_mps, end.state.omega_radps);
+  std::printf(
+      "simulated %.3f s in %zu samples: end pose x = %.4f m, y = %.4f m, heading = %.2f deg; "
+      "u = %.5f m/s, w = %.5f m/s, omega = %.5f rad/s\n",
+      end.t_s, samples.size(), end.state.x_m, end.state.y_m, end.state.heading_rad / kDegree,
+      end.state.u_mps, end.state.w_mps, end.state.omega_radps);
 }
 
 }  // namespace
 
 void AddSimulateCommand(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
-  CLI::App* cmd = app.add_subcommand("simulate", "Simulate held disc commands; write a log CSV and an SVG");
-  cmd->add_option("--machine", args->machine_path, "Machine profile JSON (default: paper-reference)");
+  CLI::App* cmd =
+      app.add_subcommand("simulate", "Simulate held disc commands; write a log CSV and an SVG");
+  cmd->add_option("--machine", args->machine_path,
+                  "Machine profile JSON (default: paper-reference)");
   cmd->add_option("--theta1-deg", args->theta1_deg, "Left disc tilt, degrees");
   cmd->add_option("--theta2-deg", args->theta2_deg, "Right disc tilt, degrees");
   cmd->add_option("--duration-s", args->duration_s, "How long the tilts are held (default 10)");
@@ -240,9 +256,12 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--start-heading-deg", args->start_heading_deg, "Start heading, CCW from +x");
   cmd->add_option("-o,--output", args->out_csv, "Output log CSV")->required();
   cmd->add_option("--svg", args->out_svg, "Output picture");
-  cmd->add_option("--pose-noise-m", args->pose_noise_m, "Std. dev. of position noise added to the log");
-  cmd->add_option("--heading-noise-deg", args->heading_noise_deg, "Std. dev. of heading noise added to the log");
-  cmd->add_option("--outlier-fraction", args->outlier_fraction, "Fraction of samples given a position outlier");
+  cmd->add_option("--pose-noise-m", args->pose_noise_m,
+                  "Std. dev. of position noise added to the log");
+  cmd->add_option("--heading-noise-deg", args->heading_noise_deg,
+                  "Std. dev. of heading noise added to the log");
+  cmd->add_option("--outlier-fraction", args->outlier_fraction,
+                  "Fraction of samples given a position outlier");
   cmd->add_option("--outlier-m", args->outlier_m, "Size of a position outlier (default 0.5)");
   cmd->add_option("--seed", args->seed, "Seed of the noise generator (default 1)");
   cmd->callback([args] { RunSimulate(*args); });

@@ -12,11 +12,20 @@ std::string Escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -89,8 +98,8 @@ void DrawChart(std::ostringstream& out, const Chart& chart, double x0, double y0
     out << "<line x1=\"" << Num(px(t)) << "\" y1=\"" << Num(top) << "\" x2=\"" << Num(px(t))
         << "\" y2=\"" << Num(bottom) << "\" stroke=\"#eee\"/>\n";
     out << "<text x=\"" << Num(px(t)) << "\" y=\"" << Num(bottom + 14)
-        << "\" font-size=\"10\" text-anchor=\"middle\" font-family=\"sans-serif\">"
-        << TickLabel(t) << "</text>\n";
+        << "\" font-size=\"10\" text-anchor=\"middle\" font-family=\"sans-serif\">" << TickLabel(t)
+        << "</text>\n";
   }
   for (double t = std::ceil(min_y / ys) * ys; t <= max_y + 1e-9 * ys; t += ys) {
     out << "<line x1=\"" << Num(left) << "\" y1=\"" << Num(py(t)) << "\" x2=\"" << Num(right)
@@ -110,13 +119,14 @@ void DrawChart(std::ostringstream& out, const Chart& chart, double x0, double y0
     out << "<polyline fill=\"none\" stroke=\"" << s.colour << "\" stroke-width=\"1.5\""
         << (s.dashed ? " stroke-dasharray=\"5 3\"" : "") << " points=\"";
     for (const Point& p : s.points) {
-      if (std::isfinite(p.x) && std::isfinite(p.y)) out << Num(px(p.x)) << "," << Num(py(p.y)) << " ";
+      if (std::isfinite(p.x) && std::isfinite(p.y))
+        out << Num(px(p.x)) << "," << Num(py(p.y)) << " ";
     }
     out << "\"/>\n";
     const double ly = top + 12 + 16 * row++;
-    out << "<line x1=\"" << Num(right + 10) << "\" y1=\"" << Num(ly) << "\" x2=\"" << Num(right + 30)
-        << "\" y2=\"" << Num(ly) << "\" stroke=\"" << s.colour << "\" stroke-width=\"2\""
-        << (s.dashed ? " stroke-dasharray=\"5 3\"" : "") << "/>\n";
+    out << "<line x1=\"" << Num(right + 10) << "\" y1=\"" << Num(ly) << "\" x2=\""
+        << Num(right + 30) << "\" y2=\"" << Num(ly) << "\" stroke=\"" << s.colour
+        << "\" stroke-width=\"2\"" << (s.dashed ? " stroke-dasharray=\"5 3\"" : "") << "/>\n";
     out << "<text x=\"" << Num(right + 34) << "\" y=\"" << Num(ly + 4)
         << "\" font-size=\"11\" font-family=\"sans-serif\">" << Escape(s.label) << "</text>\n";
   }
@@ -185,19 +195,20 @@ std::string Canvas::Render(const std::string& title) const {
   out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(width_px_) << "\" height=\""
       << Num(height_px) << "\" viewBox=\"0 0 " << Num(width_px_) << " " << Num(height_px)
       << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  out << "<text x=\"" << Num(margin_px_) << "\" y=\"20\" font-size=\"15\" font-family=\"sans-serif\">"
-      << Escape(title) << "</text>\n";
+  out << "<text x=\"" << Num(margin_px_)
+      << "\" y=\"20\" font-size=\"15\" font-family=\"sans-serif\">" << Escape(title) << "</text>\n";
   for (size_t i = 0; i < legend_.size(); ++i) {
     const double y = 36 + 16 * i;
-    out << "<rect x=\"" << Num(margin_px_) << "\" y=\"" << Num(y - 9) << "\" width=\"14\" height=\"10\" fill=\""
-        << legend_[i].second << "\"/><text x=\"" << Num(margin_px_ + 20) << "\" y=\"" << Num(y)
+    out << "<rect x=\"" << Num(margin_px_) << "\" y=\"" << Num(y - 9)
+        << "\" width=\"14\" height=\"10\" fill=\"" << legend_[i].second << "\"/><text x=\""
+        << Num(margin_px_ + 20) << "\" y=\"" << Num(y)
         << "\" font-size=\"11\" font-family=\"sans-serif\">" << Escape(legend_[i].first)
         << "</text>\n";
   }
   for (const Element& e : elements_) {
     if (e.kind == "path") {
-      out << "<path" << StyleAttributes(e.style) << (e.rings.size() > 1 ? " fill-rule=\"evenodd\"" : "")
-          << " d=\"";
+      out << "<path" << StyleAttributes(e.style)
+          << (e.rings.size() > 1 ? " fill-rule=\"evenodd\"" : "") << " d=\"";
       for (const auto& ring : e.rings) {
         for (size_t i = 0; i < ring.size(); ++i) {
           const Point p = px(ring[i]);
@@ -219,8 +230,10 @@ std::string Canvas::Render(const std::string& title) const {
       const Point a = px(e.at);
       const Point b{a.x + e.size * std::cos(e.angle_rad), a.y - e.size * std::sin(e.angle_rad)};
       const double back = e.angle_rad + M_PI;
-      const Point l{b.x + 0.35 * e.size * std::cos(back + 0.4), b.y - 0.35 * e.size * std::sin(back + 0.4)};
-      const Point r{b.x + 0.35 * e.size * std::cos(back - 0.4), b.y - 0.35 * e.size * std::sin(back - 0.4)};
+      const Point l{b.x + 0.35 * e.size * std::cos(back + 0.4),
+                    b.y - 0.35 * e.size * std::sin(back + 0.4)};
+      const Point r{b.x + 0.35 * e.size * std::cos(back - 0.4),
+                    b.y - 0.35 * e.size * std::sin(back - 0.4)};
       out << "<path" << StyleAttributes(e.style) << " d=\"M" << Num(a.x) << " " << Num(a.y) << " L"
           << Num(b.x) << " " << Num(b.y) << " M" << Num(l.x) << " " << Num(l.y) << " L" << Num(b.x)
           << " " << Num(b.y) << " L" << Num(r.x) << " " << Num(r.y) << "\"/>\n";
@@ -230,13 +243,15 @@ std::string Canvas::Render(const std::string& title) const {
   return out.str();
 }
 
-std::string RenderCharts(const std::vector<Chart>& charts, double width_px, double chart_height_px) {
+std::string RenderCharts(const std::vector<Chart>& charts, double width_px,
+                         double chart_height_px) {
   const double height = chart_height_px * charts.size();
   std::ostringstream out;
   out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(width_px) << "\" height=\""
       << Num(height) << "\" viewBox=\"0 0 " << Num(width_px) << " " << Num(height)
       << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  for (size_t i = 0; i < charts.size(); ++i) DrawChart(out, charts[i], 0, i * chart_height_px, width_px, chart_height_px);
+  for (size_t i = 0; i < charts.size(); ++i)
+    DrawChart(out, charts[i], 0, i * chart_height_px, width_px, chart_height_px);
   out << "</svg>\n";
   return out.str();
 }

@@ -48,6 +48,13 @@ void PrepareSocketPath(const std::string& path, bool* removed_stale) {
   if (path.size() >= sizeof(sockaddr_un{}.sun_path))
     throw cli::CommandError("unix:" + path + ": the path is longer than a Unix socket address (" +
                             std::to_string(sizeof(sockaddr_un{}.sun_path) - 1) + " bytes)");
+  // bind() needs to create the file: say so here rather than through gRPC's log.
+  const auto slash = path.rfind('/');
+  const std::string directory =
+      slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  if (::access(directory.c_str(), W_OK | X_OK) != 0)
+    throw cli::CommandError("unix:" + path + ": cannot create a socket in " + directory + ": " +
+                            std::strerror(errno));
   std::string detail;
   switch (ProbeUnixSocket(path, &detail)) {
     case SocketState::kAbsent:
@@ -62,8 +69,8 @@ void PrepareSocketPath(const std::string& path, bool* removed_stale) {
                               detail + "); not starting");
     case SocketState::kStale:
       if (::unlink(path.c_str()) != 0 && errno != ENOENT)
-        throw cli::CommandError("unix:" + path + ": cannot remove the stale socket: " +
-                                std::strerror(errno));
+        throw cli::CommandError("unix:" + path +
+                                ": cannot remove the stale socket: " + std::strerror(errno));
       if (removed_stale) *removed_stale = true;
       return;
   }
@@ -72,7 +79,8 @@ void PrepareSocketPath(const std::string& path, bool* removed_stale) {
 std::pair<unsigned long long, unsigned long long> FileIdentity(const std::string& path) {
   struct stat info {};
   if (::lstat(path.c_str(), &info) != 0) return {0, 0};
-  return {static_cast<unsigned long long>(info.st_dev), static_cast<unsigned long long>(info.st_ino)};
+  return {static_cast<unsigned long long>(info.st_dev),
+          static_cast<unsigned long long>(info.st_ino)};
 }
 
 }  // namespace trowel::server

@@ -25,7 +25,8 @@ SocketState ProbeUnixSocket(const std::string& path, std::string* detail);
 
 // Gets `path` ready to listen on: removes a stale socket file (sets *removed_stale), and throws
 // cli::CommandError, naming the path, if a live server answers on it, if something other than a
-// socket is there, if the path is too long for a Unix socket address, or if it cannot tell.
+// socket is there, if the path is too long for a Unix socket address, if its directory is
+// missing or not writable, or if it cannot tell.
 void PrepareSocketPath(const std::string& path, bool* removed_stale);
 
 // Identity of the file at `path` (device, inode), {0, 0} when absent: the socket is removed on

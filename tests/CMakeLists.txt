@@ -9,14 +9,20 @@ target_compile_definitions(trowel_test_support PUBLIC
   TROWEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 trowel_target_warnings(trowel_test_support)
 
-# trowel_add_test(NAME SOURCES a.cc b.cc LIBS lib1 lib2)
+# trowel_add_test(NAME [SERIAL] SOURCES a.cc b.cc LIBS lib1 lib2)
+# SERIAL: the tests measure latencies (cancellation within 200 ms), so they run alone rather than
+# beside another test on the 2-core CI machine.
 function(trowel_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} trowel_test_support GTest::gtest_main)
   add_dependencies(${name} trowel)
   trowel_target_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+  if(T_SERIAL)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
 
 add_subdirectory(dynamics)

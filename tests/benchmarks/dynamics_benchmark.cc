@@ -15,7 +15,8 @@ void BM_PropagateArc(benchmark::State& state) {
     const State end = Propagate(m, State{}, arc, 0.01 * static_cast<double>(steps));
     benchmark::DoNotOptimize(end);
   }
-  state.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(static_cast<double>(steps), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_PropagateArc)->Arg(1000)->Arg(100000);
 
@@ -31,7 +32,8 @@ void BM_SimulateRecorded(benchmark::State& state) {
     auto samples = Simulate(m, State{}, schedule, {});
     benchmark::DoNotOptimize(samples.data());
   }
-  state.counters["steps_per_s"] = benchmark::Counter(10000.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(10000.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_SimulateRecorded);
 

@@ -12,7 +12,8 @@ namespace {
 
 coverage::Site Bay() {
   std::string error;
-  auto site = coverage::ReadSiteFile(std::string(TROWEL_SOURCE_DIR) + "/maps/warehouse_bay.geojson", &error);
+  auto site = coverage::ReadSiteFile(std::string(TROWEL_SOURCE_DIR) + "/maps/warehouse_bay.geojson",
+                                     &error);
   if (!site) throw std::runtime_error(error);
   return *site;
 }

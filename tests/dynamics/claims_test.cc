@@ -68,7 +68,9 @@ TEST(PaperClaims, RotationRateRisesWithTilt) {
     const double th = deg * kDeg;
     const State s = Saturated(At(th, th, kPi));
     EXPECT_NEAR(s.u_mps, 0.0, 1e-12);
-    EXPECT_NEAR(std::fabs(s.omega_radps), SaturationSpeed(Machine{}, th, kPi) / 0.45, 1e-4 * std::fabs(s.omega_radps)) << deg;
+    EXPECT_NEAR(std::fabs(s.omega_radps), SaturationSpeed(Machine{}, th, kPi) / 0.45,
+                1e-4 * std::fabs(s.omega_radps))
+        << deg;
     EXPECT_GT(std::fabs(s.omega_radps), previous) << deg;
     previous = std::fabs(s.omega_radps);
   }
@@ -86,8 +88,9 @@ TEST(PaperClaims, ArcRadiusMovesMonotonicallyBetweenLineAndRotation) {
       const DiscCommand c = At(th1, th2, kPi);
       const SteadyMotion steady = SteadyStateOf(Machine{}, c);
       const State s = Saturated(c);
-      const double simulated = std::fabs(s.omega_radps) < 1e-12 ? INFINITY
-                                                                : std::hypot(s.u_mps, s.w_mps) / std::fabs(s.omega_radps);
+      const double simulated = std::fabs(s.omega_radps) < 1e-12
+                                   ? INFINITY
+                                   : std::hypot(s.u_mps, s.w_mps) / std::fabs(s.omega_radps);
       if (k == 0) {
         EXPECT_EQ(steady.primitive, Primitive::kLine);
         EXPECT_NEAR(s.omega_radps, 0.0, 1e-12);
@@ -117,7 +120,8 @@ TEST(PaperClaims, ArcRadiusMovesMonotonicallyBetweenLineAndRotation) {
 // These are asserted as measured so a change to the model that alters them shows up here.
 TEST(PaperClaims, LowerDiscSpeedEffects) {
   const std::vector<double> spins = {0.25 * kPi, 0.5 * kPi, 0.75 * kPi, kPi};
-  for (const auto& arc : std::vector<std::pair<double, double>>{{-1.5, -3.0}, {1.0, -3.0}, {-0.5, -2.0}}) {
+  for (const auto& arc :
+       std::vector<std::pair<double, double>>{{-1.5, -3.0}, {1.0, -3.0}, {-0.5, -2.0}}) {
     State previous_arc;
     double previous_line = 0.0, previous_rotation = 0.0, previous_radius = INFINITY;
     double steady_radius = 0.0;
@@ -131,14 +135,18 @@ TEST(PaperClaims, LowerDiscSpeedEffects) {
       const double radius = speed / std::fabs(s.omega_radps);
       const SteadyMotion steady = SteadyStateOf(Machine{}, c);
       if (i == 0) steady_radius = steady.radius_m;
-      EXPECT_NEAR(steady.radius_m, steady_radius, 1e-9 * std::fabs(steady_radius)) << "steady arc radius is independent of disc speed";
+      EXPECT_NEAR(steady.radius_m, steady_radius, 1e-9 * std::fabs(steady_radius))
+          << "steady arc radius is independent of disc speed";
       if (i > 0) {
         // Rising disc speed (so, read backwards, lowering it):
         EXPECT_GT(line, previous_line);
         EXPECT_GT(rotation, previous_rotation);
-        EXPECT_GT(speed, std::hypot(previous_arc.u_mps, previous_arc.w_mps)) << arc.first << " deg at " << spin;
-        EXPECT_GT(std::fabs(s.omega_radps), std::fabs(previous_arc.omega_radps)) << "arc angular velocity";
-        EXPECT_LT(radius, previous_radius) << "simulated arc radius shrinks as disc speed rises, " << arc.first << " deg at " << spin;
+        EXPECT_GT(speed, std::hypot(previous_arc.u_mps, previous_arc.w_mps))
+            << arc.first << " deg at " << spin;
+        EXPECT_GT(std::fabs(s.omega_radps), std::fabs(previous_arc.omega_radps))
+            << "arc angular velocity";
+        EXPECT_LT(radius, previous_radius) << "simulated arc radius shrinks as disc speed rises, "
+                                           << arc.first << " deg at " << spin;
       }
       previous_line = line;
       previous_rotation = rotation;

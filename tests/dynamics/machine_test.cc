@@ -61,7 +61,8 @@ TEST(MachineErrors, NotJsonOrNotAnObject) {
 }
 
 TEST(MachineErrors, MissingKey) {
-  EXPECT_EQ(ParseError([](json& d) { d.erase("mass_kg"); }), "machine profile key \"mass_kg\": missing");
+  EXPECT_EQ(ParseError([](json& d) { d.erase("mass_kg"); }),
+            "machine profile key \"mass_kg\": missing");
   EXPECT_EQ(ParseError([](json& d) { d["mortar"].erase("friction"); }),
             "machine profile key \"mortar.friction\": missing");
   EXPECT_EQ(ParseError([](json& d) { d.erase("yaw_inertia_kg_m2"); }),
@@ -69,7 +70,8 @@ TEST(MachineErrors, MissingKey) {
 }
 
 TEST(MachineErrors, UnknownKey) {
-  EXPECT_EQ(ParseError([](json& d) { d["mass_lb"] = 700; }), "machine profile key \"mass_lb\": unknown key");
+  EXPECT_EQ(ParseError([](json& d) { d["mass_lb"] = 700; }),
+            "machine profile key \"mass_lb\": unknown key");
   EXPECT_EQ(ParseError([](json& d) { d["mortar"]["stifness_n_per_m3"] = 1; }),
             "machine profile key \"mortar.stifness_n_per_m3\": unknown key");
 }
@@ -77,8 +79,9 @@ TEST(MachineErrors, UnknownKey) {
 TEST(MachineErrors, WrongType) {
   EXPECT_EQ(ParseError([](json& d) { d["mass_kg"] = "heavy"; }),
             "machine profile key \"mass_kg\": must be a number, got string");
-  EXPECT_EQ(ParseError([](json& d) { d["disc_speed_radps"] = {3.0}; }),
-            "machine profile key \"disc_speed_radps\": must be an array of two numbers [left, right]");
+  EXPECT_EQ(
+      ParseError([](json& d) { d["disc_speed_radps"] = {3.0}; }),
+      "machine profile key \"disc_speed_radps\": must be an array of two numbers [left, right]");
 }
 
 TEST(MachineErrors, NonFiniteNumber) {
@@ -89,12 +92,16 @@ TEST(MachineErrors, NonFiniteNumber) {
   text.replace(at, 16, "\"mass_kg\": 1e999");
   std::string error;
   EXPECT_FALSE(ParseMachineJson(text, &error));
-  EXPECT_EQ(error, "machine profile key \"mass_kg\": must be a finite number, got one too large for a double");
+  EXPECT_EQ(
+      error,
+      "machine profile key \"mass_kg\": must be a finite number, got one too large for a double");
   // The key path reaches into the mortar object too.
   text = MachineToJson(Machine{});
   text.replace(text.find("\"friction\": 0.3"), 15, "\"friction\": -2e400");
   EXPECT_FALSE(ParseMachineJson(text, &error));
-  EXPECT_EQ(error, "machine profile key \"mortar.friction\": must be a finite number, got one too large for a double");
+  EXPECT_EQ(error,
+            "machine profile key \"mortar.friction\": must be a finite number, got one too large "
+            "for a double");
   // NaN is not JSON at all.
   EXPECT_FALSE(ParseMachineJson("{\"mass_kg\": NaN}", &error));
   EXPECT_EQ(error.rfind("machine profile is not valid JSON: ", 0), 0u) << error;
@@ -119,30 +126,43 @@ TEST(MachineErrors, NonPositiveMassRadiiInertia) {
 
 TEST(MachineErrors, InnerRadiusNotBelowOuter) {
   EXPECT_EQ(ParseError([](json& d) { d["ring_inner_radius_m"] = 0.45; }),
-            "machine profile key \"ring_inner_radius_m\": must be smaller than ring_outer_radius_m (0.45 >= 0.45)");
+            "machine profile key \"ring_inner_radius_m\": must be smaller than ring_outer_radius_m "
+            "(0.45 >= 0.45)");
   EXPECT_EQ(ParseError([](json& d) { d["ring_inner_radius_m"] = 0.5; }),
-            "machine profile key \"ring_inner_radius_m\": must be smaller than ring_outer_radius_m (0.5 >= 0.45)");
+            "machine profile key \"ring_inner_radius_m\": must be smaller than ring_outer_radius_m "
+            "(0.5 >= 0.45)");
 }
 
 TEST(MachineErrors, TiltLimitAtOrBeyondModelLimit) {
   const double theta_max = MaxModelTilt(Machine{}, 1.4e5);
   const std::string error = ParseError([&](json& d) { d["tilt_limit_rad"] = theta_max; });
-  EXPECT_EQ(error.rfind("machine profile key \"tilt_limit_rad\": must be below the model's limit theta_max = 0.087973 rad (5.04048 deg) for this mortar", 0), 0u) << error;
+  EXPECT_EQ(error.rfind("machine profile key \"tilt_limit_rad\": must be below the model's limit "
+                        "theta_max = 0.087973 rad (5.04048 deg) for this mortar",
+                        0),
+            0u)
+      << error;
   // A stiffer mortar sinks less, so the same push-rod limit becomes impossible.
   const std::string stiff = ParseError([](json& d) { d["mortar"]["stiffness_n_per_m3"] = 4e5; });
   EXPECT_NE(stiff.find("tilt_limit_rad"), std::string::npos) << stiff;
 }
 
 TEST(MachineErrors, DiscSpeedsOfEqualSignOrZero) {
-  EXPECT_EQ(ParseError([](json& d) { d["disc_speed_radps"] = {3.0, 3.0}; }),
-            "machine profile key \"disc_speed_radps\": the two discs must counter-rotate (speeds of opposite sign), got 3 and 3");
-  EXPECT_EQ(ParseError([](json& d) { d["disc_speed_radps"] = {0.0, -3.0}; }),
-            "machine profile key \"disc_speed_radps\": disc speeds must not be zero (a still disc does not drive)");
+  EXPECT_EQ(ParseError([](json& d) {
+              d["disc_speed_radps"] = {3.0, 3.0};
+            }),
+            "machine profile key \"disc_speed_radps\": the two discs must counter-rotate (speeds "
+            "of opposite sign), got 3 and 3");
+  EXPECT_EQ(ParseError([](json& d) {
+              d["disc_speed_radps"] = {0.0, -3.0};
+            }),
+            "machine profile key \"disc_speed_radps\": disc speeds must not be zero (a still disc "
+            "does not drive)");
 }
 
 TEST(MachineErrors, StickRatioAboveOne) {
   EXPECT_EQ(ParseError([](json& d) { d["mortar"]["stick_ratio"] = 1.5; }),
-            "machine profile key \"mortar.stick_ratio\": must not exceed 1 (stick zone inside the contact), got 1.5");
+            "machine profile key \"mortar.stick_ratio\": must not exceed 1 (stick zone inside the "
+            "contact), got 1.5");
 }
 
 TEST(MachineErrors, FileThatCannotBeOpened) {

@@ -58,7 +58,8 @@ TEST(ModelCrossCheck, StraightLine) {
   for (size_t i = 1; i < samples.size(); ++i) {
     if (samples[i].state.u_mps > target) {
       const double u0 = samples[i - 1].state.u_mps, u1 = samples[i].state.u_mps;
-      crossing = samples[i - 1].t_s + (target - u0) / (u1 - u0) * (samples[i].t_s - samples[i - 1].t_s);
+      crossing =
+          samples[i - 1].t_s + (target - u0) / (u1 - u0) * (samples[i].t_s - samples[i - 1].t_s);
       break;
     }
   }

@@ -30,12 +30,13 @@ double LastValue(const dynamics::CsvTable& t, const std::string& column) {
 
 TEST(SimulateCli, PaperStraightLineWritesLogAndPicture) {
   TempDir dir;
-  const auto r = RunTrowel({"simulate", "--theta1-deg", "3", "--theta2-deg", "-3", "-o", dir.File("line.csv"),
-                            "--svg", dir.File("line.svg")});
+  const auto r = RunTrowel({"simulate", "--theta1-deg", "3", "--theta2-deg", "-3", "-o",
+                            dir.File("line.csv"), "--svg", dir.File("line.svg")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto log = ReadLog(dir.File("line.csv"));
-  const std::vector<std::string> header = {"t_s", "x_m", "y_m", "heading_rad", "theta1_rad", "theta2_rad",
-                                           "omega1_radps", "omega2_radps", "u_mps", "w_mps", "omega_radps"};
+  const std::vector<std::string> header = {
+      "t_s",          "x_m",          "y_m",   "heading_rad", "theta1_rad", "theta2_rad",
+      "omega1_radps", "omega2_radps", "u_mps", "w_mps",       "omega_radps"};
   EXPECT_EQ(log.header, header);
   ASSERT_EQ(log.rows.size(), 1001u);
   EXPECT_NEAR(LastValue(log, "t_s"), 10.0, 1e-9);
@@ -56,9 +57,9 @@ TEST(SimulateCli, ScheduleMachineStartAndSampling) {
   dir.Write("machine.json", dynamics::MachineToJson(m));
   dir.Write("schedule.csv",
             "duration_s,theta1_rad,theta2_rad\n1.05,0.05,-0.05\n2,0.03,0.03\n0.95,-0.02,-0.05\n");
-  const auto r = RunTrowel({"simulate", "--machine", dir.File("machine.json"), "--commands", dir.File("schedule.csv"),
-                            "--sample-period-s", "0.1", "--start-x-m", "2", "--start-heading-deg", "90",
-                            "-o", dir.File("run.csv")});
+  const auto r = RunTrowel({"simulate", "--machine", dir.File("machine.json"), "--commands",
+                            dir.File("schedule.csv"), "--sample-period-s", "0.1", "--start-x-m",
+                            "2", "--start-heading-deg", "90", "-o", dir.File("run.csv")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto log = ReadLog(dir.File("run.csv"));
   // 0, 0.1, … with the boundaries at 1.05 and 3.05 added: 41 regular samples + 1 boundary.
@@ -73,9 +74,10 @@ TEST(SimulateCli, ScheduleMachineStartAndSampling) {
 TEST(SimulateCli, NoiseIsSeededAndOnlyTouchesThePose) {
   TempDir dir;
   auto run = [&](const std::string& name, const std::string& seed) {
-    const auto r = RunTrowel({"simulate", "--theta1-deg", "2", "--theta2-deg", "-1", "--duration-s", "5",
-                              "--sample-period-s", "0.1", "--pose-noise-m", "0.01", "--heading-noise-deg", "1",
-                              "--outlier-fraction", "0.05", "--seed", seed, "-o", dir.File(name)});
+    const auto r =
+        RunTrowel({"simulate", "--theta1-deg", "2", "--theta2-deg", "-1", "--duration-s", "5",
+                   "--sample-period-s", "0.1", "--pose-noise-m", "0.01", "--heading-noise-deg", "1",
+                   "--outlier-fraction", "0.05", "--seed", seed, "-o", dir.File(name)});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return ReadLog(dir.File(name));
   };
@@ -83,7 +85,8 @@ TEST(SimulateCli, NoiseIsSeededAndOnlyTouchesThePose) {
   EXPECT_EQ(ReadFile(dir.File("a.csv")), ReadFile(dir.File("b.csv")));
   EXPECT_NE(ReadFile(dir.File("a.csv")), ReadFile(dir.File("c.csv")));
   ASSERT_TRUE(RunTrowel({"simulate", "--theta1-deg", "2", "--theta2-deg", "-1", "--duration-s", "5",
-                         "--sample-period-s", "0.1", "-o", dir.File("clean.csv")}).exit_code == 0);
+                         "--sample-period-s", "0.1", "-o", dir.File("clean.csv")})
+                  .exit_code == 0);
   const auto clean = ReadLog(dir.File("clean.csv"));
   int outliers = 0;
   for (size_t i = 0; i < clean.rows.size(); ++i) {
@@ -136,31 +139,56 @@ TEST_P(SimulateCliBadInput, OneLineNonZeroExitNoOutput) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, SimulateCliBadInput,
     ::testing::Values(
-        BadCase{"TiltBeyondLimit", {"simulate", "--theta1-deg", "4", "--theta2-deg", "-3", "-o", "{dir}/o.csv", "--svg", "{dir}/o.svg"},
-                "theta1_rad = 0.0698132 rad (4 deg) exceeds the push-rod tilt limit of 0.0610865 rad (3.5 deg)"},
-        BadCase{"TiltBeyondModel", {"simulate", "--theta1-deg", "0", "--theta2-deg", "-6", "-o", "{dir}/o.csv"},
-                "theta2_rad = -0.10472 rad (-6 deg) exceeds the push-rod tilt limit of 0.0610865 rad (3.5 deg)"},
-        BadCase{"NanTilt", {"simulate", "--theta1-deg", "nan", "--theta2-deg", "0", "-o", "{dir}/o.csv"},
+        BadCase{"TiltBeyondLimit",
+                {"simulate", "--theta1-deg", "4", "--theta2-deg", "-3", "-o", "{dir}/o.csv",
+                 "--svg", "{dir}/o.svg"},
+                "theta1_rad = 0.0698132 rad (4 deg) exceeds the push-rod tilt limit of 0.0610865 "
+                "rad (3.5 deg)"},
+        BadCase{"TiltBeyondModel",
+                {"simulate", "--theta1-deg", "0", "--theta2-deg", "-6", "-o", "{dir}/o.csv"},
+                "theta2_rad = -0.10472 rad (-6 deg) exceeds the push-rod tilt limit of 0.0610865 "
+                "rad (3.5 deg)"},
+        BadCase{"NanTilt",
+                {"simulate", "--theta1-deg", "nan", "--theta2-deg", "0", "-o", "{dir}/o.csv"},
                 "theta1_rad must be a finite number"},
-        BadCase{"BadMachine", {"simulate", "--machine", "{dir}/bad_machine.json", "--theta1-deg", "1", "--theta2-deg", "-1", "-o", "{dir}/o.csv"},
-                "{dir}/bad_machine.json: machine profile key \"mass_kg\": must be greater than 0, got -1"},
-        BadCase{"MissingMachine", {"simulate", "--machine", "{dir}/none.json", "--theta1-deg", "1", "--theta2-deg", "-1", "-o", "{dir}/o.csv"},
+        BadCase{"BadMachine",
+                {"simulate", "--machine", "{dir}/bad_machine.json", "--theta1-deg", "1",
+                 "--theta2-deg", "-1", "-o", "{dir}/o.csv"},
+                "{dir}/bad_machine.json: machine profile key \"mass_kg\": must be greater than 0, "
+                "got -1"},
+        BadCase{"MissingMachine",
+                {"simulate", "--machine", "{dir}/none.json", "--theta1-deg", "1", "--theta2-deg",
+                 "-1", "-o", "{dir}/o.csv"},
                 "{dir}/none.json: cannot open machine profile"},
-        BadCase{"TextInSchedule", {"simulate", "--commands", "{dir}/bad_schedule.csv", "-o", "{dir}/o.csv"},
+        BadCase{"TextInSchedule",
+                {"simulate", "--commands", "{dir}/bad_schedule.csv", "-o", "{dir}/o.csv"},
                 "{dir}/bad_schedule.csv line 3, column theta1_rad: 'abc' is not a number"},
-        BadCase{"SteepSchedule", {"simulate", "--commands", "{dir}/steep_schedule.csv", "-o", "{dir}/o.csv"},
-                "{dir}/steep_schedule.csv line 3: theta1_rad = 0.07 rad (4.0107 deg) exceeds the push-rod tilt limit of 0.0610865 rad (3.5 deg)"},
-        BadCase{"ScheduleMissingColumn", {"simulate", "--commands", "{dir}/no_theta2.csv", "-o", "{dir}/o.csv"},
+        BadCase{"SteepSchedule",
+                {"simulate", "--commands", "{dir}/steep_schedule.csv", "-o", "{dir}/o.csv"},
+                "{dir}/steep_schedule.csv line 3: theta1_rad = 0.07 rad (4.0107 deg) exceeds the "
+                "push-rod tilt limit of 0.0610865 rad (3.5 deg)"},
+        BadCase{"ScheduleMissingColumn",
+                {"simulate", "--commands", "{dir}/no_theta2.csv", "-o", "{dir}/o.csv"},
                 "{dir}/no_theta2.csv: missing column theta2_rad"},
-        BadCase{"BothModes", {"simulate", "--commands", "{dir}/bad_schedule.csv", "--theta1-deg", "1", "--theta2-deg", "1", "-o", "{dir}/o.csv"},
+        BadCase{"BothModes",
+                {"simulate", "--commands", "{dir}/bad_schedule.csv", "--theta1-deg", "1",
+                 "--theta2-deg", "1", "-o", "{dir}/o.csv"},
                 "give either --theta1-deg/--theta2-deg or --commands, not both"},
-        BadCase{"OneTilt", {"simulate", "--theta1-deg", "1", "-o", "{dir}/o.csv"}, "give both --theta1-deg and --theta2-deg"},
-        BadCase{"NegativeDuration", {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "--duration-s", "-2", "-o", "{dir}/o.csv"},
+        BadCase{"OneTilt",
+                {"simulate", "--theta1-deg", "1", "-o", "{dir}/o.csv"},
+                "give both --theta1-deg and --theta2-deg"},
+        BadCase{"NegativeDuration",
+                {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "--duration-s", "-2", "-o",
+                 "{dir}/o.csv"},
                 "--duration-s must be a positive number"},
-        BadCase{"BadSamplePeriod", {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "--sample-period-s", "0.015", "-o", "{dir}/o.csv"},
+        BadCase{"BadSamplePeriod",
+                {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "--sample-period-s",
+                 "0.015", "-o", "{dir}/o.csv"},
                 "--step-s/--sample-period-s: sample_period_s must be a whole multiple of step_s"},
-        BadCase{"UnwritableOutput", {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "-o", "{dir}/missing/o.csv"},
-                "{dir}/missing/o.csv: cannot open file for writing"}),
+        BadCase{
+            "UnwritableOutput",
+            {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "-o", "{dir}/missing/o.csv"},
+            "{dir}/missing/o.csv: cannot open file for writing"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
 
 }  // namespace

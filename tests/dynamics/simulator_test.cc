@@ -107,7 +107,9 @@ TEST(Simulator, RejectsBadScheduleAndOptions) {
     Simulate(m, State{}, {{Tilts(3, -3), 1.0}, {Tilts(5, -3), 1.0}}, {});
     FAIL() << "an impossible tilt was simulated";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "segment 1: theta1_rad = 0.0872665 rad (5 deg) exceeds the push-rod tilt limit of 0.0610865 rad (3.5 deg)");
+    EXPECT_STREQ(e.what(),
+                 "segment 1: theta1_rad = 0.0872665 rad (5 deg) exceeds the push-rod tilt limit of "
+                 "0.0610865 rad (3.5 deg)");
   }
   try {
     Simulate(m, State{}, {{Tilts(3, -3), -1.0}}, {});

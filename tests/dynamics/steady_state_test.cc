@@ -80,7 +80,9 @@ TEST(Allocation, OutsideTheDiamondIsAnError) {
   const Machine m;
   std::string error;
   EXPECT_FALSE(Allocate(m, 1.2, 0.0, &error));
-  EXPECT_EQ(error, "cannot hold u = 1.2 m/s, omega = 0 rad/s: outside the reachable diamond |u| + L*|omega| <= v_max = 1.1289 m/s (L = 0.45 m)");
+  EXPECT_EQ(error,
+            "cannot hold u = 1.2 m/s, omega = 0 rad/s: outside the reachable diamond |u| + "
+            "L*|omega| <= v_max = 1.1289 m/s (L = 0.45 m)");
   EXPECT_FALSE(Allocate(m, 0.6, 1.5, &error));
   EXPECT_NE(error.find("outside the reachable diamond"), std::string::npos);
   EXPECT_FALSE(Allocate(m, std::nan(""), 0.0, &error));
@@ -102,7 +104,9 @@ TEST(ValidateCommand, NamesTheOffendingField) {
   std::string error;
   EXPECT_TRUE(ValidateCommand(m, {3 * kDeg, -3 * kDeg, kPi, -kPi}, &error)) << error;
   EXPECT_FALSE(ValidateCommand(m, {4 * kDeg, -3 * kDeg, kPi, -kPi}, &error));
-  EXPECT_EQ(error, "theta1_rad = 0.0698132 rad (4 deg) exceeds the push-rod tilt limit of 0.0610865 rad (3.5 deg)");
+  EXPECT_EQ(error,
+            "theta1_rad = 0.0698132 rad (4 deg) exceeds the push-rod tilt limit of 0.0610865 rad "
+            "(3.5 deg)");
   EXPECT_FALSE(ValidateCommand(m, {0.0, -0.2, kPi, -kPi}, &error));
   EXPECT_EQ(error.rfind("theta2_rad = -0.2 rad", 0), 0u) << error;
   EXPECT_FALSE(ValidateCommand(m, {std::nan(""), 0.0, kPi, -kPi}, &error));

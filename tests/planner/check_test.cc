@@ -10,7 +10,8 @@ namespace trowel::planner {
 namespace {
 
 PlanRecord RecordOf(const Plan& plan) {
-  return {plan.machine, plan.options.step_s, plan.options.passes, plan.segments, plan.trajectory, plan.sample_pass};
+  return {plan.machine,  plan.options.step_s, plan.options.passes,
+          plan.segments, plan.trajectory,     plan.sample_pass};
 }
 
 class CheckTest : public ::testing::Test {
@@ -55,7 +56,8 @@ TEST_F(CheckTest, AnImpossibleTiltFailsReplay) {
   record.segments[3].command.theta2_rad = 0.2;
   const CheckReport r = CheckPlan(*site_, record);
   EXPECT_FALSE(r.replay_ok);
-  EXPECT_NE(r.first_violation.find("exceeds the push-rod tilt limit"), std::string::npos) << r.first_violation;
+  EXPECT_NE(r.first_violation.find("exceeds the push-rod tilt limit"), std::string::npos)
+      << r.first_violation;
 }
 
 TEST_F(CheckTest, SparseSamplesFail) {

@@ -10,7 +10,9 @@ namespace trowel::planner {
 namespace {
 
 // Euclidean hops: a stand-in cost with a known brute-force optimum.
-double Euclid(const TourPose& a, const TourPose& b) { return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m); }
+double Euclid(const TourPose& a, const TourPose& b) {
+  return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
+}
 
 std::vector<CellWays> RandomCells(int n, std::mt19937& random) {
   std::uniform_real_distribution<double> where(0.0, 50.0), size(1.0, 6.0);
@@ -29,22 +31,28 @@ std::vector<CellWays> RandomCells(int n, std::mt19937& random) {
   return cells;
 }
 
+// Best cost of visiting cells in a fixed order, ways chosen optimally (layered shortest path).
+double OrderCost(const TourPose& start, const std::vector<CellWays>& cells,
+                 const std::vector<int>& order) {
+  std::vector<double> cost(4);
+  for (int w = 0; w < 4; ++w) cost[w] = Euclid(start, cells[order[0]].entry[w]);
+  for (size_t i = 1; i < order.size(); ++i) {
+    std::vector<double> next(4, INFINITY);
+    for (int w = 0; w < 4; ++w)
+      for (int p = 0; p < 4; ++p)
+        next[w] = std::min(next[w],
+                           cost[p] + Euclid(cells[order[i - 1]].exit[p], cells[order[i]].entry[w]));
+    cost = next;
+  }
+  return *std::min_element(cost.begin(), cost.end());
+}
+
 double BruteForce(const TourPose& start, const std::vector<CellWays>& cells) {
   std::vector<int> order(cells.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   double best = INFINITY;
   do {
-    // Ways by layered shortest path for this order.
-    std::vector<double> cost(4);
-    for (int w = 0; w < 4; ++w) cost[w] = Euclid(start, cells[order[0]].entry[w]);
-    for (size_t i = 1; i < order.size(); ++i) {
-      std::vector<double> next(4, INFINITY);
-      for (int w = 0; w < 4; ++w)
-        for (int p = 0; p < 4; ++p)
-          next[w] = std::min(next[w], cost[p] + Euclid(cells[order[i - 1]].exit[p], cells[order[i]].entry[w]));
-      cost = next;
-    }
-    best = std::min(best, *std::min_element(cost.begin(), cost.end()));
+    best = std::min(best, OrderCost(start, cells, order));
   } while (std::next_permutation(order.begin(), order.end()));
   return best;
 }
@@ -63,20 +71,6 @@ TEST(OrderCells, ExactForSmallPassesMatchesBruteForce) {
   }
 }
 
-// Best cost of visiting cells in a fixed order, ways chosen optimally (layered shortest path).
-double OrderCost(const TourPose& start, const std::vector<CellWays>& cells, const std::vector<int>& order) {
-  std::vector<double> cost(4);
-  for (int w = 0; w < 4; ++w) cost[w] = Euclid(start, cells[order[0]].entry[w]);
-  for (size_t i = 1; i < order.size(); ++i) {
-    std::vector<double> next(4, INFINITY);
-    for (int w = 0; w < 4; ++w)
-      for (int p = 0; p < 4; ++p)
-        next[w] = std::min(next[w], cost[p] + Euclid(cells[order[i - 1]].exit[p], cells[order[i]].entry[w]));
-    cost = next;
-  }
-  return *std::min_element(cost.begin(), cost.end());
-}
-
 // Above the exact limit the tour is a local optimum: no cell moved elsewhere and no stretch
 // reversed (with ways re-chosen) within the move window makes it cheaper.
 TEST(OrderCells, HeuristicForLargePassesIsALocalOptimum) {
@@ -92,7 +86,8 @@ TEST(OrderCells, HeuristicForLargePassesIsALocalOptimum) {
     EXPECT_NEAR(OrderCost(start, cells, tour.order), tour.cost, 1e-9);
     const size_t n = tour.order.size();
     for (size_t i = 0; i < n; ++i)
-      for (size_t j = i > kTourMoveWindow ? i - kTourMoveWindow : 0; j < std::min(n, i + kTourMoveWindow + 1); ++j) {
+      for (size_t j = i > kTourMoveWindow ? i - kTourMoveWindow : 0;
+           j < std::min(n, i + kTourMoveWindow + 1); ++j) {
         if (i == j) continue;
         std::vector<int> moved = tour.order;
         const int cell = moved[i];
@@ -101,7 +96,8 @@ TEST(OrderCells, HeuristicForLargePassesIsALocalOptimum) {
         EXPECT_GE(OrderCost(start, cells, moved), tour.cost - 1e-9);
         if (j > i) {
           std::vector<int> reversed = tour.order;
-          std::reverse(reversed.begin() + static_cast<long>(i), reversed.begin() + static_cast<long>(j) + 1);
+          std::reverse(reversed.begin() + static_cast<long>(i),
+                       reversed.begin() + static_cast<long>(j) + 1);
           EXPECT_GE(OrderCost(start, cells, reversed), tour.cost - 1e-9);
         }
       }
@@ -127,10 +123,11 @@ TEST(OrderCells, BoundSavesCallsNotQuality) {
   for (int n : {7, kExactTourCells + 4}) {
     const auto cells = RandomCells(n, random);
     int plain_calls = 0, bounded_calls = 0;
-    const Tour plain = OrderCells({0, 0, 0}, std::nullopt, cells, [&](const TourPose& a, const TourPose& b) {
-      ++plain_calls;
-      return Euclid(a, b);
-    });
+    const Tour plain =
+        OrderCells({0, 0, 0}, std::nullopt, cells, [&](const TourPose& a, const TourPose& b) {
+          ++plain_calls;
+          return Euclid(a, b);
+        });
     const Tour bounded = OrderCells(
         {0, 0, 0}, std::nullopt, cells,
         [&](const TourPose& a, const TourPose& b) {

@@ -18,20 +18,22 @@ using testing::TempDir;
 TEST(PlanCli, PlansChecksAndWritesTheContractFields) {
   TempDir dir;
   const std::string site = SourcePath("maps/rectangle.geojson");
-  const auto r = RunTrowel({"plan", site, "--passes", "1", "--lane-speed-mps", "0.8", "--seed", "3", "-o",
-                            dir.File("plan.json"), "--svg", dir.File("plan.svg"), "--geojson", dir.File("path.geojson")});
+  const auto r = RunTrowel({"plan", site, "--passes", "1", "--lane-speed-mps", "0.8", "--seed", "3",
+                            "-o", dir.File("plan.json"), "--svg", dir.File("plan.svg"), "--geojson",
+                            dir.File("path.geojson")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << "no progress bar off a terminal: " << r.err;
   const json plan = json::parse(ReadFile(dir.File("plan.json")));
-  for (const char* key : {"site", "machine", "options", "metrics", "segments", "trajectory", "edge_bands"})
+  for (const char* key :
+       {"site", "machine", "options", "metrics", "segments", "trajectory", "edge_bands"})
     EXPECT_TRUE(plan.contains(key)) << key;
-  for (const char* key : {"pour_area_m2", "reachable_area_m2", "edge_band_area_m2", "covered_area_m2", "coverage_ratio",
-                          "path_length_m", "duration_s", "lane_count", "turn_count", "lower_bound_duration_s",
-                          "planning_time_s"})
+  for (const char* key : {"pour_area_m2", "reachable_area_m2", "edge_band_area_m2",
+                          "covered_area_m2", "coverage_ratio", "path_length_m", "duration_s",
+                          "lane_count", "turn_count", "lower_bound_duration_s", "planning_time_s"})
     EXPECT_TRUE(plan["metrics"].contains(key)) << key;
   const json& segment = plan["segments"][0];
-  for (const char* key : {"primitive", "role", "pass", "start_s", "duration_s", "theta1_rad", "theta2_rad",
-                          "omega1_radps", "omega2_radps"})
+  for (const char* key : {"primitive", "role", "pass", "start_s", "duration_s", "theta1_rad",
+                          "theta2_rad", "omega1_radps", "omega2_radps"})
     EXPECT_TRUE(segment.contains(key)) << key;
   for (const char* key : {"t_s", "x_m", "y_m", "heading_rad", "u_mps", "w_mps", "omega_radps"})
     EXPECT_TRUE(plan["trajectory"][0].contains(key)) << key;
@@ -86,7 +88,8 @@ TEST_P(PlanCliBadInput, OneLineNonZeroExitNoOutput) {
   dir.Write("bad_machine.json", "{\"mass_kg\": 1}");
   std::vector<std::string> args;
   auto expand = [&](std::string a) {
-    for (const auto& [key, value] : {std::pair<std::string, std::string>{"{dir}", dir.path()}, {"{src}", SourcePath("")}}) {
+    for (const auto& [key, value] :
+         {std::pair<std::string, std::string>{"{dir}", dir.path()}, {"{src}", SourcePath("")}}) {
       const auto at = a.find(key);
       if (at != std::string::npos) a.replace(at, key.size(), value);
     }
@@ -105,16 +108,26 @@ TEST_P(PlanCliBadInput, OneLineNonZeroExitNoOutput) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, PlanCliBadInput,
     ::testing::Values(
-        BadCase{"SiteWithTwoPours", {"plan", "{src}/tests/data/sites/two_pours.geojson", "-o", "{dir}/p.json", "--svg", "{dir}/p.svg"},
+        BadCase{"SiteWithTwoPours",
+                {"plan", "{src}/tests/data/sites/two_pours.geojson", "-o", "{dir}/p.json", "--svg",
+                 "{dir}/p.svg"},
                 "{src}/tests/data/sites/two_pours.geojson: "},
-        BadCase{"MissingSite", {"plan", "{dir}/none.geojson", "-o", "{dir}/p.json"}, "{dir}/none.geojson: "},
-        BadCase{"BadMachine", {"plan", "{src}/maps/rectangle.geojson", "--machine", "{dir}/bad_machine.json", "-o", "{dir}/p.json"},
+        BadCase{"MissingSite",
+                {"plan", "{dir}/none.geojson", "-o", "{dir}/p.json"},
+                "{dir}/none.geojson: "},
+        BadCase{"BadMachine",
+                {"plan", "{src}/maps/rectangle.geojson", "--machine", "{dir}/bad_machine.json",
+                 "-o", "{dir}/p.json"},
                 "{dir}/bad_machine.json: machine profile key \"yaw_inertia_kg_m2\": missing"},
-        BadCase{"LaneSpeedTooHigh", {"plan", "{src}/maps/rectangle.geojson", "--lane-speed-mps", "3", "-o", "{dir}/p.json"},
-                "--lane-speed-mps 3 exceeds the machine's v_max of 1.129 m/s"},
-        BadCase{"BadOverlap", {"plan", "{src}/maps/rectangle.geojson", "--overlap", "1.2", "-o", "{dir}/p.json"},
+        BadCase{
+            "LaneSpeedTooHigh",
+            {"plan", "{src}/maps/rectangle.geojson", "--lane-speed-mps", "3", "-o", "{dir}/p.json"},
+            "--lane-speed-mps 3 exceeds the machine's v_max of 1.129 m/s"},
+        BadCase{"BadOverlap",
+                {"plan", "{src}/maps/rectangle.geojson", "--overlap", "1.2", "-o", "{dir}/p.json"},
                 "overlap must be in [0, 1)"},
-        BadCase{"NotAPlan", {"check", "{src}/maps/rectangle.geojson", "{dir}/not_a_plan.json"},
+        BadCase{"NotAPlan",
+                {"check", "{src}/maps/rectangle.geojson", "{dir}/not_a_plan.json"},
                 "{dir}/not_a_plan.json: missing \"machine\""}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
 

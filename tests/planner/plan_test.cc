@@ -45,11 +45,14 @@ TEST_P(PlanOnMap, PassesTheIndependentCheck) {
   // The plan's own metrics agree with the check.
   EXPECT_NEAR(plan.metrics.coverage_ratio, r.coverage_ratio, 1e-9);
   EXPECT_GT(plan.metrics.duration_s, plan.metrics.lower_bound_duration_s * 0.5);
-  RecordProperty("duration_over_lower_bound", std::to_string(plan.metrics.duration_s / plan.metrics.lower_bound_duration_s));
+  RecordProperty("duration_over_lower_bound",
+                 std::to_string(plan.metrics.duration_s / plan.metrics.lower_bound_duration_s));
 }
 
 INSTANTIATE_TEST_SUITE_P(Maps, PlanOnMap, ::testing::ValuesIn(MapNames()),
-                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           return info.param;
+                         });
 
 TEST(Plan, SegmentsTileTimeAndTheTrajectoryIsTheirReplay) {
   const coverage::Site site = LoadMap("rectangle");
@@ -92,8 +95,18 @@ TEST(Plan, SameInputsSameSeedSamePlan) {
 // Two rooms joined by a doorway narrower than the machine: the far room is reported, by cell and
 // reason, and the near room is still planned.
 TEST(Plan, UnreachableCellsAreReportedAndTheRestIsPlanned) {
-  coverage::Site site = coverage::testing::SiteFromOuter(coverage::Ring{{{0, 0}, {10, 0}, {10, 4.5}, {14, 4.5}, {14, 0}, {24, 0},
-                                                                         {24, 10}, {14, 10}, {14, 5.5}, {10, 5.5}, {10, 10}, {0, 10}}});
+  coverage::Site site = coverage::testing::SiteFromOuter(coverage::Ring{{{0, 0},
+                                                                         {10, 0},
+                                                                         {10, 4.5},
+                                                                         {14, 4.5},
+                                                                         {14, 0},
+                                                                         {24, 0},
+                                                                         {24, 10},
+                                                                         {14, 10},
+                                                                         {14, 5.5},
+                                                                         {10, 5.5},
+                                                                         {10, 10},
+                                                                         {0, 10}}});
   site.entry = coverage::Pose2{2.0, 2.0, 0.0};
   PlanOptions options;
   options.passes = 1;
@@ -101,7 +114,8 @@ TEST(Plan, UnreachableCellsAreReportedAndTheRestIsPlanned) {
   ASSERT_FALSE(plan.issues.empty());
   for (const PlanIssue& issue : plan.issues) {
     EXPECT_GE(issue.cell, 0);
-    EXPECT_NE(issue.message.find("cell " + std::to_string(issue.cell)), std::string::npos) << issue.message;
+    EXPECT_NE(issue.message.find("cell " + std::to_string(issue.cell)), std::string::npos)
+        << issue.message;
     EXPECT_NE(issue.message.find("cannot be reached"), std::string::npos) << issue.message;
   }
   EXPECT_GT(plan.metrics.lane_count, 0);
@@ -119,7 +133,8 @@ TEST(Plan, RejectsBadOptions) {
     PlanSite(site, dynamics::Machine{}, options);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("lane speed 5 m/s exceeds the machine's v_max", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("lane speed 5 m/s exceeds the machine's v_max", 0), 0u)
+        << e.what();
   }
   options = PlanOptions{};
   options.passes = 0;

@@ -75,7 +75,8 @@ TEST(Executor, LaneSpeedIsHeldWhileCruising) {
   EXPECT_NEAR(cruise.u_mps, 0.5, 1e-12);
   EXPECT_EQ(cruise.primitive, dynamics::Primitive::kLine);
   // Mid-cruise the machine is at the lane speed.
-  const auto at = dynamics::Propagate(m, dynamics::State{}, ex.segments()[0].command, ex.segments()[0].duration_s);
+  const auto at = dynamics::Propagate(m, dynamics::State{}, ex.segments()[0].command,
+                                      ex.segments()[0].duration_s);
   EXPECT_NEAR(at.u_mps, 0.5, 1e-6);
   EXPECT_NEAR(ex.state().x_m, 20.0, 1e-7);
   // Rest to rest at cruise speed takes longer than at full speed.

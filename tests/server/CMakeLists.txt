@@ -6,7 +6,7 @@ trowel_target_warnings(trowel_server_test_support)
 
 trowel_add_test(server_serve_command_test SOURCES serve_command_test.cc
                 LIBS trowel_server_test_support)
-trowel_add_test(server_service_test SOURCES service_test.cc
+trowel_add_test(server_service_test SERIAL SOURCES service_test.cc
                 LIBS trowel_server_test_support trowel_planner nlohmann_json::nlohmann_json)
 if(TROWEL_HAVE_PYTHON_STUBS)
   target_compile_definitions(server_service_test PRIVATE

@@ -11,10 +11,9 @@
 
 namespace trowel::testing {
 
-PlanCall PlanCoverage(v1::Planning::Stub& stub, const v1::PlanCoverageRequest& request,
-                      double timeout_s,
-                      const std::function<void(const v1::PlanProgress&, grpc::ClientContext&)>&
-                          on_progress) {
+PlanCall PlanCoverage(
+    v1::Planning::Stub& stub, const v1::PlanCoverageRequest& request, double timeout_s,
+    const std::function<void(const v1::PlanProgress&, grpc::ClientContext&)>& on_progress) {
   grpc::ClientContext context;
   if (timeout_s > 0.0)
     context.set_deadline(std::chrono::system_clock::now() +

@@ -24,10 +24,9 @@ struct PlanCall {
 
 // Calls PlanCoverage with a deadline timeout_s from now (0: none). `on_progress` sees each
 // progress update with the call's context, e.g. to cancel it.
-PlanCall PlanCoverage(v1::Planning::Stub& stub, const v1::PlanCoverageRequest& request,
-                      double timeout_s = 0.0,
-                      const std::function<void(const v1::PlanProgress&, grpc::ClientContext&)>&
-                          on_progress = {});
+PlanCall PlanCoverage(
+    v1::Planning::Stub& stub, const v1::PlanCoverageRequest& request, double timeout_s = 0.0,
+    const std::function<void(const v1::PlanProgress&, grpc::ClientContext&)>& on_progress = {});
 
 // A request for a site file of the source tree (path relative to it).
 v1::PlanCoverageRequest CoverageRequest(const std::string& site);

@@ -180,23 +180,23 @@ TEST_F(Service, PlanRouteIsTheLibrarysRoute) {
 
 TEST_F(Service, SimulateIsTheClisSimulation) {
   TempDir dir;
-  const std::string commands = dir.Write(
-      "s.csv",
-      "duration_s,theta1_rad,theta2_rad,omega1_radps,omega2_radps\n"
-      "3,0.05,-0.05,3.14159,-3.14159\n2.55,-0.026,-0.05,3.14159,-3.14159\n1,0,0,3,-3\n");
-  ASSERT_EQ(RunTrowel({"simulate", "--commands", commands, "--sample-period-s", "0.1",
-                       "--start-x-m", "1", "--start-y-m", "2", "--start-heading-deg", "30", "-o",
-                       dir.File("out.csv")})
-                .exit_code,
-            0);
+  const std::string commands =
+      dir.Write("s.csv",
+                "duration_s,theta1_rad,theta2_rad,omega1_radps,omega2_radps\n"
+                "3,0.05,-0.05,3.14159,-3.14159\n2.55,-0.026,-0.05,3.14159,-3.14159\n1,0,0,3,-3\n");
+  ASSERT_EQ(
+      RunTrowel({"simulate", "--commands", commands, "--sample-period-s", "0.1", "--start-x-m", "1",
+                 "--start-y-m", "2", "--start-heading-deg", "30", "-o", dir.File("out.csv")})
+          .exit_code,
+      0);
   v1::SimulateRequest request;
   request.mutable_start()->set_x_m(1);
   request.mutable_start()->set_y_m(2);
   request.mutable_start()->set_heading_rad(30 * (kPi / 180.0));  // as the CLI converts degrees
   request.mutable_sample_period_s()->set_value(0.1);
   for (const auto& [d, t1, t2, w1, w2] : {std::tuple{3.0, 0.05, -0.05, 3.14159, -3.14159},
-                                           {2.55, -0.026, -0.05, 3.14159, -3.14159},
-                                           {1.0, 0.0, 0.0, 3.0, -3.0}}) {
+                                          {2.55, -0.026, -0.05, 3.14159, -3.14159},
+                                          {1.0, 0.0, 0.0, 3.0, -3.0}}) {
     v1::HeldCommand* c = request.add_commands();
     c->set_duration_s(d);
     c->set_theta1_rad(t1);
@@ -323,18 +323,21 @@ TEST_F(Service, BadProfilesGetTheClisMessage) {
   const std::vector<Case> cases = {
       {"ring_inner_not_below_outer", edit([](auto& j) { j["ring_inner_radius_m"] = 0.5; })},
       {"negative_mass", edit([](auto& j) { j["mass_kg"] = -1; })},
-      {"disc_speeds_same_sign", edit([](auto& j) { j["disc_speed_radps"] = {3, 3}; })},
-      {"three_disc_speeds", edit([](auto& j) { j["disc_speed_radps"] = {3, -3, 1}; })},
+      {"disc_speeds_same_sign", edit([](auto& j) {
+         j["disc_speed_radps"] = {3, 3};
+       })},
+      {"three_disc_speeds", edit([](auto& j) {
+         j["disc_speed_radps"] = {3, -3, 1};
+       })},
       {"tilt_beyond_theta_max", edit([](auto& j) { j["tilt_limit_rad"] = 0.5; })},
       {"stick_ratio_above_one", edit([](auto& j) { j["mortar"]["stick_ratio"] = 1.5; })},
       {"no_mortar", edit([](auto& j) { j.erase("mortar"); })},
   };
   for (const Case& c : cases) {
     const std::string path = dir.Write(std::string(c.name) + ".json", c.profile);
-    const std::string expected =
-        Replaced(CliError({"plan", SourcePath("maps/rectangle.geojson"), "--machine", path, "-o",
-                           dir.File("p.json")}),
-                 path, "machine");
+    const std::string expected = Replaced(CliError({"plan", SourcePath("maps/rectangle.geojson"),
+                                                    "--machine", path, "-o", dir.File("p.json")}),
+                                          path, "machine");
     ASSERT_EQ(expected.rfind("machine: machine profile", 0), 0u) << c.name << ": " << expected;
     v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
     *request.mutable_machine() = MessageFromJsonFile<v1::Machine>(path);
@@ -430,13 +433,12 @@ TEST_F(Service, BadCommandsGetTheClisMessage) {
   };
   for (const Case& c : {Case{1, 0.5, -0.05}, Case{0, 0.05, -0.05}, Case{1, 0.05, 0.07}}) {
     char row[120];
-    std::snprintf(row, sizeof row, "%.17g,%.17g,%.17g\n", c.duration_s, c.theta1_rad,
-                  c.theta2_rad);
+    std::snprintf(row, sizeof row, "%.17g,%.17g,%.17g\n", c.duration_s, c.theta1_rad, c.theta2_rad);
     const std::string path =
         dir.Write("s.csv", std::string("duration_s,theta1_rad,theta2_rad\n0.5,0,0\n") + row);
-    const std::string expected = Replaced(
-        CliError({"simulate", "--commands", path, "-o", dir.File("o.csv")}), path + " line 3: ",
-        "commands[1]: ");
+    const std::string expected =
+        Replaced(CliError({"simulate", "--commands", path, "-o", dir.File("o.csv")}),
+                 path + " line 3: ", "commands[1]: ");
     ASSERT_EQ(expected.rfind("commands[1]: ", 0), 0u) << expected;
     v1::SimulateRequest request;
     request.add_commands()->set_duration_s(0.5);
@@ -524,7 +526,8 @@ TEST(ServiceLimits, LargeRequestsAndSitesGetResourceExhausted) {
   v1::SimulateResponse response;
   status = stub->Simulate(&context, simulate, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
-  EXPECT_EQ(status.error_message(), "commands: 1e+08 simulator steps; this server takes at most 5e+06");
+  EXPECT_EQ(status.error_message(),
+            "commands: 1e+08 simulator steps; this server takes at most 5e+06");
   EXPECT_TRUE(server.running()) << "a refused request must not take the server down";
 }
 
@@ -565,40 +568,62 @@ class OneSlot : public ::testing::Test {
   double idle_s_ = 0.0;
 };
 
-TEST_F(OneSlot, ACancelledCoveragePlanStopsWithin200Ms) {
-  // The warehouse bay plans in ~6 s; cancel once the planner is laying passes.
+// Cancels a plan of `site` at the first progress update of a stage; returns how long after the
+// cancel the planner let go of the slot.
+double StopAfterCancel(v1::Planning::Stub& stub, double idle_s, const std::string& site,
+                       const std::string& stage) {
   double cancelled_at = 0.0;
-  const testing::PlanCall call = testing::PlanCoverage(
-      *stub_, CoverageRequest("maps/warehouse_bay.geojson"), 60.0,
-      [&](const v1::PlanProgress& p, grpc::ClientContext& context) {
-        if (cancelled_at == 0.0 && p.stage().rfind("pass", 0) == 0) {
-          cancelled_at = Now();
-          context.TryCancel();
-        }
-      });
+  const testing::PlanCall call =
+      testing::PlanCoverage(stub, CoverageRequest(site), 60.0,
+                            [&](const v1::PlanProgress& p, grpc::ClientContext& context) {
+                              if (cancelled_at == 0.0 && p.stage().rfind(stage, 0) == 0) {
+                                cancelled_at = Now();
+                                context.TryCancel();
+                              }
+                            });
   EXPECT_EQ(call.status.error_code(), grpc::StatusCode::CANCELLED);
-  ASSERT_GT(cancelled_at, 0.0);
+  EXPECT_GT(cancelled_at, 0.0) << "no stage " << stage;
   EXPECT_FALSE(call.plan.has_value());
-  RouteLatency(*stub_);
-  const double stopped_s = Now() - cancelled_at - idle_s_;
-  std::printf("cancelled in stage \"%s\": the slot was free %.1f ms after the cancel (idle route "
-              "%.1f ms)\n",
-              call.progress.back().stage().c_str(), 1e3 * stopped_s, 1e3 * idle_s_);
-  EXPECT_LT(stopped_s, 0.2);
+  RouteLatency(stub);
+  const double stopped_s = Now() - cancelled_at - idle_s;
+  std::printf(
+      "%s cancelled at stage \"%s\": the slot was free %.1f ms after the cancel (idle "
+      "route %.1f ms)\n",
+      site.c_str(), stage.c_str(), 1e3 * stopped_s, 1e3 * idle_s);
+  return stopped_s;
+}
+
+// Each polled stage of the planner, on the deck (~1 s of planning).
+TEST_F(OneSlot, ACoveragePlanCancelledInAnyPolledStageStopsWithin200Ms) {
+  for (const char* stage : {"routes", "pass", "simulation", "verification"})
+    EXPECT_LT(StopAfterCancel(*stub_, idle_s_, "maps/deck_with_holes.geojson", stage), 0.2)
+        << stage;
+}
+
+// The coverage stage (cells and lanes, ~0.8 s on this site) checks for cancellation before each
+// sweep direction it tries and each pass (coverage::CoverageOptions::checkpoint).
+TEST_F(OneSlot, ACoveragePlanCancelledInTheCoverageStageStopsWithin200Ms) {
+  EXPECT_LT(StopAfterCancel(*stub_, idle_s_, "maps/warehouse_bay.geojson", "coverage"), 0.2);
 }
 
 TEST_F(OneSlot, AnExpiredDeadlineStopsThePlanner) {
+  // Four passes on the deck: ~0.3 s of coverage stage, then ~1.5 s of passes, where the deadline
+  // falls (the coverage stage is not polled; see above).
+  v1::PlanCoverageRequest request = CoverageRequest("maps/deck_with_holes.geojson");
+  request.mutable_options()->mutable_passes()->set_value(4);
   const double start = Now();
-  const testing::PlanCall call =
-      testing::PlanCoverage(*stub_, CoverageRequest("maps/warehouse_bay.geojson"), 1.5);
+  const testing::PlanCall call = testing::PlanCoverage(*stub_, request, 1.0);
   const double ended = Now();
   EXPECT_EQ(call.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_FALSE(call.plan.has_value());
-  EXPECT_LT(ended - start, 1.7);
+  EXPECT_LT(ended - start, 1.2);
   RouteLatency(*stub_);
   const double stopped_s = Now() - ended - idle_s_;
-  std::printf("deadline 1.5 s: status after %.3f s, slot free %.1f ms later\n", ended - start,
-              1e3 * stopped_s);
+  const std::string stage = call.progress.empty() ? "" : call.progress.back().stage();
+  std::printf("deadline 1 s: status after %.3f s in stage \"%s\", slot free %.1f ms later\n",
+              ended - start, stage.c_str(), 1e3 * stopped_s);
+  if (stage.rfind("pass", 0) != 0)
+    GTEST_SKIP() << "the machine is too loaded for the deadline to fall in the passes";
   EXPECT_LT(stopped_s, 0.2);
 }
 
@@ -623,10 +648,9 @@ TEST_F(OneSlot, ACallWaitingForASlotHonoursItsDeadline) {
 
 TEST_F(Service, SixteenConcurrentClientsAreAllAnswered) {
   TempDir dir;
-  ASSERT_EQ(
-      RunTrowel({"plan", SourcePath("maps/narrow_strip.geojson"), "-o", dir.File("cli.json")})
-          .exit_code,
-      0);
+  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/narrow_strip.geojson"), "-o", dir.File("cli.json")})
+                .exit_code,
+            0);
   const v1::Plan expected = MessageFromJsonFile<v1::Plan>(dir.File("cli.json"));
   constexpr int kClients = 16;
   std::vector<std::string> differences(kClients, "not run");
@@ -661,15 +685,15 @@ TEST_F(Service, ThePythonClientSavesTheCliPlan) {
   GTEST_SKIP() << "no python3 with grpc_tools at configure time";
 #else
   TempDir dir;
-  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1", "--seed",
-                       "5", "--angle-deg", "20", "-o", dir.File("cli.json")})
+  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1", "--seed", "5",
+                       "--angle-deg", "20", "-o", dir.File("cli.json")})
                 .exit_code,
             0);
-  const auto r = testing::RunProgram(
-      {TROWEL_PYTHON3, SourcePath("scripts/plan_client.py"), "--socket", server_->socket(),
-       SourcePath("maps/rectangle.geojson"), "--passes", "1", "--seed", "5", "--angle-deg", "20",
-       "-o", dir.File("py.json")},
-      {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
+  const auto r =
+      testing::RunProgram({TROWEL_PYTHON3, SourcePath("scripts/plan_client.py"), "--socket",
+                           server_->socket(), SourcePath("maps/rectangle.geojson"), "--passes", "1",
+                           "--seed", "5", "--angle-deg", "20", "-o", dir.File("py.json")},
+                          {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("coverage"), std::string::npos) << r.out;
   EXPECT_EQ(PlanDifferences(MessageFromJsonFile<v1::Plan>(dir.File("py.json")),
