@@ -9,33 +9,18 @@
 #include <iterator>
 #include <list>
 
+#include "coverage/internal/cgal_epeck.h"
 #include "coverage/internal/cgal_ops.h"
 
 namespace trowel::coverage::internal {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_exact_constructions_kernel;
-using Polygon = CGAL::Polygon_2<Kernel>;
-using PolygonHoles = CGAL::Polygon_with_holes_2<Kernel>;
 using PolygonSet = CGAL::Polygon_set_2<Kernel>;
+using internal::ToCgal;  // the ring overload, beside the one below
 
 // Vertices this close (a nanometre) are one; see Simplified in geometry.h.
 constexpr double kSliver_m = 1e-9;
 
-Polygon ToCgal(const Ring& ring, bool want_ccw) {
-  Polygon out;
-  for (const Point2& p : ring.points) {
-    const Kernel::Point_2 q(p.x_m, p.y_m);
-    if (out.size() > 0 && (out.container().back() == q)) continue;
-    out.push_back(q);
-  }
-  while (out.size() > 1 && out.container().front() == out.container().back())
-    out.container().pop_back();
-  // Orientation from the signed area: Polygon_set_2 returns relatively simple rings (touching
-  // themselves at a vertex), on which is_counterclockwise_oriented() may answer wrongly.
-  if (out.size() >= 3 && (out.area() > 0) != want_ccw) out.reverse_orientation();
-  return out;
-}
 
 PolygonHoles ToCgal(const PolygonWithHoles& polygon) {
   PolygonHoles out(ToCgal(polygon.outer, true));

@@ -9,31 +9,10 @@
 #include <iterator>
 #include <list>
 
+#include "coverage/internal/cgal_epeck.h"
 #include "coverage/internal/cgal_ops.h"
 
 namespace trowel::coverage::internal {
-namespace {
-
-using Kernel = CGAL::Exact_predicates_exact_constructions_kernel;
-using Polygon = CGAL::Polygon_2<Kernel>;
-using PolygonHoles = CGAL::Polygon_with_holes_2<Kernel>;
-
-Polygon ToCgal(const Ring& ring, bool want_ccw) {
-  Polygon out;
-  for (const Point2& p : ring.points) {
-    const Kernel::Point_2 q(p.x_m, p.y_m);
-    if (out.size() > 0 && (out.container().back() == q)) continue;
-    out.push_back(q);
-  }
-  while (out.size() > 1 && out.container().front() == out.container().back())
-    out.container().pop_back();
-  // Orientation from the signed area: Polygon_set_2 returns relatively simple rings (touching
-  // themselves at a vertex), on which is_counterclockwise_oriented() may answer wrongly.
-  if (out.size() >= 3 && (out.area() > 0) != want_ccw) out.reverse_orientation();
-  return out;
-}
-
-}  // namespace
 
 std::vector<Ring> VerticalDecomposition(const Region& region) {
   CGAL::Polygon_vertical_decomposition_2<Kernel> decompose;
