@@ -103,7 +103,9 @@ int RunCheck(const CheckArgs& a) {
   std::printf("%s sampling: %zu samples, max spacing %.3f s\n", verdict(r.sampling_ok),
               plan.trajectory.size(), r.max_sample_spacing_s);
   std::printf("%s contact: %d violations, smallest disc clearance %.4f m\n", verdict(r.contact_ok),
-              r.contact_violations, r.min_clearance_m);
+              r.contact_violations,
+              // Within the check's 1 µm tolerance a disc touching an edge is shown as touching.
+              std::fabs(r.min_clearance_m) < 1e-6 ? 0.0 : r.min_clearance_m);
   std::printf("%s coverage: %.2f %% overall", verdict(r.coverage_ok), 100.0 * r.coverage_ratio);
   for (size_t k = 0; k < r.pass_coverage_ratio.size(); ++k)
     std::printf(", pass %zu %.2f %%", k + 1, 100.0 * r.pass_coverage_ratio[k]);
