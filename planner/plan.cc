@@ -63,6 +63,12 @@ std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes,
   std::stable_sort(placed.begin(), placed.end(), [](const Placed& p, const Placed& q) {
     return p.offset < q.offset - 1e-6 || (std::fabs(p.offset - q.offset) <= 1e-6 && p.low < q.low);
   });
+  // Lane spacing: the smallest step between distinct offsets.
+  double spacing = kInf;
+  for (size_t i = 1; i < placed.size(); ++i) {
+    const double step = placed[i].offset - placed[i - 1].offset;
+    if (step > 1e-6) spacing = std::min(spacing, step);
+  }
   std::vector<std::vector<Placed>> strips;
   for (const Placed& p : placed) {
     int best = -1;
@@ -70,12 +76,7 @@ std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes,
     for (size_t s = 0; s < strips.size(); ++s) {
       const Placed& last = strips[s].back();
       if (p.offset - last.offset < 1e-6) continue;  // one lane per offset in a strip
-      if (p.offset - last.offset >
-              2.0 * (placed.size() > 1 ? std::fabs(placed[1].offset - placed[0].offset) + 1e-6
-                                       : 1.0) &&
-          p.offset - last.offset > 1e-6) {
-        // Only the next offset continues a strip.
-      }
+      if (p.offset - last.offset > 1.5 * spacing) continue;  // only the next offset continues
       const double overlap = std::min(p.high, last.high) - std::max(p.low, last.low);
       const double shorter = std::min(p.high - p.low, last.high - last.low);
       if (overlap > 0.5 * shorter && overlap > best_overlap) {
