@@ -45,7 +45,7 @@ using HopBound = std::function<double(const TourPose& from, const TourPose& to)>
 // Above kExactTourCells, local moves reach at most this many places along the tour: a cell is
 // moved, or a stretch reversed, among its neighbours in the tour, which is where improvements
 // are found; the route queries a move elsewhere would need cost more than they return.
-inline constexpr size_t kTourMoveWindow = 8;
+inline constexpr size_t kTourMoveWindow = 4;
 
 // Largest pass solved exactly (2^n · n · ways² work).
 inline constexpr int kExactTourCells = 9;
