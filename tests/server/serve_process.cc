@@ -92,43 +92,6 @@ int ServeProcess::WaitExit(double timeout_s) {
 std::string ServeProcess::Stdout() const { return Slurp(out_path_); }
 std::string ServeProcess::Stderr() const { return Slurp(err_path_); }
 
-ProgramResult RunProgram(const std::vector<std::string>& args,
-                         const std::vector<std::string>& environment) {
-  char out_template[] = "/tmp/trowel_prog_out_XXXXXX";
-  char err_template[] = "/tmp/trowel_prog_err_XXXXXX";
-  const int out_fd = ::mkstemp(out_template);
-  const int err_fd = ::mkstemp(err_template);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, out_fd, STDOUT_FILENO);
-  posix_spawn_file_actions_adddup2(&actions, err_fd, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  std::vector<std::string> argv_strings = args;
-  std::vector<char*> argv;
-  for (std::string& a : argv_strings) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::vector<std::string> env_strings = environment;
-  for (char** e = environ; *e; ++e) env_strings.push_back(*e);
-  std::vector<char*> env;
-  for (std::string& e : env_strings) env.push_back(e.data());
-  env.push_back(nullptr);
-  ProgramResult result;
-  pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), env.data()) == 0) {
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  posix_spawn_file_actions_destroy(&actions);
-  ::close(out_fd);
-  ::close(err_fd);
-  result.out = Slurp(out_template);
-  result.err = Slurp(err_template);
-  ::unlink(out_template);
-  ::unlink(err_template);
-  return result;
-}
-
 std::shared_ptr<grpc::Channel> Connect(const std::string& socket) {
   grpc::ChannelArguments arguments;
   arguments.SetMaxReceiveMessageSize(-1);

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/run_trowel.h"
+
 namespace trowel::testing {
 
 class ServeProcess {
@@ -40,13 +42,8 @@ class ServeProcess {
   int status_ = 0;
 };
 
-// Runs a program (argv[0] a path; no shell) with `environment` added, and waits for it.
-struct ProgramResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-ProgramResult RunProgram(const std::vector<std::string>& argv,
-                         const std::vector<std::string>& environment = {});
+// RunProgram (tests/support/run_trowel.h) runs any program; its result under the old name.
+using ProgramResult = RunResult;
 
 // A channel to unix:<socket> that takes responses of any size.
 std::shared_ptr<grpc::Channel> Connect(const std::string& socket);

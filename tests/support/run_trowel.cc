@@ -23,7 +23,8 @@ std::string Slurp(const std::string& path) {
 
 }  // namespace
 
-RunResult RunTrowel(const std::vector<std::string>& args) {
+RunResult RunProgram(const std::vector<std::string>& args,
+                     const std::vector<std::string>& environment) {
   char out_template[] = "/tmp/trowel_out_XXXXXX";
   char err_template[] = "/tmp/trowel_err_XXXXXX";
   const int out_fd = ::mkstemp(out_template);
@@ -34,15 +35,19 @@ RunResult RunTrowel(const std::vector<std::string>& args) {
   posix_spawn_file_actions_adddup2(&actions, err_fd, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
 
-  std::vector<std::string> argv_strings = {TROWEL_BINARY};
-  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
+  std::vector<std::string> argv_strings = args;
   std::vector<char*> argv;
   for (std::string& a : argv_strings) argv.push_back(a.data());
   argv.push_back(nullptr);
+  std::vector<std::string> env_strings = environment;
+  for (char** e = environ; *e; ++e) env_strings.push_back(*e);
+  std::vector<char*> env;
+  for (std::string& e : env_strings) env.push_back(e.data());
+  env.push_back(nullptr);
 
   RunResult result;
   pid_t pid = 0;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) == 0) {
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), env.data()) == 0) {
     int status = 0;
     ::waitpid(pid, &status, 0);
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -55,6 +60,12 @@ RunResult RunTrowel(const std::vector<std::string>& args) {
   ::unlink(out_template);
   ::unlink(err_template);
   return result;
+}
+
+RunResult RunTrowel(const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {TROWEL_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return RunProgram(argv);
 }
 
 std::string SourcePath(const std::string& relative) {

@@ -12,6 +12,11 @@ struct RunResult {
   std::string err;     // standard error
 };
 
+// Runs a program (argv[0] a path; no shell involved) with `environment` entries added to this
+// process's environment, stdin from /dev/null, and waits for it.
+RunResult RunProgram(const std::vector<std::string>& argv,
+                     const std::vector<std::string>& environment = {});
+
 // Runs `trowel args...` (no shell involved) and waits for it.
 RunResult RunTrowel(const std::vector<std::string>& args);
 
