@@ -9,6 +9,7 @@
 
 #include "coverage/verification.h"
 #include "dynamics/steady_state.h"
+#include "planner/check.h"
 #include "planner/ordering.h"
 #include "planner/routes.h"
 
@@ -75,7 +76,7 @@ std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes,
     double best_overlap = 0.0;
     for (size_t s = 0; s < strips.size(); ++s) {
       const Placed& last = strips[s].back();
-      if (p.offset - last.offset < 1e-6) continue;  // one lane per offset in a strip
+      if (p.offset - last.offset < 1e-6) continue;           // one lane per offset in a strip
       if (p.offset - last.offset > 1.5 * spacing) continue;  // only the next offset continues
       const double overlap = std::min(p.high, last.high) - std::max(p.low, last.low);
       const double shorter = std::min(p.high - p.low, last.high - last.low);
@@ -446,17 +447,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   plan.trajectory = dynamics::Simulate(machine, start, schedule, sim);
 
   // The pass of each sample: that of the segment in force over the step leading to it.
-  plan.sample_pass.resize(plan.trajectory.size(), 0);
-  {
-    size_t seg = 0;
-    for (size_t i = 0; i < plan.trajectory.size(); ++i) {
-      while (seg + 1 < plan.segments.size() &&
-             plan.trajectory[i].t_s >
-                 plan.segments[seg].start_s + plan.segments[seg].duration_s + 1e-9)
-        ++seg;
-      plan.sample_pass[i] = plan.segments.empty() ? 0 : plan.segments[seg].pass;
-    }
-  }
+  plan.sample_pass = SamplePasses(plan.segments, plan.trajectory);
 
   report(0.9, "verification");
   std::vector<coverage::TimedPose> poses;
@@ -490,6 +481,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   report(1.0, "done");
   return plan;
+}
+
+PlanRecord RecordOf(const Plan& plan) {
+  return {plan.machine,  plan.options.step_s, plan.options.passes,
+          plan.segments, plan.trajectory,     plan.sample_pass};
 }
 
 }  // namespace trowel::planner

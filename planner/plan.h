@@ -28,6 +28,7 @@
 #include "coverage/site.h"
 #include "dynamics/machine.h"
 #include "dynamics/simulator.h"
+#include "planner/check.h"
 #include "planner/primitives.h"
 
 namespace trowel::planner {
@@ -101,6 +102,9 @@ class PlanCancelled : public std::runtime_error {
 // @throws std::invalid_argument for invalid options or machine; PlanCancelled if progress said so.
 Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
               const PlanOptions& options, const PlanProgress& progress = {});
+
+// What `CheckPlan` (check.h) needs of a plan, taken from the plan itself.
+PlanRecord RecordOf(const Plan& plan);
 
 // Coverage footprint of a machine.
 coverage::Footprint CoverageFootprintOf(const dynamics::Machine& machine);

@@ -9,11 +9,6 @@
 namespace trowel::planner {
 namespace {
 
-PlanRecord RecordOf(const Plan& plan) {
-  return {plan.machine,  plan.options.step_s, plan.options.passes,
-          plan.segments, plan.trajectory,     plan.sample_pass};
-}
-
 class CheckTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {

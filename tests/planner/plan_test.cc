@@ -15,17 +15,6 @@ namespace {
 using coverage::testing::LoadMap;
 using coverage::testing::MapNames;
 
-PlanRecord RecordOf(const Plan& plan) {
-  PlanRecord r;
-  r.machine = plan.machine;
-  r.step_s = plan.options.step_s;
-  r.passes = plan.options.passes;
-  r.segments = plan.segments;
-  r.trajectory = plan.trajectory;
-  r.sample_pass = plan.sample_pass;
-  return r;
-}
-
 class PlanOnMap : public ::testing::TestWithParam<std::string> {};
 
 // Must show: on every site in maps/, with 2 passes, `trowel check` passes (coverage ≥ 99.5 % per
