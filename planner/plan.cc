@@ -262,13 +262,15 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   const RoutePlanner router(admissible, ro);
   auto hop = [&](const TourPose& a, const TourPose& b) {
     poll();
-    const Route r = router.Plan({a.x_m, a.y_m, a.heading_rad}, {b.x_m, b.y_m, b.heading_rad}, true);
-    return r.found ? r.time_s : kInf;
+    return router.Time({a.x_m, a.y_m, a.heading_rad}, {b.x_m, b.y_m, b.heading_rad}, true);
   };
-  // No route is faster than the straight line at v_max plus the net heading change at Ω_max.
+  // No route is faster than the straight one, obstacles or not: no polyline is shorter, and none
+  // turns less (its legs' bearings must include, or surround by more than a half turn, the
+  // bearing from a to b, so its headings sweep at least from a's heading round to that bearing
+  // and on to b's). In the open it is the route itself.
   auto hop_bound = [&](const TourPose& a, const TourPose& b) {
-    return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m) / ro.speed_mps +
-           HeadingChange(a.heading_rad, b.heading_rad) / ro.yaw_rate_radps;
+    return StopTurnGoTime({{a.x_m, a.y_m}, {b.x_m, b.y_m}}, a.heading_rad, b.heading_rad, true,
+                          ro);
   };
 
   // Start: the entry pose, or the first lane of the first pass.
@@ -311,11 +313,13 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     for (int c = 0; c < static_cast<int>(by_cell.size()); ++c)
       for (const std::vector<Lane>& strip : SplitIntoStrips(by_cell[c], pass.sweep_angle_rad)) {
         auto cell_ways = WaysOf(strip, admissible);
-        const Route probe = router.Plan(
-            {here.x_m, here.y_m, here.heading_rad},
-            {cell_ways[0].lanes.front().start.x_m, cell_ways[0].lanes.front().start.y_m, 0.0},
-            false);
-        if (!probe.found) {
+        const coverage::Pose2 from{here.x_m, here.y_m, here.heading_rad};
+        const coverage::Pose2 to{cell_ways[0].lanes.front().start.x_m,
+                                 cell_ways[0].lanes.front().start.y_m, 0.0};
+        // The cheap query first; the full one only to say why a cell cannot be reached.
+        const Route probe =
+            router.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
+        if (!probe.message.empty() && !probe.found) {
           plan.issues.push_back(
               {k, c,
                CellName(k, c) +

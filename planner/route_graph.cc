@@ -21,7 +21,9 @@ Point2 Add(Point2 a, Point2 b) { return {a.x_m + b.x_m, a.y_m + b.y_m}; }
 Point2 Scale(Point2 a, double s) { return {a.x_m * s, a.y_m * s}; }
 double Dot(Point2 a, Point2 b) { return a.x_m * b.x_m + a.y_m * b.y_m; }
 double Cross(Point2 a, Point2 b) { return a.x_m * b.y_m - a.y_m * b.x_m; }
-double Norm(Point2 a) { return std::hypot(a.x_m, a.y_m); }
+// sqrt, not hypot: coordinates here are metres on a slab, far from overflow, and hypot's
+// care costs a fifth of a plan's time in the clearance tests.
+double Norm(Point2 a) { return std::sqrt(a.x_m * a.x_m + a.y_m * a.y_m); }
 double Orient(Point2 a, Point2 b, Point2 c) { return Cross(Sub(b, a), Sub(c, a)); }
 // Unit normal on the left of a -> b (toward the region's interior).
 Point2 LeftNormal(Point2 a, Point2 b) {
@@ -158,6 +160,19 @@ BoundaryIndex::BoundaryIndex(const coverage::Region& region, double max_clearanc
 }
 
 double BoundaryIndex::Clearance(Point2 p) const {
+  // Every edge within the grid's padding of p is filed under p's cell, so when the nearest edge
+  // of that cell is within the padding it is the nearest of all; otherwise scan every edge.
+  const double gx = std::floor((p.x_m - origin_x_) / cell_m_);
+  const double gy = std::floor((p.y_m - origin_y_) / cell_m_);
+  if (gx >= 0.0 && gy >= 0.0 && gx < nx_ && gy < ny_) {
+    const size_t cell = static_cast<size_t>(gy) * nx_ + static_cast<size_t>(gx);
+    double best = kInf;
+    for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
+      const BoundaryEdge& e = edges_[static_cast<size_t>(cell_edges_[static_cast<size_t>(k)])];
+      best = std::min(best, PointSegmentDistance(p, e.a, e.b));
+    }
+    if (best <= max_clearance_m_) return best;
+  }
   double best = kInf;
   for (const BoundaryEdge& e : edges_) best = std::min(best, PointSegmentDistance(p, e.a, e.b));
   return best;
@@ -228,6 +243,7 @@ bool BoundaryIndex::SegmentClear(Point2 a, Point2 b, double threshold_m) const {
 std::optional<Point2> BoundaryIndex::InteriorPointNear(Point2 p) const {
   if (edges_.empty()) return std::nullopt;
   const bool inside = Inside(p);
+  if (inside && Clearance(p) >= kMinClearance_m) return p;
   int nearest = -1;
   double best = kInf, best_t = 0.0;
   for (size_t k = 0; k < edges_.size(); ++k) {
@@ -333,6 +349,22 @@ RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
   const int n = static_cast<int>(nodes_.size());
   const double end_threshold = std::min(q.start_threshold_m, q.goal_threshold_m);
 
+  // A clear straight leg is the answer: no route is shorter, and none turns less. A polyline's
+  // headings either pass through the bearing b from start to goal (then it turns at least from
+  // the start heading to b and on to the goal heading), or its leg bearings span more than a
+  // half turn (legs within a half turn add up to a direction between them, never to b), and
+  // sweeping that span from the start heading to the goal heading turns at least as much.
+  const bool direct_clear =
+      index_.SegmentClear(q.start, q.goal, std::min(clearance_m_, end_threshold));
+  if (direct_clear) {
+    const double b = Bearing(q.start, q.goal);
+    result.found = true;
+    result.waypoints = {q.start, q.goal};
+    result.time_s =
+        TurnAngle(q.start_heading_rad, b) / w + Norm(Sub(q.goal, q.start)) / v + final_turn(b);
+    return result;
+  }
+
   // Query legs: start -> node (tangent at the node) and node -> goal.
   struct Leg {
     int node;
@@ -384,13 +416,6 @@ RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
       open.push({cost + h, state});
     }
   };
-  // Direct leg.
-  if (index_.SegmentClear(q.start, q.goal, std::min(clearance_m_, end_threshold))) {
-    const double b = Bearing(q.start, q.goal);
-    relax(goal_state,
-          TurnAngle(q.start_heading_rad, b) / w + Norm(Sub(q.goal, q.start)) / v + final_turn(b),
-          -1, 0.0);
-  }
   for (size_t k = 0; k < start_legs.size(); ++k) {
     const Leg& leg = start_legs[k];
     relax(first_start + static_cast<int>(k),

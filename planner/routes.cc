@@ -1,6 +1,7 @@
 #include "planner/routes.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -102,37 +103,80 @@ RoutePlanner& RoutePlanner::operator=(RoutePlanner&&) noexcept = default;
 int RoutePlanner::node_count() const { return static_cast<int>(graph_->nodes().size()); }
 int RoutePlanner::edge_count() const { return graph_->arc_count() / 2; }
 
-Route RoutePlanner::Plan(const coverage::Pose2& from, const coverage::Pose2& to,
-                         bool goal_heading_matters) const {
-  if (!Finite(from)) return Failure("start pose is not finite");
-  if (!Finite(to)) return Failure("goal pose is not finite");
+struct RoutePlanner::Ends {
+  coverage::Point2 start, goal;
+};
+
+std::optional<RoutePlanner::Ends> RoutePlanner::Resolve(const coverage::Pose2& from,
+                                                        const coverage::Pose2& to,
+                                                        Route* failure) const {
+  auto fail = [&](std::string message) {
+    *failure = Failure(std::move(message));
+    return std::nullopt;
+  };
+  if (!Finite(from)) return fail("start pose is not finite");
+  if (!Finite(to)) return fail("goal pose is not finite");
   const internal::BoundaryIndex& index = graph_->index();
   if (index.edges().empty())
-    return Failure("the admissible region is empty: no machine centre fits on the slab");
+    return fail("the admissible region is empty: no machine centre fits on the slab");
   const coverage::Point2 start{from.x_m, from.y_m}, goal{to.x_m, to.y_m};
 
   // Ends on the boundary are checked from a point a few µm inside (routes.h).
   const auto start_in = index.InteriorPointNear(start);
   if (!start_in) {
-    return Failure("start " + Where(start) + " is outside the admissible region of machine " +
-                   "centres (" + Number(index.Clearance(start)) + " m from it)");
+    return fail("start " + Where(start) + " is outside the admissible region of machine " +
+                "centres (" + Number(index.Clearance(start)) + " m from it)");
   }
   const auto goal_in = index.InteriorPointNear(goal);
   if (!goal_in) {
-    return Failure("goal " + Where(goal) + " is outside the admissible region of machine " +
-                   "centres (" + Number(index.Clearance(goal)) + " m from it)");
+    return fail("goal " + Where(goal) + " is outside the admissible region of machine " +
+                "centres (" + Number(index.Clearance(goal)) + " m from it)");
   }
   const int start_part = index.ComponentOf(*start_in), goal_part = index.ComponentOf(*goal_in);
   if (start_part != goal_part) {
-    return Failure("start " + Where(start) + " and goal " + Where(goal) +
-                   " are in different connected parts of the admissible region (parts " +
-                   std::to_string(start_part) + " and " + std::to_string(goal_part) +
-                   "): no route joins them");
+    return fail("start " + Where(start) + " and goal " + Where(goal) +
+                " are in different connected parts of the admissible region (parts " +
+                std::to_string(start_part) + " and " + std::to_string(goal_part) +
+                "): no route joins them");
   }
+  return Ends{*start_in, *goal_in};
+}
 
+double RoutePlanner::Time(const coverage::Pose2& from, const coverage::Pose2& to,
+                          bool goal_heading_matters) const {
+  Route failure;
+  const std::optional<Ends> ends = Resolve(from, to, &failure);
+  if (!ends) return std::numeric_limits<double>::infinity();
+  // The query VisibilityGraphPlanner poses (ompl_routes.cc).
+  const internal::BoundaryIndex& index = graph_->index();
+  internal::RouteQuery query;
+  query.start = ends->start;
+  query.start_heading_rad = from.heading_rad;
+  query.goal = ends->goal;
+  if (goal_heading_matters) query.goal_heading_rad = to.heading_rad;
+  query.start_threshold_m = internal::EndThreshold(index, graph_->clearance_m(), query.start);
+  query.goal_threshold_m = internal::EndThreshold(index, graph_->clearance_m(), query.goal);
+  query.speed_mps = options_.speed_mps;
+  query.yaw_rate_radps = options_.yaw_rate_radps;
+  internal::RouteSearchResult found = graph_->Search(query);
+  if (!found.found) return std::numeric_limits<double>::infinity();
+  // Timed between the caller's own ends, as Plan does.
+  found.waypoints.front() = {from.x_m, from.y_m};
+  if (found.waypoints.size() == 1) found.waypoints.push_back({to.x_m, to.y_m});
+  found.waypoints.back() = {to.x_m, to.y_m};
+  return StopTurnGoTime(found.waypoints, from.heading_rad, to.heading_rad, goal_heading_matters,
+                        options_);
+}
+
+Route RoutePlanner::Plan(const coverage::Pose2& from, const coverage::Pose2& to,
+                         bool goal_heading_matters) const {
+  Route failure;
+  const std::optional<Ends> ends = Resolve(from, to, &failure);
+  if (!ends) return failure;
+  const coverage::Point2 start{from.x_m, from.y_m}, goal{to.x_m, to.y_m};
   internal::OmplRouteProblem problem;
-  problem.start = {start_in->x_m, start_in->y_m, from.heading_rad};
-  problem.goal = {goal_in->x_m, goal_in->y_m, to.heading_rad};
+  problem.start = {ends->start.x_m, ends->start.y_m, from.heading_rad};
+  problem.goal = {ends->goal.x_m, ends->goal.y_m, to.heading_rad};
   problem.goal_heading_matters = goal_heading_matters;
   problem.speed_mps = options_.speed_mps;
   problem.yaw_rate_radps = options_.yaw_rate_radps;

@@ -64,6 +64,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -140,12 +141,23 @@ class RoutePlanner {
   Route Plan(const coverage::Pose2& from, const coverage::Pose2& to,
              bool goal_heading_matters) const;
 
+  // Plan(from, to, goal_heading_matters).time_s, or +inf where Plan finds no route, from the same
+  // exact search without building OMPL's path: the cost oracle of cell ordering, which asks
+  // thousands of these and drives only the winners (through Plan).
+  double Time(const coverage::Pose2& from, const coverage::Pose2& to,
+              bool goal_heading_matters) const;
+
   const RouteOptions& options() const { return options_; }
   // Graph size, for benchmarks and logs.
   int node_count() const;
   int edge_count() const;  // undirected
 
  private:
+  struct Ends;
+  // The query's ends moved a few µm inside the region, or the failure Plan reports.
+  std::optional<Ends> Resolve(const coverage::Pose2& from, const coverage::Pose2& to,
+                              Route* failure) const;
+
   RouteOptions options_;
   std::unique_ptr<internal::RouteGraph> graph_;
 };
