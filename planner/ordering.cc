@@ -3,55 +3,97 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
+#include <stdexcept>
+#include <unordered_map>
+#include <vector>
 
 namespace trowel::planner {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Memoises hop costs: the route planner is the expensive part.
+// Values by slot: a dense table while it stays small (a pass of up to about 250 cells), else a
+// hash map. Costs are ≥ 0 or +inf, so kUnknown marks a slot not filled yet.
+class Memo {
+ public:
+  static constexpr double kUnknown = -1.0;
+  static constexpr size_t kMaxDense = size_t{1} << 20;
+
+  explicit Memo(size_t slots) : dense_(slots <= kMaxDense ? slots : 0, kUnknown) {}
+
+  double& At(size_t slot) {
+    if (!dense_.empty()) return dense_[slot];
+    return sparse_.try_emplace(slot, kUnknown).first->second;
+  }
+
+ private:
+  std::vector<double> dense_;
+  std::unordered_map<size_t, double> sparse_;
+};
+
+// Memoises hop costs and their bounds in dense tables: the route planner is the expensive part,
+// and the searches below ask the same few thousand pairs over and over.
 class CostTable {
  public:
+  static constexpr int kMaxWays = 4;
+
   CostTable(const TourPose& start, const std::optional<TourPose>& finish,
             const std::vector<CellWays>& cells, const HopCost& cost, const HopBound& bound)
-      : start_(start), finish_(finish), cells_(cells), cost_(cost), bound_(bound) {}
+      : start_(start),
+        finish_(finish),
+        cells_(cells),
+        cost_(cost),
+        bound_(bound),
+        to_count_(cells.size() * kMaxWays),
+        hops_((to_count_ + 1) * (to_count_ + 1)),
+        bounds_((to_count_ + 1) * (to_count_ + 1)) {
+    for (const CellWays& c : cells)
+      if (c.entry.size() > static_cast<size_t>(kMaxWays) || c.exit.size() != c.entry.size())
+        throw std::invalid_argument("OrderCells: a cell has more than 4 ways, or unpaired ends");
+  }
 
   // A lower bound of Hop(...), without calling the cost (0 when there is no bound).
-  double Bound(int cell, int way, int to_cell, int to_way) const {
+  double Bound(int cell, int way, int to_cell, int to_way) {
     if (!bound_) return 0.0;
-    const TourPose& from = cell < 0 ? start_ : cells_[cell].exit[way];
-    return bound_(from, cells_[to_cell].entry[to_way]);
+    double& slot = bounds_.At(Slot(cell, way, to_cell, to_way));
+    if (slot == Memo::kUnknown) slot = bound_(From(cell, way), cells_[to_cell].entry[to_way]);
+    return slot;
   }
 
   // From the start (cell −1) or the exit of (cell, way), to the entry of (to_cell, to_way).
   double Hop(int cell, int way, int to_cell, int to_way) {
-    const auto key = std::make_tuple(cell, way, to_cell, to_way);
-    const auto it = memo_.find(key);
-    if (it != memo_.end()) return it->second;
-    const TourPose& from = cell < 0 ? start_ : cells_[cell].exit[way];
-    const double c = cost_(from, cells_[to_cell].entry[to_way]);
-    memo_[key] = c;
-    return c;
+    double& slot = hops_.At(Slot(cell, way, to_cell, to_way));
+    if (slot == Memo::kUnknown) slot = cost_(From(cell, way), cells_[to_cell].entry[to_way]);
+    return slot;
   }
   // From the exit of (cell, way) to the finish, if any.
   double ToFinish(int cell, int way) {
     if (!finish_) return 0.0;
-    const auto key = std::make_tuple(cell, way, -2, 0);
-    const auto it = memo_.find(key);
-    if (it != memo_.end()) return it->second;
-    const double c = cost_(cells_[cell].exit[way], *finish_);
-    memo_[key] = c;
-    return c;
+    double& slot = hops_.At(Slot(cell, way, -1, 0));
+    if (slot == Memo::kUnknown) slot = cost_(From(cell, way), *finish_);
+    return slot;
   }
 
  private:
+  const TourPose& From(int cell, int way) const {
+    return cell < 0 ? start_ : cells_[cell].exit[way];
+  }
+  // Rows: the start, then each (cell, way) exit; columns: each (cell, way) entry, then the finish.
+  size_t Slot(int cell, int way, int to_cell, int to_way) const {
+    const size_t row = cell < 0 ? 0 : 1 + static_cast<size_t>(cell) * kMaxWays + way;
+    const size_t column =
+        to_cell < 0 ? to_count_ : static_cast<size_t>(to_cell) * kMaxWays + to_way;
+    return row * (to_count_ + 1) + column;
+  }
+
   TourPose start_;
   std::optional<TourPose> finish_;
   const std::vector<CellWays>& cells_;
   const HopCost& cost_;
   const HopBound& bound_;
-  std::map<std::tuple<int, int, int, int>, double> memo_;
+  size_t to_count_;
+  Memo hops_;
+  Memo bounds_;
 };
 
 double TourCost(CostTable& t, const std::vector<int>& order, const std::vector<int>& way) {

@@ -260,9 +260,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   ro.yaw_rate_radps = dynamics::MaxYawRate(machine);
   ro.margin_m = 0.0;
   const RoutePlanner router(admissible, ro);
+  RouteTimes times(router);
   auto hop = [&](const TourPose& a, const TourPose& b) {
     poll();
-    return router.Time({a.x_m, a.y_m, a.heading_rad}, {b.x_m, b.y_m, b.heading_rad}, true);
+    return times.Time({a.x_m, a.y_m, a.heading_rad}, {b.x_m, b.y_m, b.heading_rad}, true);
   };
   // No route is faster than the straight one, obstacles or not: no polyline is shorter, and none
   // turns less (its legs' bearings must include, or surround by more than a half turn, the
@@ -318,7 +319,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                                  cell_ways[0].lanes.front().start.y_m, 0.0};
         // The cheap query first; the full one only to say why a cell cannot be reached.
         const Route probe =
-            router.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
+            times.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
         if (!probe.message.empty() && !probe.found) {
           plan.issues.push_back(
               {k, c,

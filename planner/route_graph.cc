@@ -333,7 +333,40 @@ bool RouteGraph::Tangent(int node, Point2 d) const {
   return !((s1 > tol && s2 < -tol) || (s1 < -tol && s2 > tol));
 }
 
+EndLegs RouteGraph::LegsOf(Point2 end, double threshold_m) const {
+  EndLegs out;
+  out.end = end;
+  out.threshold_m = threshold_m;
+  out.component = index_.ComponentOf(end);
+  // An end with the full clearance joins the graph like a node: only legs tangent at the node
+  // can be optimal (a bend elsewhere can be cut short). From an end nearer the boundary (a lane
+  // end, a perimeter corner) the cut may not be available: its legs may not come closer to the
+  // boundary than the end is, so leaving a column along its side can need a non-tangent leg to
+  // a nearby corner. Every node is tried from such ends (measured: dropping this costs up to
+  // 20 % on ends at round columns). Legs are tested from the end, where they are most often
+  // blocked.
+  const bool free = threshold_m >= clearance_m_ * (1.0 - 1e-9);
+  for (int k = 0; k < static_cast<int>(nodes_.size()); ++k) {
+    const GraphNode& node = nodes_[static_cast<size_t>(k)];
+    if (node.component != out.component) continue;
+    const Point2 d = Sub(node.p, end);
+    if (Norm(d) > 0.0 && (!free || Tangent(k, d)) &&
+        index_.SegmentClear(end, node.p, std::min(clearance_m_, threshold_m)))
+      out.legs.push_back({k, Norm(d), Bearing(end, node.p), Bearing(node.p, end)});
+  }
+  return out;
+}
+
 RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
+  if (Norm(Sub(q.goal, q.start)) == 0.0 ||
+      index_.SegmentClear(q.start, q.goal,
+                          std::min(clearance_m_, std::min(q.start_threshold_m, q.goal_threshold_m))))
+    return Search(q, EndLegs{}, EndLegs{});  // answered without legs
+  return Search(q, LegsOf(q.start, q.start_threshold_m), LegsOf(q.goal, q.goal_threshold_m));
+}
+
+RouteSearchResult RouteGraph::Search(const RouteQuery& q, const EndLegs& start,
+                                     const EndLegs& goal) const {
   RouteSearchResult result;
   const double v = q.speed_mps, w = q.yaw_rate_radps;
   auto final_turn = [&](double bearing) {
@@ -345,8 +378,6 @@ RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
     result.time_s = final_turn(q.start_heading_rad);
     return result;
   }
-  const int component = index_.ComponentOf(q.start);
-  const int n = static_cast<int>(nodes_.size());
   const double end_threshold = std::min(q.start_threshold_m, q.goal_threshold_m);
 
   // A clear straight leg is the answer: no route is shorter, and none turns less. A polyline's
@@ -354,9 +385,7 @@ RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
   // the start heading to b and on to the goal heading), or its leg bearings span more than a
   // half turn (legs within a half turn add up to a direction between them, never to b), and
   // sweeping that span from the start heading to the goal heading turns at least as much.
-  const bool direct_clear =
-      index_.SegmentClear(q.start, q.goal, std::min(clearance_m_, end_threshold));
-  if (direct_clear) {
+  if (index_.SegmentClear(q.start, q.goal, std::min(clearance_m_, end_threshold))) {
     const double b = Bearing(q.start, q.goal);
     result.found = true;
     result.waypoints = {q.start, q.goal};
@@ -364,38 +393,12 @@ RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
         TurnAngle(q.start_heading_rad, b) / w + Norm(Sub(q.goal, q.start)) / v + final_turn(b);
     return result;
   }
-
-  // Query legs: start -> node (tangent at the node) and node -> goal.
-  struct Leg {
-    int node;
-    double length_m, bearing_rad;
-  };
-  std::vector<Leg> start_legs;
+  if (start.component < 0 || start.component != goal.component) return result;
+  const int n = static_cast<int>(nodes_.size());
+  const std::vector<EndLegs::Leg>& start_legs = start.legs;
   std::vector<int> goal_leg(static_cast<size_t>(n), -1);
-  std::vector<Leg> goal_legs;
-  // An end with the full clearance joins the graph like a node: only legs tangent at the node
-  // can be optimal (a bend elsewhere can be cut short). From an end nearer the boundary (a lane
-  // end, a perimeter corner) the cut may not be available: its legs may not come closer to the
-  // boundary than the end is, so leaving a column along its side can need a non-tangent leg to
-  // a nearby corner. Every node is tried from such ends (measured: dropping this costs up to
-  // 20 % on ends at round columns). Legs are tested from the end, where they are most often
-  // blocked.
-  const bool start_free = q.start_threshold_m >= clearance_m_ * (1.0 - 1e-9);
-  const bool goal_free = q.goal_threshold_m >= clearance_m_ * (1.0 - 1e-9);
-  for (int k = 0; k < n; ++k) {
-    const GraphNode& node = nodes_[static_cast<size_t>(k)];
-    if (node.component != component) continue;
-    const Point2 ds = Sub(node.p, q.start);
-    if (Norm(ds) > 0.0 && (!start_free || Tangent(k, ds)) &&
-        index_.SegmentClear(q.start, node.p, std::min(clearance_m_, q.start_threshold_m)))
-      start_legs.push_back({k, Norm(ds), Bearing(q.start, node.p)});
-    const Point2 dg = Sub(q.goal, node.p);
-    if (Norm(dg) > 0.0 && (!goal_free || Tangent(k, dg)) &&
-        index_.SegmentClear(q.goal, node.p, std::min(clearance_m_, q.goal_threshold_m))) {
-      goal_leg[static_cast<size_t>(k)] = static_cast<int>(goal_legs.size());
-      goal_legs.push_back({k, Norm(dg), Bearing(node.p, q.goal)});
-    }
-  }
+  for (size_t k = 0; k < goal.legs.size(); ++k)
+    goal_leg[static_cast<size_t>(goal.legs[k].node)] = static_cast<int>(k);
 
   // States: [0, A) arcs of the graph (arrived at arcs_[s].to along it), [A, A + S) start legs,
   // A + S the goal reached.
@@ -417,9 +420,9 @@ RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
     }
   };
   for (size_t k = 0; k < start_legs.size(); ++k) {
-    const Leg& leg = start_legs[k];
+    const EndLegs::Leg& leg = start_legs[k];
     relax(first_start + static_cast<int>(k),
-          TurnAngle(q.start_heading_rad, leg.bearing_rad) / w + leg.length_m / v, -1,
+          TurnAngle(q.start_heading_rad, leg.out_bearing_rad) / w + leg.length_m / v, -1,
           heuristic(leg.node));
   }
 
@@ -430,7 +433,7 @@ RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
   };
   auto bearing_of = [&](int state) {
     return state < first_start ? arcs_[static_cast<size_t>(state)].bearing_rad
-                               : start_legs[static_cast<size_t>(state - first_start)].bearing_rad;
+                               : start_legs[static_cast<size_t>(state - first_start)].out_bearing_rad;
   };
   while (!open.empty()) {
     const int state = open.top().second;
@@ -450,11 +453,11 @@ RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
     }
     const int leg = goal_leg[static_cast<size_t>(at)];
     if (leg >= 0) {
-      const Leg& l = goal_legs[static_cast<size_t>(leg)];
-      relax(
-          goal_state,
-          cost + TurnAngle(heading, l.bearing_rad) / w + l.length_m / v + final_turn(l.bearing_rad),
-          state, 0.0);
+      const EndLegs::Leg& l = goal.legs[static_cast<size_t>(leg)];
+      relax(goal_state,
+            cost + TurnAngle(heading, l.in_bearing_rad) / w + l.length_m / v +
+                final_turn(l.in_bearing_rad),
+            state, 0.0);
     }
   }
   if (!closed[static_cast<size_t>(goal_state)]) return result;

@@ -144,28 +144,8 @@ std::optional<RoutePlanner::Ends> RoutePlanner::Resolve(const coverage::Pose2& f
 
 double RoutePlanner::Time(const coverage::Pose2& from, const coverage::Pose2& to,
                           bool goal_heading_matters) const {
-  Route failure;
-  const std::optional<Ends> ends = Resolve(from, to, &failure);
-  if (!ends) return std::numeric_limits<double>::infinity();
-  // The query VisibilityGraphPlanner poses (ompl_routes.cc).
-  const internal::BoundaryIndex& index = graph_->index();
-  internal::RouteQuery query;
-  query.start = ends->start;
-  query.start_heading_rad = from.heading_rad;
-  query.goal = ends->goal;
-  if (goal_heading_matters) query.goal_heading_rad = to.heading_rad;
-  query.start_threshold_m = internal::EndThreshold(index, graph_->clearance_m(), query.start);
-  query.goal_threshold_m = internal::EndThreshold(index, graph_->clearance_m(), query.goal);
-  query.speed_mps = options_.speed_mps;
-  query.yaw_rate_radps = options_.yaw_rate_radps;
-  internal::RouteSearchResult found = graph_->Search(query);
-  if (!found.found) return std::numeric_limits<double>::infinity();
-  // Timed between the caller's own ends, as Plan does.
-  found.waypoints.front() = {from.x_m, from.y_m};
-  if (found.waypoints.size() == 1) found.waypoints.push_back({to.x_m, to.y_m});
-  found.waypoints.back() = {to.x_m, to.y_m};
-  return StopTurnGoTime(found.waypoints, from.heading_rad, to.heading_rad, goal_heading_matters,
-                        options_);
+  RouteTimes times(*this);
+  return times.Time(from, to, goal_heading_matters);
 }
 
 Route RoutePlanner::Plan(const coverage::Pose2& from, const coverage::Pose2& to,
@@ -221,6 +201,60 @@ Route RoutePlanner::Plan(const coverage::Pose2& from, const coverage::Pose2& to,
   if (goal_heading_matters) route.turn_rad += HeadingChange(heading, to.heading_rad);
   route.time_s = route.length_m / options_.speed_mps + route.turn_rad / options_.yaw_rate_radps;
   return route;
+}
+
+// ---------------------------------------------------------------------------------------------
+// RouteTimes
+
+// A query end as RoutePlanner::Resolve would move it, with its legs into the graph.
+struct RouteTimes::End {
+  bool valid = false;  // inside the region (to the tolerance); else every route to it fails
+  internal::EndLegs legs;
+};
+
+RouteTimes::RouteTimes(const RoutePlanner& planner) : planner_(planner) {}
+RouteTimes::~RouteTimes() = default;
+
+const RouteTimes::End& RouteTimes::EndAt(coverage::Point2 p) {
+  std::unique_ptr<End>& slot = ends_[{p.x_m, p.y_m}];
+  if (slot) return *slot;
+  slot = std::make_unique<End>();
+  const internal::RouteGraph& graph = *planner_.graph_;
+  const internal::BoundaryIndex& index = graph.index();
+  if (index.edges().empty()) return *slot;
+  const std::optional<coverage::Point2> inside = index.InteriorPointNear(p);
+  if (!inside) return *slot;
+  slot->valid = true;
+  slot->legs = graph.LegsOf(*inside, internal::EndThreshold(index, graph.clearance_m(), *inside));
+  return *slot;
+}
+
+double RouteTimes::Time(const coverage::Pose2& from, const coverage::Pose2& to,
+                        bool goal_heading_matters) {
+  constexpr double kNoRoute = std::numeric_limits<double>::infinity();
+  if (!Finite(from) || !Finite(to)) return kNoRoute;
+  const End& start = EndAt({from.x_m, from.y_m});
+  const End& goal = EndAt({to.x_m, to.y_m});
+  if (!start.valid || !goal.valid || start.legs.component != goal.legs.component) return kNoRoute;
+  // The query VisibilityGraphPlanner poses (ompl_routes.cc).
+  const RouteOptions& options = planner_.options();
+  internal::RouteQuery query;
+  query.start = start.legs.end;
+  query.start_heading_rad = from.heading_rad;
+  query.goal = goal.legs.end;
+  if (goal_heading_matters) query.goal_heading_rad = to.heading_rad;
+  query.start_threshold_m = start.legs.threshold_m;
+  query.goal_threshold_m = goal.legs.threshold_m;
+  query.speed_mps = options.speed_mps;
+  query.yaw_rate_radps = options.yaw_rate_radps;
+  internal::RouteSearchResult found = planner_.graph_->Search(query, start.legs, goal.legs);
+  if (!found.found) return kNoRoute;
+  // Timed between the caller's own ends, as Plan does.
+  found.waypoints.front() = {from.x_m, from.y_m};
+  if (found.waypoints.size() == 1) found.waypoints.push_back({to.x_m, to.y_m});
+  found.waypoints.back() = {to.x_m, to.y_m};
+  return StopTurnGoTime(found.waypoints, from.heading_rad, to.heading_rad, goal_heading_matters,
+                        options);
 }
 
 }  // namespace trowel::planner

@@ -63,6 +63,7 @@
 //   if (!route.found) report(route.message);
 #pragma once
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -153,6 +154,7 @@ class RoutePlanner {
   int edge_count() const;  // undirected
 
  private:
+  friend class RouteTimes;
   struct Ends;
   // The query's ends moved a few µm inside the region, or the failure Plan reports.
   std::optional<Ends> Resolve(const coverage::Pose2& from, const coverage::Pose2& to,
@@ -160,6 +162,27 @@ class RoutePlanner {
 
   RouteOptions options_;
   std::unique_ptr<internal::RouteGraph> graph_;
+};
+
+// RoutePlanner::Time for a caller that asks many routes among the same few poses (cell ordering
+// asks thousands among a few hundred lane ends): how each end joins the visibility graph is
+// worked out once and kept. Same answers as RoutePlanner::Time. Not thread-safe; the planner
+// must outlive it.
+class RouteTimes {
+ public:
+  explicit RouteTimes(const RoutePlanner& planner);
+  ~RouteTimes();
+  RouteTimes(const RouteTimes&) = delete;
+  RouteTimes& operator=(const RouteTimes&) = delete;
+
+  double Time(const coverage::Pose2& from, const coverage::Pose2& to, bool goal_heading_matters);
+
+ private:
+  struct End;
+  const End& EndAt(coverage::Point2 p);
+
+  const RoutePlanner& planner_;
+  std::map<std::pair<double, double>, std::unique_ptr<End>> ends_;
 };
 
 }  // namespace trowel::planner

@@ -103,6 +103,22 @@ struct RouteQuery {
   double yaw_rate_radps = 1.0;
 };
 
+// How one end of a query joins the graph: the nodes it sees by a clear leg (see Search). They
+// depend on the end alone, so a caller asking many routes between the same ends works them out
+// once (RouteTimes).
+struct EndLegs {
+  struct Leg {
+    int node = -1;
+    double length_m = 0.0;
+    double out_bearing_rad = 0.0;  // driving from the end to the node
+    double in_bearing_rad = 0.0;   // driving from the node to the end
+  };
+  Point2 end;
+  double threshold_m = 0.0;
+  int component = -1;
+  std::vector<Leg> legs;
+};
+
 struct RouteSearchResult {
   bool found = false;
   std::vector<Point2> waypoints;  // start and goal included
@@ -123,6 +139,12 @@ class RouteGraph {
   // A* over (node, incoming arc) states with turn costs; heuristic: straight-line distance to
   // the goal at v_max (consistent). Exact for the graph. Deterministic.
   RouteSearchResult Search(const RouteQuery& query) const;
+  // The same search with the ends' legs given (LegsOf(query.start, query.start_threshold_m)
+  // and LegsOf(query.goal, query.goal_threshold_m)).
+  RouteSearchResult Search(const RouteQuery& query, const EndLegs& start,
+                           const EndLegs& goal) const;
+  // The legs joining `end` to the graph, keeping threshold_m (the end's EndThreshold).
+  EndLegs LegsOf(Point2 end, double threshold_m) const;
 
   const BoundaryIndex& index() const { return index_; }
   double clearance_m() const { return clearance_m_; }

@@ -349,6 +349,9 @@ TEST(RouteOptimality, LaneEndsAndPerimeterCornersOnEveryMap) {
     const ExactSearch exact(region);
     const RoutePlanner planner(region, with_margin);
     const RoutePlanner exact_planner(region, no_margin);
+    // Cell ordering's cached route times, asked among the same ends again and again, must
+    // be the times Plan gives.
+    RouteTimes cached(planner), cached_exact(exact_planner);
     std::mt19937_64 rng(777 + m);
     std::uniform_int_distribution<size_t> pick(0, ends.size() - 1);
     const int queries = QueriesPerMap();
@@ -378,6 +381,10 @@ TEST(RouteOptimality, LaneEndsAndPerimeterCornersOnEveryMap) {
         EXPECT_LE(ratio, p == &planner ? 1.25 : 1.0 + 1e-5)
             << maps[m] << " query " << q << " margin " << p->options().margin_m;
         (p == &planner ? ratios : exact_ratios).push_back(ratio);
+        RouteTimes& times = p == &planner ? cached : cached_exact;
+        EXPECT_NEAR(times.Time(from, to, heading_matters), route.time_s, 1e-9 * route.time_s)
+            << maps[m] << " query " << q;
+        EXPECT_NEAR(p->Time(from, to, heading_matters), route.time_s, 1e-9 * route.time_s);
       }
     }
   }

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -186,6 +187,20 @@ TEST(RoutePlanner, OutsideStartOrGoalIsReported) {
   r = empty.Plan({5, 5, 0}, {15, 5, 0}, false);
   EXPECT_FALSE(r.found);
   EXPECT_EQ(r.message, "the admissible region is empty: no machine centre fits on the slab");
+}
+
+TEST(RouteTimes, NoRouteIsInfiniteAndRepeatedQueriesAgree) {
+  const RoutePlanner planner(RoomWithColumn(), Reference());
+  RouteTimes times(planner);
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(times.Time({-5, 5, 0}, {19, 5, 0}, true), inf);  // start outside the region
+  EXPECT_EQ(times.Time({1, 5, 0}, {10, 5, 0}, true), inf);   // goal inside the column
+  EXPECT_EQ(times.Time({1, 5, std::nan("")}, {19, 5, 0}, true), inf);
+  const Pose2 from{1, 5, 0}, to{19, 5.5, 1.0};
+  const double first = times.Time(from, to, true);
+  EXPECT_EQ(times.Time(from, to, true), first);
+  EXPECT_NEAR(first, planner.Plan(from, to, true).time_s, 1e-12);
+  EXPECT_GT(first, Distance({1, 5}, {19, 5.5}) / Reference().speed_mps);  // goes round the column
 }
 
 TEST(RoutePlanner, DifferentConnectedPartsAreReported) {
