@@ -1,8 +1,10 @@
 #include "coverage/site.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -30,6 +32,117 @@ std::string Describe(int index, const std::string& name, const std::string& fall
   return out;
 }
 
+std::string Count(size_t n) { return std::to_string(n); }
+
+// The size of what a site holds so far, against the limits of site.h. The reader adds each ring
+// as it reads it, before the ring checks, whose cost grows with the square of the vertices.
+class SiteSize {
+ public:
+  // A fault naming the limit, or empty.
+  std::string AddRing(const Ring& ring) {
+    if (ring.points.size() > kMaxRingVertices)
+      return "has " + Count(ring.points.size()) + " points, beyond the limit of " +
+             Count(kMaxRingVertices) + " vertices a ring may have";
+    vertices_ += ring.points.size();
+    for (const Point2& p : ring.points) Extend(p, 0.0);
+    return Fault();
+  }
+  std::string AddCircle(Point2 centre, double radius_m) {
+    vertices_ += kCircleSides;
+    Extend(centre, radius_m);
+    return Fault();
+  }
+  std::string AddPoint(Point2 p) {
+    Extend(p, 0.0);
+    return Fault();
+  }
+
+ private:
+  void Extend(Point2 p, double radius_m) {
+    // A NaN or infinite coordinate is left to the coordinate checks, which name it.
+    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(radius_m)) return;
+    min_x_ = std::min(min_x_, p.x_m - radius_m);
+    max_x_ = std::max(max_x_, p.x_m + radius_m);
+    min_y_ = std::min(min_y_, p.y_m - radius_m);
+    max_y_ = std::max(max_y_, p.y_m + radius_m);
+  }
+  std::string Fault() const {
+    if (vertices_ > kMaxSiteVertices)
+      return "brings the site to " + Count(vertices_) + " vertices, beyond the limit of " +
+             Count(kMaxSiteVertices) + " (a round obstacle counts " + Count(kCircleSides) + ")";
+    // Empty so far: −inf. Finite corners far apart: up to +inf, which fails too.
+    const double extent = std::max(max_x_ - min_x_, max_y_ - min_y_);
+    if (extent > kMaxSiteExtent_m)
+      return "takes the site to " + Number(extent) + " m across, beyond the " +
+             Number(kMaxSiteExtent_m) + " m limit on a site's width and height";
+    return "";
+  }
+
+  size_t vertices_ = 0;
+  double min_x_ = std::numeric_limits<double>::infinity(), min_y_ = min_x_;
+  double max_x_ = -min_x_, max_y_ = -min_x_;
+};
+
+std::string ClearanceFault(double clearance_m) {
+  if (!(clearance_m > kMaxSiteExtent_m)) return "";  // NaN: the finiteness check names it
+  return "clearance_m " + Number(clearance_m) + " m exceeds the " + Number(kMaxSiteExtent_m) +
+         " m limit";
+}
+
+// Stops the JSON parse as soon as an array grows longer than any site within the limits holds:
+// no array of a site file needs more than kMaxRingVertices + 1 entries (a ring, closed; a longer
+// features list would be more than kMaxSiteVertices vertices). A 10^6-vertex outline is then
+// refused after its first 10 001 points instead of after building all of it in memory.
+class ArrayLengthGuard {
+ public:
+  bool operator()(int /*depth*/, json::parse_event_t event, json& /*parsed*/) {
+    using Event = json::parse_event_t;
+    switch (event) {
+      case Event::object_start:
+      case Event::array_start:
+        open_.push_back({event == Event::array_start, 0});
+        break;
+      case Event::object_end:
+      case Event::array_end:
+        open_.pop_back();
+        CountEntry();
+        break;
+      case Event::value:
+        CountEntry();
+        break;
+      case Event::key:
+        break;
+    }
+    return true;
+  }
+
+ private:
+  struct Open {
+    bool array;
+    size_t entries;
+  };
+
+  void CountEntry() {
+    if (open_.empty() || !open_.back().array) return;
+    if (++open_.back().entries <= kMaxRingVertices + 1) return;
+    // Where a Polygon's ring sits: root, features, feature, geometry, coordinates, ring.
+    if (open_.size() == 6 && open_[1].array && open_[4].array) {
+      const size_t ring = open_[4].entries;
+      throw SiteError{"feature " + Count(open_[1].entries) + ": ring " + Count(ring) +
+                      (ring == 0 ? " (outer)" : " (hole " + Count(ring) + ")") +
+                      " has more than " + Count(kMaxRingVertices) +
+                      " points, beyond the limit of " + Count(kMaxRingVertices) +
+                      " vertices a ring may have"};
+    }
+    throw SiteError{"an array of more than " + Count(kMaxRingVertices + 1) +
+                    " entries: beyond what a site within the limits holds (" +
+                    Count(kMaxRingVertices) + " vertices a ring, " + Count(kMaxSiteVertices) +
+                    " a site)"};
+  }
+
+  std::vector<Open> open_;
+};
+
 // Python's json module writes NaN, Infinity and -Infinity, which are not JSON. Turning them into
 // strings lets the reader say which coordinate is not finite instead of failing to parse.
 std::string QuoteNonFiniteLiterals(const std::string& text) {
@@ -53,13 +166,15 @@ std::string QuoteNonFiniteLiterals(const std::string& text) {
       continue;
     }
     bool replaced = false;
-    for (const char* token : {"-Infinity", "Infinity", "NaN"}) {
-      const std::string t = token;
-      if (text.compare(i, t.size(), t) == 0) {
-        out += "\"" + t + "\"";
-        i += t.size() - 1;
-        replaced = true;
-        break;
+    if (c == '-' || c == 'I' || c == 'N') {  // the only first letters of the three
+      for (const char* token : {"-Infinity", "Infinity", "NaN"}) {
+        const size_t length = std::char_traits<char>::length(token);
+        if (text.compare(i, length, token) == 0) {
+          out.append("\"").append(token).append("\"");
+          i += length - 1;
+          replaced = true;
+          break;
+        }
       }
     }
     if (!replaced) out += c;
@@ -200,7 +315,8 @@ bool Overlaps(const PolygonWithHoles& obstacle, const PolygonWithHoles& pour) {
 
 class FeatureReader {
  public:
-  FeatureReader(int index, const json& feature) : index_(index), feature_(feature) {}
+  FeatureReader(int index, const json& feature, SiteSize* size)
+      : index_(index), feature_(feature), size_(size) {}
 
   std::string where() const { return Describe(index_, name_, "feature"); }
   [[noreturn]] void Fail(const std::string& what) const { throw SiteError{where() + ": " + what}; }
@@ -285,6 +401,15 @@ class FeatureReader {
     return Position(*coordinates, "point");
   }
 
+  // Counts a point or a round obstacle against the site's limits.
+  void CountPoint(Point2 p) const { FailIf(size_->AddPoint(p)); }
+  void CountCircle(Point2 centre, double radius_m) const {
+    FailIf(size_->AddCircle(centre, radius_m));
+  }
+  void FailIf(const std::string& fault) const {
+    if (!fault.empty()) Fail(fault);
+  }
+
   PolygonWithHoles PolygonGeometry() const {
     const auto coordinates = geometry_->find("coordinates");
     if (coordinates == geometry_->end() || !coordinates->is_array())
@@ -312,6 +437,8 @@ class FeatureReader {
           cleaned.points.push_back(p);
       while (cleaned.points.size() > 1 && SamePoint(cleaned.points.front(), cleaned.points.back()))
         cleaned.points.pop_back();
+      const std::string too_big = size_->AddRing(cleaned);
+      if (!too_big.empty()) Fail(ring_name + " " + too_big);
       if (r == 0)
         polygon.outer = cleaned;
       else
@@ -328,6 +455,7 @@ class FeatureReader {
  private:
   int index_;
   const json& feature_;
+  SiteSize* size_;
   const json* properties_ = nullptr;
   const json* geometry_ = nullptr;
   std::string name_;
@@ -338,12 +466,16 @@ class FeatureReader {
 Site ParseSite(const std::string& text) {
   json root;
   try {
-    root = json::parse(QuoteNonFiniteLiterals(text));
-  } catch (const json::parse_error& e) {
+    root = json::parse(QuoteNonFiniteLiterals(text), ArrayLengthGuard());
+  } catch (const json::exception& e) {
     std::string what = e.what();
     // nlohmann prefixes "[json.exception.parse_error.101] "; the rest says where.
     const auto bracket = what.find("] ");
     if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    // A number beyond the range of a double (1e999) is out_of_range, not parse_error: as a
+    // coordinate it would be infinite.
+    if (e.id == 406)
+      throw SiteError{what + ": a number too large for a double (coordinates must be finite)"};
     throw SiteError{"not valid JSON: " + what};
   }
   if (!root.is_object() || root.value("type", json()) != "FeatureCollection")
@@ -357,8 +489,9 @@ Site ParseSite(const std::string& text) {
     throw SiteError{"FeatureCollection has no \"features\" array"};
 
   bool have_pour = false;
+  SiteSize size;
   for (size_t i = 0; i < features->size(); ++i) {
-    FeatureReader reader(static_cast<int>(i), (*features)[i]);
+    FeatureReader reader(static_cast<int>(i), (*features)[i], &size);
     reader.ReadHeader();
     const std::string& role = reader.role();
     if (role == "pour") {
@@ -383,12 +516,14 @@ Site ParseSite(const std::string& text) {
         if (*radius <= 0.0)
           reader.Fail("properties.radius_m must be positive, got " + Number(*radius));
         obstacle.radius_m = *radius;
+        reader.CountCircle(obstacle.centre, obstacle.radius_m);
       } else {
         obstacle.polygon = reader.PolygonGeometry();
       }
       const auto clearance = reader.NumberProperty("clearance_m");
       if (clearance && *clearance < 0.0)
         reader.Fail("properties.clearance_m must not be negative, got " + Number(*clearance));
+      if (clearance) reader.FailIf(ClearanceFault(*clearance));
       obstacle.clearance_m = clearance.value_or(0.0);
       site.obstacles.push_back(obstacle);
     } else if (role == "entry") {
@@ -397,6 +532,7 @@ Site ParseSite(const std::string& text) {
         reader.Fail("a second entry (the first is feature " +
                     std::to_string(site.entry_feature_index) + "); at most one is allowed");
       const Point2 p = reader.PointGeometry();
+      reader.CountPoint(p);
       const auto heading = reader.NumberProperty("heading_rad");
       if (!heading) reader.Fail("an entry needs properties.heading_rad");
       site.entry = Pose2{p.x_m, p.y_m, *heading};
@@ -408,6 +544,7 @@ Site ParseSite(const std::string& text) {
         reader.Fail("a second exit (the first is feature " +
                     std::to_string(site.exit_feature_index) + "); at most one is allowed");
       site.exit = reader.PointGeometry();
+      reader.CountPoint(*site.exit);
       site.exit_heading_rad = reader.NumberProperty("heading_rad");
       site.exit_feature_index = reader.index();
     } else {
@@ -435,7 +572,38 @@ bool ValidateSite(const Site& site, std::string* error) {
     return false;
   };
   const std::string pour = Describe(site.pour_feature_index, site.pour_name, "pour");
-  std::string fault = PolygonFault(site.pour);
+  // The limits first: the ring checks below are quadratic in the vertices.
+  SiteSize size;
+  auto polygon_too_big = [&size](const PolygonWithHoles& polygon) {
+    std::string fault = size.AddRing(polygon.outer);
+    if (!fault.empty()) return "ring 0 (outer) " + fault;
+    for (size_t h = 0; h < polygon.holes.size() && fault.empty(); ++h) {
+      fault = size.AddRing(polygon.holes[h]);
+      if (!fault.empty())
+        return "ring " + std::to_string(h + 1) + " (hole " + std::to_string(h + 1) + ") " + fault;
+    }
+    return fault;
+  };
+  std::string fault = polygon_too_big(site.pour);
+  if (!fault.empty()) return fail(pour + ": " + fault);
+  for (size_t i = 0; i < site.obstacles.size(); ++i) {
+    const Obstacle& o = site.obstacles[i];
+    fault = o.is_circle() ? size.AddCircle(o.centre, o.radius_m) : polygon_too_big(o.polygon);
+    if (fault.empty()) fault = ClearanceFault(o.clearance_m);
+    if (!fault.empty())
+      return fail(Describe(o.feature_index, o.name, "obstacle " + std::to_string(i)) + ": " +
+                  fault);
+  }
+  if (site.entry) {
+    fault = size.AddPoint({site.entry->x_m, site.entry->y_m});
+    if (!fault.empty())
+      return fail(Describe(site.entry_feature_index, site.entry_name, "entry") + ": " + fault);
+  }
+  if (site.exit) {
+    fault = size.AddPoint(*site.exit);
+    if (!fault.empty()) return fail(Describe(site.exit_feature_index, "", "exit") + ": " + fault);
+  }
+  fault = PolygonFault(site.pour);
   if (!fault.empty()) return fail(pour + ": " + fault);
   for (size_t i = 0; i < site.obstacles.size(); ++i) {
     const Obstacle& o = site.obstacles[i];

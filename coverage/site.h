@@ -18,6 +18,20 @@ namespace trowel::coverage {
 // circumscribed so the polygon contains the circle (erring on the side of keeping away).
 inline constexpr int kCircleSides = 32;
 
+// Limits on what a site may hold, checked before any geometry. Real slabs are at most a few
+// hundred metres across and their outlines a few thousand vertices; the limits sit well beyond
+// that and only stop absurd input (a 10^12 m slab, a 10^6-vertex outline) from taking minutes
+// or gigabytes: the ring checks are quadratic in a ring's vertices and planning grows with the
+// area. The README's "Limits" section lists them.
+//
+// Width and height of the box around everything on the site (pour, obstacles with their
+// clearance, entry, exit), and the largest clearance_m.
+inline constexpr double kMaxSiteExtent_m = 1000.0;
+// Vertices of one ring of a polygon.
+inline constexpr size_t kMaxRingVertices = 10000;
+// Vertices of all rings of the site; a round obstacle counts its kCircleSides-gon.
+inline constexpr size_t kMaxSiteVertices = 20000;
+
 struct Obstacle {
   std::string name;        // properties.name, may be empty
   int feature_index = -1;  // index in the file's `features`; -1 if built in code
@@ -59,9 +73,9 @@ std::optional<Site> ReadSite(const std::string& geojson_text, std::string* error
 // Reads a file and parses it; errors are prefixed with the path.
 std::optional<Site> ReadSiteFile(const std::string& path, std::string* error);
 
-// The geometric checks of contracts.md on a Site (rings closed by construction here): at
-// least 3 distinct points, simple rings, holes inside their outer ring and apart, finite
-// coordinates, obstacles overlapping the pour, entry on the slab.
+// The geometric checks of contracts.md on a Site (rings closed by construction here): the
+// limits above, at least 3 distinct points, simple rings, holes inside their outer ring and
+// apart, finite coordinates, obstacles overlapping the pour, entry on the slab.
 bool ValidateSite(const Site& site, std::string* error);
 
 }  // namespace trowel::coverage

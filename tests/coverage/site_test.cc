@@ -152,5 +152,94 @@ TEST(CoverageSiteTest, ValidateSiteChecksSitesBuiltInCode) {
   EXPECT_EQ(error, "pour: ring 1 (hole 1) crosses or touches the outer ring");
 }
 
+// Found by tests/fuzz/site_reader_fuzz: a coordinate beyond the range of a double (51e308) made
+// the JSON parser throw out_of_range, which the reader did not catch, and the program died.
+TEST(CoverageSiteTest, FuzzNumberTooLargeForADoubleIsAnError) {
+  std::string error;
+  EXPECT_FALSE(ReadSiteFile(SourcePath("tests/data/fuzz/site_reader_number_overflow.geojson"),
+                            &error));
+  EXPECT_NE(error.find("number overflow parsing '51e308': a number too large for a double "
+                       "(coordinates must be finite)"),
+            std::string::npos)
+      << error;
+  EXPECT_FALSE(ReadSite(R"({"type": "FeatureCollection", "features": [1e999]})", &error));
+  EXPECT_EQ(error,
+            "number overflow parsing '1e999': a number too large for a double (coordinates must "
+            "be finite)");
+}
+
+std::string Square(double side) {
+  const std::string s = std::to_string(side);
+  return "[[0, 0], [" + s + ", 0], [" + s + ", " + s + "], [0, " + s + "], [0, 0]]";
+}
+
+std::string PourFile(const std::string& rings, const std::string& more = "") {
+  return R"({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": )"
+         R"({"role": "pour", "name": "slab"}, "geometry": {"type": "Polygon", "coordinates": [)" +
+         rings + "]}}" + more + "]}";
+}
+
+TEST(CoverageSiteTest, ASiteWiderThanTheExtentLimitIsRefused) {
+  std::string error;
+  EXPECT_TRUE(ReadSite(PourFile(Square(kMaxSiteExtent_m)), &error)) << error;
+  EXPECT_FALSE(ReadSite(PourFile(Square(1e12)), &error));
+  EXPECT_EQ(error,
+            "feature 0 (\"slab\"): ring 0 (outer) takes the site to 1e+12 m across, beyond the "
+            "1000 m limit on a site's width and height");
+  // An exit far off a small slab stretches the site as much.
+  EXPECT_FALSE(ReadSite(PourFile(Square(10), R"(, {"type": "Feature", "properties": {"role":)"
+                                             R"( "exit"}, "geometry": {"type": "Point",)"
+                                             R"( "coordinates": [5000, 5]}})"),
+                        &error));
+  EXPECT_EQ(error,
+            "feature 1: takes the site to 5000 m across, beyond the 1000 m limit on a site's "
+            "width and height");
+  EXPECT_FALSE(ReadSite(PourFile(Square(10), R"(, {"type": "Feature", "properties": {"role":)"
+                                             R"( "obstacle", "name": "C1", "radius_m": 0.3,)"
+                                             R"( "clearance_m": 5000}, "geometry": {"type":)"
+                                             R"( "Point", "coordinates": [5, 5]}})"),
+                        &error));
+  EXPECT_EQ(error, "feature 1 (\"C1\"): clearance_m 5000 m exceeds the 1000 m limit");
+}
+
+TEST(CoverageSiteTest, RingsAndSitesBeyondTheVertexLimitsAreRefused) {
+  // A simple ring of n points: a zigzag bottom edge, then the top corners.
+  auto zigzag = [](size_t n) {
+    std::string ring = "[[0, 0]";
+    for (size_t i = 1; i + 2 < n; ++i)
+      ring += ", [" + std::to_string(i * 0.01) + ", " + (i % 2 ? "0.005" : "0") + "]";
+    const std::string right = std::to_string(n * 0.01);
+    return ring + ", [" + right + ", 5], [0, 5], [0, 0]]";
+  };
+  std::string error;
+  EXPECT_TRUE(ReadSite(PourFile(zigzag(kMaxRingVertices)), &error)) << error;
+  // The reader stops parsing at the first point too many, before it has read the feature's name.
+  for (size_t n : {kMaxRingVertices + 1, size_t{1000000}}) {
+    EXPECT_FALSE(ReadSite(PourFile(zigzag(n)), &error)) << n;
+    EXPECT_EQ(error,
+              "feature 0: ring 0 (outer) has more than 10000 points, beyond the limit of 10000 "
+              "vertices a ring may have");
+  }
+  // Any other array that long is beyond the limits too.
+  std::string features = "0";
+  for (size_t i = 0; i < kMaxRingVertices + 1; ++i) features += ", 0";
+  EXPECT_FALSE(ReadSite(R"({"type": "FeatureCollection", "features": [)" + features + "]}", &error));
+  EXPECT_EQ(error,
+            "an array of more than 10001 entries: beyond what a site within the limits holds "
+            "(10000 vertices a ring, 20000 a site)");
+
+  Site site = testing::SiteFromOuter(testing::Rectangle(0, 0, 100, 100));
+  for (int i = 0; i < 700; ++i) {
+    Obstacle column;
+    column.centre = {2.0 + 3 * (i % 30), 2.0 + 3 * (i / 30)};
+    column.radius_m = 0.2;
+    site.obstacles.push_back(column);
+  }
+  EXPECT_FALSE(ValidateSite(site, &error));
+  EXPECT_EQ(error,
+            "obstacle 624: brings the site to 20004 vertices, beyond the limit of 20000 (a round "
+            "obstacle counts 32)");
+}
+
 }  // namespace
 }  // namespace trowel::coverage
