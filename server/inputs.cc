@@ -1,5 +1,7 @@
 #include "server/inputs.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -60,6 +62,17 @@ void CheckHeldCommand(const dynamics::Machine& machine, const dynamics::HeldComm
 void CheckSimulationOptions(const dynamics::SimulationOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw CommandError("--step-s/--sample-period-s: " + error);
+}
+
+SimulationSize SizeOf(const std::vector<dynamics::HeldCommand>& schedule,
+                      const dynamics::SimulationOptions& options) {
+  SimulationSize size;
+  const double sample_every_s = std::max(options.step_s, options.sample_period_s);
+  for (const dynamics::HeldCommand& held : schedule) {
+    size.steps += std::ceil(held.duration_s / options.step_s);
+    size.samples += std::ceil(held.duration_s / sample_every_s) + 1.0;
+  }
+  return size;
 }
 
 std::vector<dynamics::FitParameter> ParseFitList(const std::string& list) {

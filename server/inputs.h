@@ -42,6 +42,20 @@ void CheckHeldCommand(const dynamics::Machine& machine, const dynamics::HeldComm
 // The simulator's step and sample period, as `trowel simulate` checks them.
 void CheckSimulationOptions(const dynamics::SimulationOptions& options);
 
+// The largest simulation `trowel simulate` runs, and the service's default limits: 5 M RK4 steps
+// is 14 hours of machine time at the default 0.01 s step, 1 M samples a ~100 MB log. Beyond
+// them a run takes minutes and gigabytes, which is a slip in the flags, not a job.
+inline constexpr double kMaxSimulationSteps = 5e6;
+inline constexpr double kMaxSimulationSamples = 1e6;
+
+// How many RK4 steps and recorded samples a schedule takes at these options.
+struct SimulationSize {
+  double steps = 0.0;
+  double samples = 1.0;  // the start
+};
+SimulationSize SizeOf(const std::vector<dynamics::HeldCommand>& schedule,
+                      const dynamics::SimulationOptions& options);
+
 // "k,mu,stick_ratio" → parameters; the profile keys are accepted too (`--fit`).
 std::vector<dynamics::FitParameter> ParseFitList(const std::string& list);
 

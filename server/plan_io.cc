@@ -4,6 +4,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "server/messages.h"
@@ -103,6 +104,7 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
   record.passes = plan.options().passes().value();
   if (!(record.step_s > 0.0) || record.passes < 1 || record.passes > 32)
     throw CommandError(source + ": options: step_s must be positive and passes between 1 and 32");
+  double replay_steps = 0.0;
   for (int i = 0; i < plan.segments_size(); ++i) {
     const std::string where = "segments[" + std::to_string(i) + "]: ";
     const v1::PlanSegment& s = plan.segments(i);
@@ -117,6 +119,16 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
     if (!(seg.duration_s >= 0.0))
       throw CommandError(source + ": " + where + "duration_s must not be negative");
     record.segments.push_back(seg);
+    replay_steps += std::ceil(seg.duration_s / record.step_s);
+  }
+  // The check replays every segment at the plan's step; a tampered duration or step must not
+  // make that run for days.
+  if (replay_steps > kMaxReplaySteps) {
+    char message[200];
+    std::snprintf(message, sizeof message,
+                  "replaying the segments takes %.3g simulator steps, beyond the limit of %.3g",
+                  replay_steps, kMaxReplaySteps);
+    throw CommandError(source + ": " + message);
   }
   for (int i = 0; i < plan.trajectory_size(); ++i) {
     const std::string where = "trajectory[" + std::to_string(i) + "]: ";

@@ -14,6 +14,11 @@ namespace trowel::cli {
 // exactly.
 std::string PlanToJson(const planner::Plan& plan);
 
+// The most simulator steps `trowel check` replays a plan's segments at: 10^8 steps is 11 days of
+// troweling at the default 0.01 s step, far beyond any slab the site limits let in, and a few
+// minutes of checking.
+inline constexpr double kMaxReplaySteps = 1e8;
+
 // What `trowel check` needs from a plan file. Throws CommandError naming the file and the field.
 planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& source);
 

@@ -303,8 +303,6 @@ grpc::Status PlanningService::Simulate(grpc::ServerContext* context,
       throw cli::CommandError("commands: give at least one held command");
 
     std::vector<dynamics::HeldCommand> schedule;
-    double steps = 0.0, samples = 1.0;
-    const double sample_every_s = std::max(options.step_s, options.sample_period_s);
     for (int i = 0; i < request->commands_size(); ++i) {
       const v1::HeldCommand& c = request->commands(i);
       const std::string where = "commands[" + std::to_string(i) + "]: ";
@@ -317,10 +315,9 @@ grpc::Status PlanningService::Simulate(grpc::ServerContext* context,
           c.has_omega1_radps() ? c.omega1_radps().value() : machine.disc_speed_radps[0],
           c.has_omega2_radps() ? c.omega2_radps().value() : machine.disc_speed_radps[1]};
       cli::CheckHeldCommand(machine, held, where);
-      steps += std::ceil(held.duration_s / options.step_s);
-      samples += std::ceil(held.duration_s / sample_every_s) + 1.0;
       schedule.push_back(held);
     }
+    const auto [steps, samples] = cli::SizeOf(schedule, options);
     if (steps > static_cast<double>(limits_.max_simulation_steps))
       throw LimitExceeded(Format("commands: %.4g simulator steps; this server takes at most %.4g",
                                  steps, static_cast<double>(limits_.max_simulation_steps)));

@@ -36,6 +36,7 @@
 #include <utility>
 
 #include "planner/routes.h"
+#include "server/inputs.h"
 #include "trowel/v1/trowel.grpc.pb.h"
 
 namespace trowel::server {
@@ -49,8 +50,8 @@ struct ServiceLimits {
   // Vertices of the pour and of polygon obstacles (a round column counts as its 32-gon).
   int max_site_vertices = 10000;
   // RK4 steps of one simulation (Σ duration / step) and the samples it records.
-  long long max_simulation_steps = 5'000'000;
-  long long max_simulation_samples = 1'000'000;
+  long long max_simulation_steps = static_cast<long long>(cli::kMaxSimulationSteps);
+  long long max_simulation_samples = static_cast<long long>(cli::kMaxSimulationSamples);
   // Rows of all logs of one calibration.
   long long max_calibration_samples = 200'000;
 };

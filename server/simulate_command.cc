@@ -177,6 +177,14 @@ std::string Picture(const dynamics::Machine& m, const std::vector<dynamics::Samp
   return svg::RenderWithCharts(canvas, title, {speed, yaw});
 }
 
+// "the run needs 1e+14 simulator steps, beyond the limit of 5e+06 (...)"
+std::string Limit(const char* what, double needed, double limit, const char* hint) {
+  std::ostringstream s;
+  s << "the run needs " << needed << " " << what << ", beyond the limit of " << limit << " ("
+    << hint << ")";
+  return s.str();
+}
+
 void RunSimulate(const SimulateArgs& a) {
   const dynamics::Machine machine = LoadMachine(a.machine_path);
   const bool held = a.theta1_deg || a.theta2_deg;
@@ -214,6 +222,14 @@ void RunSimulate(const SimulateArgs& a) {
     schedule = ReadSchedule(a.commands_path, machine);
     title = "trowel simulate: " + a.commands_path + " (" + machine.name + ")";
   }
+
+  const SimulationSize size = SizeOf(schedule, options);
+  if (size.steps > kMaxSimulationSteps)
+    throw CommandError(Limit("simulator steps", size.steps, kMaxSimulationSteps,
+                             "shorten the run or raise --step-s"));
+  if (size.samples > kMaxSimulationSamples)
+    throw CommandError(Limit("samples", size.samples, kMaxSimulationSamples,
+                             "raise --sample-period-s"));
 
   dynamics::State start;
   start.x_m = a.start_x_m;
