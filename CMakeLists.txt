@@ -21,6 +21,26 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(TROWEL_BUILD_TESTS "Build the test suite" ON)
 option(TROWEL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
+# Hardening builds (tests/fuzz, scripts/setup.sh test). TROWEL_SANITIZE is the -fsanitize= list
+# (e.g. "address,undefined") for every target of ours, tests included; undefined behaviour then
+# stops the program instead of printing and going on, so a test cannot pass over it.
+# TROWEL_FUZZ (clang only) builds the libFuzzer targets of tests/fuzz: the libraries get
+# libFuzzer's coverage instrumentation (fuzzer-no-link) and only the fuzz targets link its main,
+# so one sanitizer tree runs both the test suite and the fuzzers.
+set(TROWEL_SANITIZE "" CACHE STRING "Sanitizers for all our targets, e.g. address,undefined")
+option(TROWEL_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(TROWEL_SANITIZE)
+  add_compile_options(-fsanitize=${TROWEL_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${TROWEL_SANITIZE})
+endif()
+if(TROWEL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TROWEL_FUZZ needs clang++ (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
@@ -48,4 +68,7 @@ if(TROWEL_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+if(TROWEL_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -22,3 +22,8 @@ add_library(trowel_coverage STATIC
 target_include_directories(trowel_coverage PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trowel_coverage PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
 trowel_target_warnings(trowel_coverage)
+if(TROWEL_SANITIZE MATCHES "undefined")
+  # CGAL's own headers break one UBSan check by design; see the file for which and why.
+  target_compile_options(trowel_coverage PRIVATE
+    -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/tests/sanitizers/ubsan_ignorelist.txt)
+endif()
