@@ -8,20 +8,33 @@ target_compile_definitions(trowel_test_support PUBLIC
   TROWEL_BINARY="$<TARGET_FILE:trowel>"
   TROWEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 trowel_target_warnings(trowel_test_support)
+if(TROWEL_SANITIZE)
+  # Time bounds in tests get slack under the sanitizers (tests/support/run_trowel.h).
+  target_compile_definitions(trowel_test_support PUBLIC TROWEL_SANITIZED=1)
+endif()
 
-# trowel_add_test(NAME [SERIAL] SOURCES a.cc b.cc LIBS lib1 lib2)
+# trowel_add_test(NAME [SERIAL] [TIMING gtest-filter] SOURCES a.cc b.cc LIBS lib1 lib2)
 # SERIAL: the tests measure latencies (cancellation within 200 ms), so they run alone rather than
 # beside another test on the 2-core CI machine.
+# TIMING: the tests that match the filter assert wall-clock bounds; they get the CTest label
+# `timing`, which the sanitizer run of scripts/setup.sh leaves out (its slowdown is not the code's).
 function(trowel_add_test name)
-  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "TIMING" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} trowel_test_support GTest::gtest_main)
   add_dependencies(${name} trowel)
   trowel_target_warnings(${name})
+  set(properties TIMEOUT 600)
   if(T_SERIAL)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+    list(APPEND properties RUN_SERIAL TRUE)
+  endif()
+  if(T_TIMING)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 TEST_FILTER "-${T_TIMING}"
+                         PROPERTIES ${properties})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 TEST_FILTER "${T_TIMING}"
+                         PROPERTIES ${properties} LABELS timing)
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 PROPERTIES ${properties})
   endif()
 endfunction()
 

@@ -6,10 +6,11 @@ trowel_target_warnings(trowel_server_test_support)
 
 trowel_add_test(server_serve_command_test SOURCES serve_command_test.cc
                 LIBS trowel_server_test_support)
-trowel_add_test(server_service_test SERIAL SOURCES service_test.cc
+trowel_add_test(server_service_test SERIAL TIMING "OneSlot.*" SOURCES service_test.cc
                 LIBS trowel_server_test_support trowel_planner nlohmann_json::nlohmann_json)
 if(TROWEL_HAVE_PYTHON_STUBS)
   target_compile_definitions(server_service_test PRIVATE
     TROWEL_PYTHON3="${TROWEL_PYTHON3}" TROWEL_PYTHON_STUBS_DIR="${TROWEL_PYTHON_STUBS_DIR}")
   add_dependencies(server_service_test trowel_python_stubs)
 endif()
+trowel_add_test(server_bad_input_cli_test SOURCES bad_input_cli_test.cc)

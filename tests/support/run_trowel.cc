@@ -5,9 +5,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 extern char** environ;
 
@@ -25,6 +28,12 @@ std::string Slurp(const std::string& path) {
 
 RunResult RunProgram(const std::vector<std::string>& args,
                      const std::vector<std::string>& environment) {
+  return RunProgramWithin(-1.0, args, environment);
+}
+
+// A negative limit: no limit.
+RunResult RunProgramWithin(double limit_s, const std::vector<std::string>& args,
+                           const std::vector<std::string>& environment) {
   char out_template[] = "/tmp/trowel_out_XXXXXX";
   char err_template[] = "/tmp/trowel_err_XXXXXX";
   const int out_fd = ::mkstemp(out_template);
@@ -49,7 +58,22 @@ RunResult RunProgram(const std::vector<std::string>& args,
   pid_t pid = 0;
   if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), env.data()) == 0) {
     int status = 0;
-    ::waitpid(pid, &status, 0);
+    if (limit_s < 0.0) {
+      ::waitpid(pid, &status, 0);
+    } else {
+      const auto deadline = std::chrono::steady_clock::now() +
+                            std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                std::chrono::duration<double>(limit_s));
+      while (::waitpid(pid, &status, WNOHANG) == 0) {
+        if (std::chrono::steady_clock::now() > deadline) {
+          ::kill(pid, SIGKILL);
+          ::waitpid(pid, &status, 0);
+          result.timed_out = true;
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+    }
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   posix_spawn_file_actions_destroy(&actions);
@@ -66,6 +90,12 @@ RunResult RunTrowel(const std::vector<std::string>& args) {
   std::vector<std::string> argv = {TROWEL_BINARY};
   argv.insert(argv.end(), args.begin(), args.end());
   return RunProgram(argv);
+}
+
+RunResult RunTrowelWithin(double limit_s, const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {TROWEL_BINARY};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return RunProgramWithin(limit_s * kTimeScale, argv);
 }
 
 std::string SourcePath(const std::string& relative) {
