@@ -248,8 +248,10 @@ std::vector<BadCase> MakeBadRequests() {
   };
   const std::string bay = ReadFile(SourcePath("maps/warehouse_bay.geojson"));
   const std::string small = ReadFile(SourcePath("tests/fuzz/corpus/pipeline/rectangle.geojson"));
-  std::string crossed = Square(10);
-  crossed.replace(crossed.find("[10, 10]"), 8, "[0, 20]");  // a bow tie
+  const std::string crossed =  // a bow tie
+      R"({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": )"
+      R"({"role": "pour"}, "geometry": {"type": "Polygon", "coordinates": )"
+      R"([[[0, 0], [10, 10], [10, 0], [0, 10], [0, 0]]]}}]})";
   // A 100 000-vertex outline (~2.5 MB): under the message limit, beyond the ring limit.
   std::string fine = R"({"type": "FeatureCollection", "features": [{"type": "Feature", )"
                      R"("properties": {"role": "pour"}, "geometry": {"type": "Polygon", )"
