@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -175,6 +176,20 @@ constexpr double kMopUpPatch_m2 = 0.25;
 constexpr double kMopUpNoise_m2 = 0.02;
 constexpr double kMopUpTargetRatio = 0.997;
 
+// "feature 2 ("ramp"): entry (0, 1) is closer than the machine's reach ..."
+std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footprint& footprint) {
+  std::string where =
+      site.entry_feature_index >= 0 ? "feature " + std::to_string(site.entry_feature_index) : "entry";
+  if (!site.entry_name.empty()) where += " (\"" + site.entry_name + "\")";
+  char message[300];
+  std::snprintf(message, sizeof message,
+                ": entry (%g, %g) is closer than the machine's reach (L + R2 = %g m) to the "
+                "slab's edge or to an obstacle: set down there, a disc would be off the slab or "
+                "over the obstacle",
+                site.entry->x_m, site.entry->y_m, footprint.reach_m());
+  return where + message;
+}
+
 }  // namespace
 
 bool PlanOptions::IsValid(std::string* error) const {
@@ -253,6 +268,12 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   co.checkpoint = poll;
   plan.coverage = coverage::PlanCoverage(site, footprint, co);
   const coverage::Region& admissible = plan.coverage.region.admissible_centres;
+
+  // The machine is set down at the entry, so it must fit there: a centre outside the admissible
+  // region puts a disc off the slab or over an obstacle before the plan has begun (found by
+  // tests/fuzz/pipeline_fuzz with an entry on the slab's edge).
+  if (site.entry && !coverage::Contains(admissible, {site.entry->x_m, site.entry->y_m}))
+    throw std::invalid_argument(EntryNotAdmissible(site, footprint));
 
   report(0.15, "routes");
   RouteOptions ro;

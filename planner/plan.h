@@ -99,7 +99,9 @@ class PlanCancelled : public std::runtime_error {
 };
 
 // Plans a validated site. Parts that cannot be covered become issues, not errors.
-// @throws std::invalid_argument for invalid options or machine; PlanCancelled if progress said so.
+// @throws std::invalid_argument for invalid options or machine, or an entry where the machine
+// does not fit (its centre outside the admissible region: a disc would be off the slab or over an
+// obstacle); PlanCancelled if progress said so.
 Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
               const PlanOptions& options, const PlanProgress& progress = {});
 

@@ -8,6 +8,7 @@
 
 #include "planner/check.h"
 #include "tests/coverage/test_sites.h"
+#include "tests/support/run_trowel.h"
 
 namespace trowel::planner {
 namespace {
@@ -131,6 +132,31 @@ TEST(Plan, RejectsBadOptions) {
   options = PlanOptions{};
   options.sample_period_s = 0.2;
   EXPECT_THROW(PlanSite(site, dynamics::Machine{}, options), std::invalid_argument);
+}
+
+// Found by tests/fuzz/pipeline_fuzz: with the entry on the slab's edge the plan started with a
+// disc 0.45 m over the edge, and `trowel check` failed it at t = 0. An entry the machine does
+// not fit at is now refused, naming it; the same site with the entry moved in plans cleanly.
+TEST(Plan, AnEntryWhereTheMachineDoesNotFitIsRefused) {
+  std::string error;
+  const auto site = coverage::ReadSiteFile(
+      trowel::testing::SourcePath("tests/data/fuzz/pipeline_entry_on_the_edge.geojson"), &error);
+  ASSERT_TRUE(site) << error;
+  try {
+    PlanSite(*site, dynamics::Machine{}, PlanOptions{});
+    FAIL() << "planned from an entry on the slab's edge";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "feature 1: entry (0, 1) is closer than the machine's reach (L + R2 = 0.9 m) to "
+                 "the slab's edge or to an obstacle: set down there, a disc would be off the slab "
+                 "or over the obstacle");
+  }
+  coverage::Site moved = *site;
+  moved.entry->x_m = 1.0;
+  const Plan plan = PlanSite(moved, dynamics::Machine{}, PlanOptions{});
+  const CheckReport r = CheckPlan(moved, RecordOf(plan));
+  EXPECT_TRUE(r.contact_ok) << r.first_violation;
+  EXPECT_TRUE(r.replay_ok);
 }
 
 TEST(Plan, ProgressReachesTheEndAndCanCancel) {

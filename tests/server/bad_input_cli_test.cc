@@ -212,6 +212,16 @@ TEST(BadInputCli, APlanThatWouldTakeDaysToReplayIsRefused) {
                        "of 1e+08");
 }
 
+// Found by the pipeline fuzzer: an entry where the machine does not fit used to give a plan that
+// started with a disc over the slab's edge.
+TEST(BadInputCli, AnEntryWhereTheMachineDoesNotFitIsRefused) {
+  TempDir dir;
+  ExpectRefused(dir,
+                {"plan", SourcePath("tests/data/fuzz/pipeline_entry_on_the_edge.geojson"), "-o",
+                 dir.File("plan.json")},
+                "feature 1: entry (0, 1) is closer than the machine's reach (L + R2 = 0.9 m)");
+}
+
 TEST(BadInputCli, ASimulationBeyondTheStepLimitIsRefused) {
   TempDir dir;
   ExpectRefused(dir,
