@@ -4,7 +4,8 @@
 // reader target covers them). Accepted sites larger than a few metres, or with more than a few
 // dozen vertices, are skipped too: a plan of such a site takes seconds, and a fuzzer needs
 // thousands of cheap runs. Every small valid site must then plan without an exception (a site
-// that cannot be covered is a plan with issues, not a failure), and the plan must keep the
+// that cannot be covered is a plan with issues, not a failure; only an entry where the machine
+// does not fit is refused), and the plan must keep the
 // README's promise as `trowel check` judges it: its commands replay to its trajectory, samples
 // are dense enough, and no disc leaves the slab or touches an obstacle. A broken promise aborts.
 //
@@ -16,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <stdexcept>
 #include <string>
 
 #include "coverage/site.h"
@@ -84,7 +86,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // angles), and halving each run's cost doubles what the fuzzer gets to try.
   trowel::planner::PlanOptions options;
   options.passes = 1;
-  const trowel::planner::Plan plan = trowel::planner::PlanSite(*site, machine, options);
+  trowel::planner::Plan plan;
+  try {
+    plan = trowel::planner::PlanSite(*site, machine, options);
+  } catch (const std::invalid_argument& e) {
+    // The one refusal a valid site can still get: an entry where this machine does not fit.
+    Require(std::string(e.what()).find("entry") != std::string::npos,
+            "a valid site is refused only for its entry");
+    return 0;
+  }
 
   const auto& m = plan.metrics;
   Require(std::isfinite(m.duration_s) && m.duration_s >= 0.0, "finite duration");
