@@ -193,6 +193,19 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
       const auto [l0, r0] = discs(from);
       const auto [l1, r1] = discs(to);
       for (const auto& [p, q] : {std::pair{l0, l1}, std::pair{r0, r1}}) {
+        // Commands outside the model's range (a tampered tilt) can make the replay diverge to
+        // NaN: no clearance can be measured there, and it is contact as far as the check goes.
+        if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(q.x_m) ||
+            !std::isfinite(q.y_m)) {
+          ++r.contact_violations;
+          r.min_clearance_m = -std::numeric_limits<double>::infinity();
+          if (r.first_violation.empty()) {
+            std::ostringstream msg;
+            msg << "at t = " << t << " s the replayed disc position is not finite";
+            r.first_violation = msg.str();
+          }
+          continue;
+        }
         // A disc must also stay inside the pour and outside every obstacle, not merely away from
         // their edges.
         std::string what;

@@ -53,6 +53,10 @@ TEST_F(CheckTest, AnImpossibleTiltFailsReplay) {
   EXPECT_FALSE(r.replay_ok);
   EXPECT_NE(r.first_violation.find("exceeds the push-rod tilt limit"), std::string::npos)
       << r.first_violation;
+  // Found by the sanitizer build: the contact replay of such a tilt diverges to NaN, which the
+  // boundary grid turned into a cell index (undefined behaviour). A position that is not finite
+  // is now contact.
+  EXPECT_FALSE(r.contact_ok);
 }
 
 TEST_F(CheckTest, SparseSamplesFail) {
