@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
 # Sets up a fresh Debian 12 machine (as root) and builds trowel, then runs one job:
 #   bash scripts/setup.sh demo   # the main job on a bundled default, output in out/
-#   bash scripts/setup.sh test   # the whole test suite through CTest
-# Installs only the Debian packages that are missing; builds in build/ (Release).
+#   bash scripts/setup.sh test   # the whole test suite through CTest, then again under
+#                                 # AddressSanitizer + UndefinedBehaviorSanitizer, then each
+#                                 # fuzz target for 60 s
+# Installs only the Debian packages that are missing; builds in build/ (Release) and, for the
+# test job, build-sanitize/ (clang++, sanitizers, libFuzzer targets).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,6 +18,7 @@ packages=(
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-grpcio python3-grpc-tools python3-protobuf
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -34,9 +38,31 @@ cmake --build build -j"$jobs"
 
 if [[ $job == test ]]; then
   echo "== running the test suite"
-  cd build
-  ctest --output-on-failure -j"$jobs"
-  exit $?
+  (cd build && ctest --output-on-failure -j"$jobs")
+
+  # The same suite built by clang++ with AddressSanitizer and UndefinedBehaviorSanitizer, any
+  # undefined behaviour fatal. -O1 with line tables keeps the build and the run in CI's time and
+  # the reports readable; CGAL_NDEBUG drops CGAL's own costly checks while our asserts stay on.
+  # fuzzer-no-link instruments the same objects for libFuzzer, so this tree also links the fuzz
+  # targets of tests/fuzz.
+  echo "== building with sanitizers (clang++, address + undefined, $jobs jobs)"
+  san_start=$SECONDS
+  cmake -S . -B build-sanitize -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only -DCGAL_NDEBUG" \
+    -DTROWEL_SANITIZE=address,undefined -DTROWEL_FUZZ=ON -DTROWEL_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake --build build-sanitize -j"$jobs"
+  # Leaks are reported too (no suppressions needed); the one UBSan exemption, for CGAL's headers,
+  # is compiled in (tests/sanitizers/ubsan_ignorelist.txt).
+  export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1
+  export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+  echo "== running the test suite under the sanitizers"
+  # Tests labelled `timing` assert wall-clock latencies (cancellation within 200 ms) that the
+  # sanitizers' slowdown, not the code, would break; they run in the normal build above.
+  (cd build-sanitize && ctest --output-on-failure -j"$jobs" -LE timing)
+  echo "== fuzzing each target for 60 s over its corpus"
+  bash tests/fuzz/run.sh build-sanitize 60 "$jobs"
+  echo "== sanitizer build, tests and fuzzing took $((SECONDS - san_start)) s"
+  exit 0
 fi
 
 # The main job: plan the bundled warehouse bay (72 x 48 m, 15 columns), check the plan without
