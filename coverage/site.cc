@@ -26,10 +26,15 @@ std::string Number(double v) {
 
 std::string PointText(Point2 p) { return "(" + Number(p.x_m) + ", " + Number(p.y_m) + ")"; }
 
+// Text from the file as it may appear in a one-line message: control characters (a newline in
+// a name) escaped as JSON writes them, invalid UTF-8 replaced.
+std::string Printable(const std::string& text) {
+  const std::string quoted = json(text).dump(-1, ' ', false, json::error_handler_t::replace);
+  return quoted.substr(1, quoted.size() - 2);
+}
+
 std::string Describe(int index, const std::string& name, const std::string& fallback) {
-  std::string out = index >= 0 ? "feature " + std::to_string(index) : fallback;
-  if (!name.empty()) out += " (\"" + name + "\")";
-  return out;
+  return DescribeFeature(index, name, fallback);
 }
 
 std::string Count(size_t n) { return std::to_string(n); }
@@ -359,7 +364,8 @@ class FeatureReader {
       if (geometry_type_ == a) return;
       list += (list.empty() ? "" : " or ") + std::string(a);
     }
-    Fail("geometry " + geometry_type_ + " is not allowed for role \"" + role_ + "\" (expected " +
+    Fail("geometry " + Printable(geometry_type_) + " is not allowed for role \"" +
+         Printable(role_) + "\" (expected " +
          list + ")");
   }
 
@@ -548,7 +554,8 @@ Site ParseSite(const std::string& text) {
       site.exit_heading_rad = reader.NumberProperty("heading_rad");
       site.exit_feature_index = reader.index();
     } else {
-      reader.Fail("unknown role \"" + role + "\" (expected pour, obstacle, entry or exit)");
+      reader.Fail("unknown role \"" + Printable(role) +
+                  "\" (expected pour, obstacle, entry or exit)");
     }
   }
   if (!have_pour) throw SiteError{"no feature has role \"pour\" (exactly one is required)"};
@@ -558,6 +565,13 @@ Site ParseSite(const std::string& text) {
 }
 
 }  // namespace
+
+std::string DescribeFeature(int feature_index, const std::string& name,
+                            const std::string& fallback) {
+  std::string out = feature_index >= 0 ? "feature " + std::to_string(feature_index) : fallback;
+  if (!name.empty()) out += " (\"" + Printable(name) + "\")";
+  return out;
+}
 
 PolygonWithHoles ObstacleShape(const Obstacle& obstacle) {
   if (!obstacle.is_circle()) return obstacle.polygon;

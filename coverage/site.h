@@ -45,6 +45,11 @@ struct Obstacle {
   bool is_circle() const { return radius_m > 0.0; }
 };
 
+// How messages name a feature: `feature 3 ("column C4")`, or `fallback` for one built in code
+// (feature_index < 0); control characters of the name are escaped, so a message stays one line.
+std::string DescribeFeature(int feature_index, const std::string& name,
+                            const std::string& fallback);
+
 // The obstacle as a polygon: itself, or its circle's circumscribed kCircleSides-gon.
 PolygonWithHoles ObstacleShape(const Obstacle& obstacle);
 

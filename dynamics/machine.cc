@@ -24,7 +24,10 @@ std::string Number(double v) {
 
 // Fails with a message naming the key.
 bool Fail(std::string* error, const std::string& key, const std::string& what) {
-  if (error) *error = "machine profile key \"" + key + "\": " + what;
+  // The key may come from the file (an unknown key): escaped as JSON writes it, so that a
+  // newline in it cannot break the message into two lines (found by the machine-reader fuzzer).
+  const std::string quoted = json(key).dump(-1, ' ', false, json::error_handler_t::replace);
+  if (error) *error = "machine profile key " + quoted + ": " + what;
   return false;
 }
 

@@ -178,9 +178,8 @@ constexpr double kMopUpTargetRatio = 0.997;
 
 // "feature 2 ("ramp"): entry (0, 1) is closer than the machine's reach ..."
 std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footprint& footprint) {
-  std::string where =
-      site.entry_feature_index >= 0 ? "feature " + std::to_string(site.entry_feature_index) : "entry";
-  if (!site.entry_name.empty()) where += " (\"" + site.entry_name + "\")";
+  const std::string where =
+      coverage::DescribeFeature(site.entry_feature_index, site.entry_name, "entry");
   char message[300];
   std::snprintf(message, sizeof message,
                 ": entry (%g, %g) is closer than the machine's reach (L + R2 = %g m) to the "

@@ -168,6 +168,17 @@ TEST(CoverageSiteTest, FuzzNumberTooLargeForADoubleIsAnError) {
             "be finite)");
 }
 
+// Names and roles come from the file; a newline in one must not break the message into lines.
+TEST(CoverageSiteTest, NamesAndRolesAreEscapedInMessages) {
+  std::string error;
+  EXPECT_FALSE(ReadSite(R"({"type": "FeatureCollection", "features": [{"type": "Feature",)"
+                        R"( "properties": {"role": "col\numn", "name": "C\n4"}, "geometry":)"
+                        R"( {"type": "Point", "coordinates": [1, 1]}}]})",
+                        &error));
+  EXPECT_EQ(error,
+            R"(feature 0 ("C\n4"): unknown role "col\numn" (expected pour, obstacle, entry or exit))");
+}
+
 std::string Square(double side) {
   const std::string s = std::to_string(side);
   return "[[0, 0], [" + s + ", 0], [" + s + ", " + s + "], [0, " + s + "], [0, 0]]";

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dynamics/model.h"
+#include "tests/support/run_trowel.h"
 
 namespace trowel::dynamics {
 namespace {
@@ -169,6 +170,18 @@ TEST(MachineErrors, FileThatCannotBeOpened) {
   std::string error;
   EXPECT_FALSE(ReadMachineFile("/nonexistent/profile.json", &error));
   EXPECT_EQ(error, "/nonexistent/profile.json: cannot open machine profile");
+}
+
+// Found by tests/fuzz/machine_reader_fuzz: an unknown key holding a newline ("rtiffness\n...")
+// was echoed raw, so the message ran over two lines. Keys are now escaped as JSON writes them.
+TEST(MachineErrors, AKeyFromTheFileIsEscapedInTheMessage) {
+  std::string error;
+  EXPECT_FALSE(ReadMachineFile(
+      trowel::testing::SourcePath("tests/data/fuzz/machine_reader_newline_in_key.json"), &error));
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  EXPECT_NE(error.find("\\n"), std::string::npos) << error;
+  EXPECT_FALSE(ParseMachineJson(R"({"name": "x", "mass\nkg": 350})", &error));
+  EXPECT_EQ(error, R"(machine profile key "mass\nkg": unknown key)");
 }
 
 }  // namespace
