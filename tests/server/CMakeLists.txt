@@ -4,7 +4,8 @@ add_library(trowel_server_test_support STATIC serve_process.cc client.cc)
 target_link_libraries(trowel_server_test_support PUBLIC trowel_proto trowel_test_support gRPC::grpc++)
 trowel_target_warnings(trowel_server_test_support)
 
-trowel_add_test(server_serve_command_test SOURCES serve_command_test.cc
+trowel_add_test(server_serve_command_test TIMING "Serve.SigintCancelsACallLeftAfterTheGracePeriod"
+                SOURCES serve_command_test.cc
                 LIBS trowel_server_test_support)
 trowel_add_test(server_service_test SERIAL TIMING "OneSlot.*" SOURCES service_test.cc
                 LIBS trowel_server_test_support trowel_planner nlohmann_json::nlohmann_json)
