@@ -526,15 +526,32 @@ int Run(const Options& options) {
               "warm-up), final %.1f MiB; %zu samples\n",
               warm / 1024.0, 0.25 * elapsed_s, peak / 1024.0, peak_after / 1024.0,
               final_rss / 1024.0, rss.size());
-  // Flat: the last quarter's highest sample within 10 % (or 32 MiB) of the level at warm-up.
-  long last_quarter_peak = 0;
+  std::printf("server RSS every 10 s (MiB):");
+  double next_t = 0.0;
   for (const auto& [t, kib] : rss)
-    if (t >= 0.75 * elapsed_s) last_quarter_peak = std::max(last_quarter_peak, kib);
-  const long allowed = std::max(warm / 10, 32L * 1024);
-  const bool flat = warm > 0 && last_quarter_peak - warm <= allowed;
-  std::printf("memory after warm-up: %s (last quarter peaks at %+.1f MiB against warm-up, "
-              "allowed %.1f)\n",
-              flat ? "flat" : "GROWING", (last_quarter_peak - warm) / 1024.0, allowed / 1024.0);
+    if (t >= next_t) {
+      std::printf(" %.0f", kib / 1024.0);
+      next_t += 10.0;
+    }
+  std::printf("\n");
+  // Flat: the mean of the last quarter within 10 % (or 32 MiB) of the mean of the second, once
+  // warm. Means, not single samples: RSS swings by tens of MiB with the plans in flight.
+  auto mean_between = [&](double from, double to) {
+    double sum = 0.0;
+    int n = 0;
+    for (const auto& [t, kib] : rss)
+      if (t >= from * elapsed_s && t < to * elapsed_s) {
+        sum += kib;
+        ++n;
+      }
+    return n ? sum / n : 0.0;
+  };
+  const double warm_mean = mean_between(0.25, 0.5), late_mean = mean_between(0.75, 1.01);
+  const double allowed = std::max(warm_mean / 10.0, 32.0 * 1024.0);
+  const bool flat = warm_mean > 0.0 && late_mean - warm_mean <= allowed;
+  std::printf("memory after warm-up: %s (mean %.1f MiB in the second quarter, %.1f MiB in the "
+              "last; allowed growth %.1f MiB)\n",
+              flat ? "flat" : "GROWING", warm_mean / 1024.0, late_mean / 1024.0, allowed / 1024.0);
   if (!flat) ok = false;
 
   std::printf("server alive at the end: %s, health %d, exit status after SIGTERM %d\n",
