@@ -83,7 +83,7 @@ Region Inset(const PolygonWithHoles& polygon, double distance_m) {
     }
     if (simple) return out;
   }
-  throw std::runtime_error("coverage: straight-skeleton inset produced a non-simple ring");
+  throw InsetFailed("coverage: straight-skeleton inset produced a non-simple ring");
 }
 
 }  // namespace trowel::coverage::internal

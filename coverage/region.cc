@@ -1,6 +1,8 @@
 #include "coverage/region.h"
 
+#include <algorithm>
 #include <stdexcept>
+#include <vector>
 
 #include "coverage/internal/cgal_ops.h"
 
@@ -23,6 +25,58 @@ Region Grown(const Obstacle& obstacle, double distance_m) {
                                 CirclePolygon({0.0, 0.0}, distance_m, kDiscSides, true));
 }
 
+// Everything within radius_m of segment ab, and a little more: the convex hull of the
+// circumscribed disc polygon placed at both ends.
+PolygonWithHoles Capsule(Point2 a, Point2 b, double radius_m) {
+  std::vector<Point2> points;
+  for (const Point2& q : CirclePolygon({0.0, 0.0}, radius_m, kDiscSides, true).points) {
+    points.push_back({a.x_m + q.x_m, a.y_m + q.y_m});
+    points.push_back({b.x_m + q.x_m, b.y_m + q.y_m});
+  }
+  std::sort(points.begin(), points.end(), [](Point2 p, Point2 q) {
+    return p.x_m < q.x_m || (p.x_m == q.x_m && p.y_m < q.y_m);
+  });
+  auto cross = [](Point2 o, Point2 p, Point2 q) {
+    return (p.x_m - o.x_m) * (q.y_m - o.y_m) - (p.y_m - o.y_m) * (q.x_m - o.x_m);
+  };
+  // Andrew's monotone chain: the lower hull left to right, then the upper right to left (CCW).
+  std::vector<Point2> hull;
+  for (int pass = 0; pass < 2; ++pass) {
+    const size_t floor = hull.size();
+    for (size_t i = 0; i < points.size(); ++i) {
+      const Point2 p = pass == 0 ? points[i] : points[points.size() - 1 - i];
+      while (hull.size() >= floor + 2 && cross(hull[hull.size() - 2], hull.back(), p) <= 0.0)
+        hull.pop_back();
+      hull.push_back(p);
+    }
+    hull.pop_back();  // the other chain starts with it
+  }
+  PolygonWithHoles capsule;
+  capsule.outer.points = hull;
+  return capsule;
+}
+
+// Machine centres on the pour at least `reach` from its boundary. The straight skeleton gives
+// them with mitred corners (internal::Inset). On an outline where CGAL's skeleton keeps
+// returning a non-simple ring (fuzzing found one: a narrow neck between reflex corners), the
+// pour less a capsule round each boundary edge gives the same set with rounded corners, which is
+// a little larger at reflex corners and likewise never nearer than reach to the boundary.
+Region CentreRegion(const PolygonWithHoles& pour, double reach) {
+  try {
+    return internal::Inset(pour, reach);
+  } catch (const internal::InsetFailed&) {
+  }
+  Region capsules;
+  auto add = [&](const Ring& ring) {
+    const auto& p = ring.points;
+    for (size_t i = 0; i < p.size(); ++i)
+      capsules.push_back(Capsule(p[i], p[(i + 1) % p.size()], reach));
+  };
+  add(pour.outer);
+  for (const Ring& hole : pour.holes) add(hole);
+  return internal::Difference({pour}, internal::Union(capsules));
+}
+
 }  // namespace
 
 Reachability ReachableRegion(const Site& site, const Footprint& footprint) {
@@ -43,7 +97,7 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint) {
   out.obstacles = shapes.empty() ? Region{} : internal::Intersection(internal::Union(shapes), pour);
   const Region free = internal::Difference(pour, internal::Union(keep_out));
   out.admissible_centres =
-      internal::Difference(internal::Inset(site.pour, reach), internal::Union(centre_keep_out));
+      internal::Difference(CentreRegion(site.pour, reach), internal::Union(centre_keep_out));
   if (!out.admissible_centres.empty()) {
     const Region grown_back = internal::MinkowskiSum(
         out.admissible_centres, CirclePolygon({0.0, 0.0}, reach, kDiscSides, true));

@@ -6,6 +6,8 @@
 // Not installed, not for use outside coverage/.
 #pragma once
 
+#include <stdexcept>
+
 #include <vector>
 
 #include "coverage/geometry.h"
@@ -17,7 +19,11 @@ namespace trowel::coverage::internal {
 // straight skeleton (Epick skeleton, Epeck offset). Corners at reflex vertices come out mitred
 // rather than rounded, which only ever removes area: the inset is exact or conservative.
 // Works around CGAL 5.5.1 bug #7149 (see build-notes.md).
+// @throws InsetFailed when the skeleton keeps returning a non-simple ring (see ErodedByDisc).
 Region Inset(const PolygonWithHoles& polygon, double distance_m);
+struct InsetFailed : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 // cgal_booleans.cc ----------------------------------------------------------------------------
 // Exact (Epeck) regularised boolean operations; results outer-CCW, holes-CW.

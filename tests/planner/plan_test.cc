@@ -159,6 +159,28 @@ TEST(Plan, AnEntryWhereTheMachineDoesNotFitIsRefused) {
   EXPECT_TRUE(r.replay_ok);
 }
 
+// Found by tests/fuzz/pipeline_fuzz: on this outline (a narrow neck between reflex corners)
+// CGAL's straight skeleton returned a non-simple inset however it was retried, and planning
+// failed with that message. The centres are now cut out by capsules round the edges instead:
+// the neck is narrower than the machine, so the far part is reported as not reachable and the
+// rest is planned, on the slab and off nothing.
+TEST(Plan, AnOutlineTheSkeletonFailsOnIsStillPlanned) {
+  std::string error;
+  const auto site = coverage::ReadSiteFile(
+      trowel::testing::SourcePath("tests/data/fuzz/pipeline_inset_not_simple.geojson"), &error);
+  ASSERT_TRUE(site) << error;
+  const Plan plan = PlanSite(*site, dynamics::Machine{}, PlanOptions{});
+  EXPECT_EQ(plan.coverage.region.admissible_centres.size(), 2u);  // both sides of the neck
+  ASSERT_FALSE(plan.issues.empty());
+  EXPECT_NE(plan.issues.front().message.find("different connected parts"), std::string::npos)
+      << plan.issues.front().message;
+  const CheckReport r = CheckPlan(*site, RecordOf(plan));
+  EXPECT_TRUE(r.contact_ok) << r.first_violation;
+  EXPECT_TRUE(r.replay_ok);
+  EXPECT_TRUE(r.sampling_ok);
+  EXPECT_GT(plan.metrics.lane_count, 0);
+}
+
 TEST(Plan, ProgressReachesTheEndAndCanCancel) {
   const coverage::Site site = LoadMap("rectangle");
   std::vector<double> seen;

@@ -607,9 +607,9 @@ TEST_F(OneSlot, ACoveragePlanCancelledInTheCoverageStageStopsWithin200Ms) {
 }
 
 TEST_F(OneSlot, AnExpiredDeadlineStopsThePlanner) {
-  // Four passes on the deck: ~0.3 s of coverage stage, then ~1.5 s of passes, where the deadline
-  // falls (the coverage stage is not polled; see above).
-  v1::PlanCoverageRequest request = CoverageRequest("maps/deck_with_holes.geojson");
+  // Four passes on the bay: ~0.6 s of coverage stage, then ~1.5 s of passes, where the deadline
+  // falls. (Four on the deck now plan in about a second, too close to the deadline.)
+  v1::PlanCoverageRequest request = CoverageRequest("maps/warehouse_bay.geojson");
   request.mutable_options()->mutable_passes()->set_value(4);
   const double start = Now();
   const testing::PlanCall call = testing::PlanCoverage(*stub_, request, 1.0);
