@@ -357,42 +357,52 @@ EndLegs RouteGraph::LegsOf(Point2 end, double threshold_m) const {
   return out;
 }
 
-RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
-  if (Norm(Sub(q.goal, q.start)) == 0.0 ||
-      index_.SegmentClear(q.start, q.goal,
-                          std::min(clearance_m_, std::min(q.start_threshold_m, q.goal_threshold_m))))
-    return Search(q, EndLegs{}, EndLegs{});  // answered without legs
-  return Search(q, LegsOf(q.start, q.start_threshold_m), LegsOf(q.goal, q.goal_threshold_m));
-}
-
-RouteSearchResult RouteGraph::Search(const RouteQuery& q, const EndLegs& start,
-                                     const EndLegs& goal) const {
-  RouteSearchResult result;
+std::optional<RouteSearchResult> RouteGraph::Straight(const RouteQuery& q) const {
   const double v = q.speed_mps, w = q.yaw_rate_radps;
   auto final_turn = [&](double bearing) {
     return q.goal_heading_rad ? TurnAngle(bearing, *q.goal_heading_rad) / w : 0.0;
   };
+  RouteSearchResult result;
   if (Norm(Sub(q.goal, q.start)) == 0.0) {
     result.found = true;
     result.waypoints = {q.start, q.goal};
     result.time_s = final_turn(q.start_heading_rad);
     return result;
   }
-  const double end_threshold = std::min(q.start_threshold_m, q.goal_threshold_m);
-
   // A clear straight leg is the answer: no route is shorter, and none turns less. A polyline's
   // headings either pass through the bearing b from start to goal (then it turns at least from
   // the start heading to b and on to the goal heading), or its leg bearings span more than a
   // half turn (legs within a half turn add up to a direction between them, never to b), and
   // sweeping that span from the start heading to the goal heading turns at least as much.
-  if (index_.SegmentClear(q.start, q.goal, std::min(clearance_m_, end_threshold))) {
-    const double b = Bearing(q.start, q.goal);
-    result.found = true;
-    result.waypoints = {q.start, q.goal};
-    result.time_s =
-        TurnAngle(q.start_heading_rad, b) / w + Norm(Sub(q.goal, q.start)) / v + final_turn(b);
-    return result;
-  }
+  const double end_threshold = std::min(q.start_threshold_m, q.goal_threshold_m);
+  if (!index_.SegmentClear(q.start, q.goal, std::min(clearance_m_, end_threshold)))
+    return std::nullopt;
+  const double b = Bearing(q.start, q.goal);
+  result.found = true;
+  result.waypoints = {q.start, q.goal};
+  result.time_s =
+      TurnAngle(q.start_heading_rad, b) / w + Norm(Sub(q.goal, q.start)) / v + final_turn(b);
+  return result;
+}
+
+RouteSearchResult RouteGraph::Search(const RouteQuery& q) const {
+  if (auto straight = Straight(q)) return *straight;  // answered without legs
+  return SearchGraph(q, LegsOf(q.start, q.start_threshold_m), LegsOf(q.goal, q.goal_threshold_m));
+}
+
+RouteSearchResult RouteGraph::Search(const RouteQuery& q, const EndLegs& start,
+                                     const EndLegs& goal) const {
+  if (auto straight = Straight(q)) return *straight;
+  return SearchGraph(q, start, goal);
+}
+
+RouteSearchResult RouteGraph::SearchGraph(const RouteQuery& q, const EndLegs& start,
+                                          const EndLegs& goal) const {
+  RouteSearchResult result;
+  const double v = q.speed_mps, w = q.yaw_rate_radps;
+  auto final_turn = [&](double bearing) {
+    return q.goal_heading_rad ? TurnAngle(bearing, *q.goal_heading_rad) / w : 0.0;
+  };
   if (start.component < 0 || start.component != goal.component) return result;
   const int n = static_cast<int>(nodes_.size());
   const std::vector<EndLegs::Leg>& start_legs = start.legs;

@@ -152,6 +152,11 @@ class RouteGraph {
   int arc_count() const { return static_cast<int>(arcs_.size()); }
 
  private:
+  // The route when it is a turn in place or a clear straight leg (optimal then), else nullopt.
+  std::optional<RouteSearchResult> Straight(const RouteQuery& query) const;
+  // The A* over the graph, for a query Straight does not answer.
+  RouteSearchResult SearchGraph(const RouteQuery& query, const EndLegs& start,
+                                const EndLegs& goal) const;
   // Whether the line through node i with direction d is tangent to the region at its vertex.
   bool Tangent(int node, Point2 d) const;
 
