@@ -22,11 +22,53 @@ using coverage::Link;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// One way of running a cell: its lanes in running order, and the links between them.
+// One way of running a strip: its lanes in running order, and the links between them.
 struct CellWay {
   std::vector<Lane> lanes;
   std::vector<std::optional<Link>> link_after;  // link from lane i to lane i+1, if straight
 };
+
+// Largest distance a lane end is pulled back so that the straight link to the next lane clears
+// the region's boundary (see LinkBetween).
+constexpr double kMaxPullBack_m = 0.45;
+
+// The straight link from the end of lane `a` to the start of lane `b` (run the other way), if
+// one keeps the centre admissible. Where the lanes end on a boundary that bends away from them,
+// round a column or into a reflex corner, the chord between the two ends cuts across it; the
+// link is then moved back from the boundary, square across the lanes, until it clears, and the
+// two lane ends are pulled back to it, by at most kMaxPullBack_m. The turns in place at the
+// link's ends still sweep the reach round them, so the lane ends stay finished, and the
+// machine turns in three moves instead of following a route round the boundary's vertices.
+std::optional<Link> LinkBetween(Lane* a, Lane* b, const coverage::Region& admissible) {
+  auto straight = [&](coverage::Point2 from, coverage::Point2 to) {
+    Lane before = *a, after = *b;
+    before.end = from;
+    after.start = to;
+    after.cell = before.cell;
+    after.pass = before.pass;
+    return !coverage::LinkLanes({before, after}, admissible).empty();
+  };
+  if (straight(a->end, b->start)) return Link{a->end, b->start, a->pass, a->cell, 0};
+  const double length = a->length_m();
+  if (!(length > 0.0)) return std::nullopt;
+  const double dx = (a->end.x_m - a->start.x_m) / length, dy = (a->end.y_m - a->start.y_m) / length;
+  auto along = [&](coverage::Point2 p) { return p.x_m * dx + p.y_m * dy; };
+  const double s_a = along(a->end), s_b = along(b->start);
+  for (const double back : {0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.45}) {
+    const double s = std::min(s_a, s_b) - back;
+    const double pull_a = s_a - s, pull_b = s_b - s;
+    if (pull_a > kMaxPullBack_m || pull_b > kMaxPullBack_m) break;
+    if (pull_a > a->length_m() - 0.5 || pull_b > b->length_m() - 0.5) break;
+    const coverage::Point2 from{a->end.x_m - pull_a * dx, a->end.y_m - pull_a * dy};
+    const coverage::Point2 to{b->start.x_m - pull_b * dx, b->start.y_m - pull_b * dy};
+    if (straight(from, to)) {
+      a->end = from;
+      b->start = to;
+      return Link{from, to, a->pass, a->cell, 0};
+    }
+  }
+  return std::nullopt;
+}
 
 std::vector<CellWay> WaysOf(const std::vector<Lane>& lanes, const coverage::Region& admissible) {
   std::vector<CellWay> ways;
@@ -37,21 +79,28 @@ std::vector<CellWay> WaysOf(const std::vector<Lane>& lanes, const coverage::Regi
     if (w & 2)
       for (Lane& l : way.lanes) std::swap(l.start, l.end);
     way.link_after.assign(way.lanes.size(), std::nullopt);
-    for (const Link& link : coverage::LinkLanes(way.lanes, admissible))
-      if (link.lane_before >= 0 && link.lane_before < static_cast<int>(way.lanes.size()))
-        way.link_after[link.lane_before] = link;
+    for (size_t i = 0; i + 1 < way.lanes.size(); ++i) {
+      way.link_after[i] = LinkBetween(&way.lanes[i], &way.lanes[i + 1], admissible);
+      if (way.link_after[i]) way.link_after[i]->lane_before = static_cast<int>(i);
+    }
     ways.push_back(std::move(way));
   }
   return ways;
 }
 
-// Splits a cell's lanes into strips that can be run back and forth without a detour. Where a
-// column breaks the admissible slice, coverage lays several lanes at one offset; run in its order
-// the machine would cross the column at every turn. A strip takes one lane per offset, each the
-// lane that overlaps the strip's previous lane most along the lane direction; lanes in a strip
-// alternate direction. Strips are then ordered like cells (ordering.h).
+// Splits a pass's lanes into strips that can be run back and forth without a detour. Where a
+// column breaks the admissible slice, coverage lays several lanes at one offset, and the
+// decomposition puts the pieces between two columns in different cells; run in coverage's order
+// the machine would cross the column at every turn, and run cell by cell it would drive a
+// transit for every piece. A strip takes one lane per offset, each the lane that overlaps the
+// strip's previous lane most along the lane direction, whichever cell it is in, as long as the
+// machine can turn from one to the other at both ends (`joinable`: a turn round a column's end
+// is fine, a detour round a wall is not); lanes in a strip alternate direction. Strips are then
+// ordered like cells (ordering.h).
+using Joinable = std::function<bool(const Lane& before, const Lane& after)>;
 std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes,
-                                               double sweep_angle_rad) {
+                                               double sweep_angle_rad, double spacing,
+                                               const Joinable& joinable) {
   const double dx = std::cos(sweep_angle_rad), dy = std::sin(sweep_angle_rad);
   struct Placed {
     Lane lane;
@@ -65,12 +114,13 @@ std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes,
   std::stable_sort(placed.begin(), placed.end(), [](const Placed& p, const Placed& q) {
     return p.offset < q.offset - 1e-6 || (std::fabs(p.offset - q.offset) <= 1e-6 && p.low < q.low);
   });
-  // Lane spacing: the smallest step between distinct offsets.
-  double spacing = kInf;
-  for (size_t i = 1; i < placed.size(); ++i) {
-    const double step = placed[i].offset - placed[i - 1].offset;
-    if (step > 1e-6) spacing = std::min(spacing, step);
-  }
+  // Both lanes along +sweep direction, as a strip would run them one after the other.
+  auto along = [&](const Placed& p) {
+    Lane l = p.lane;
+    if ((l.end.x_m - l.start.x_m) * dx + (l.end.y_m - l.start.y_m) * dy < 0)
+      std::swap(l.start, l.end);
+    return l;
+  };
   std::vector<std::vector<Placed>> strips;
   for (const Placed& p : placed) {
     int best = -1;
@@ -81,7 +131,11 @@ std::vector<std::vector<Lane>> SplitIntoStrips(const std::vector<Lane>& lanes,
       if (p.offset - last.offset > 1.5 * spacing) continue;  // only the next offset continues
       const double overlap = std::min(p.high, last.high) - std::max(p.low, last.low);
       const double shorter = std::min(p.high - p.low, last.high - last.low);
-      if (overlap > 0.5 * shorter && overlap > best_overlap) {
+      // Ends close at both sides, so that the turns between them are short.
+      const bool ends_meet = std::fabs(p.low - last.low) <= 2.0 * spacing &&
+                             std::fabs(p.high - last.high) <= 2.0 * spacing;
+      if (overlap > 0.5 * shorter && overlap > best_overlap && ends_meet &&
+          (p.lane.cell == last.lane.cell || joinable(along(last), along(p)))) {
         best = static_cast<int>(s);
         best_overlap = overlap;
       }
@@ -267,6 +321,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   co.checkpoint = poll;
   plan.coverage = coverage::PlanCoverage(site, footprint, co);
   const coverage::Region& admissible = plan.coverage.region.admissible_centres;
+  const double lane_spacing = coverage::LaneSpacing_m(footprint, {options.overlap});
 
   // The machine is set down at the entry, so it must fit there: a centre outside the admissible
   // region puts a disc off the slab or over an obstacle before the plan has begun (found by
@@ -290,8 +345,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   // bearing from a to b, so its headings sweep at least from a's heading round to that bearing
   // and on to b's). In the open it is the route itself.
   auto hop_bound = [&](const TourPose& a, const TourPose& b) {
-    return StopTurnGoTime({{a.x_m, a.y_m}, {b.x_m, b.y_m}}, a.heading_rad, b.heading_rad, true,
-                          ro);
+    return StopTurnGoTime({{a.x_m, a.y_m}, {b.x_m, b.y_m}}, a.heading_rad, b.heading_rad, true, ro);
   };
 
   // Start: the entry pose, or the first lane of the first pass.
@@ -312,9 +366,71 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   plan.start = start;
   Executor ex(machine, start, options.step_s);
 
+  // A route is driven as rest-to-rest moves, and each waypoint costs a stop and a start that
+  // the route's stop-turn-go model (constant speed and yaw rate) does not see: round a column's
+  // many-sided admissible hole the shortest route has a waypoint at every vertex. Before it is
+  // driven, two waypoints b, c between a and d give way to one, q, where the lines a→b and d→c
+  // meet, if a→q and q→d stay admissible and the rest-to-rest moves (closed form, as the
+  // Executor drives them) take less time. The headings leaving a and arriving at d are kept, so
+  // the turns there are unchanged.
+  const double surge_tau_s =
+      dynamics::TimeConstantsOf(machine, *dynamics::Allocate(machine, v_max, 0.0, nullptr)).surge_s;
+  const double yaw_max = dynamics::MaxYawRate(machine);
+  const double yaw_tau_s =
+      dynamics::TimeConstantsOf(machine, *dynamics::Allocate(machine, 0.0, yaw_max, nullptr)).yaw_s;
+  auto rest_to_rest = [](double amount, double w, double tau_s) {
+    if (!(amount > 1e-9)) return 0.0;
+    const double t1 = BangBangSwitchTime(amount, w, tau_s);
+    return t1 + BangBangBrakeTime(t1, tau_s);
+  };
+  auto leg_s = [&](coverage::Point2 a, coverage::Point2 b) {
+    return rest_to_rest(std::hypot(b.x_m - a.x_m, b.y_m - a.y_m), v_max, surge_tau_s);
+  };
+  auto turn_s = [&](coverage::Point2 a, coverage::Point2 b, coverage::Point2 c) {
+    const double in = std::atan2(b.y_m - a.y_m, b.x_m - a.x_m);
+    const double out = std::atan2(c.y_m - b.y_m, c.x_m - b.x_m);
+    return rest_to_rest(std::fabs(WrapAngle(out - in)), yaw_max, yaw_tau_s);
+  };
+  auto clear = [&](coverage::Point2 a, coverage::Point2 b) {
+    Lane before, after;
+    before.end = a;
+    after.start = b;
+    return !coverage::LinkLanes({before, after}, admissible).empty();
+  };
+  auto fewer_stops = [&](std::vector<coverage::Point2> w) {
+    for (bool merged = true; merged;) {
+      merged = false;
+      for (size_t i = 1; i + 2 < w.size(); ++i) {
+        const coverage::Point2 a = w[i - 1], b = w[i], c = w[i + 1], d = w[i + 2];
+        // q = b + s·(b − a) = c + r·(c − d), s, r ≥ 0.
+        const double ux = b.x_m - a.x_m, uy = b.y_m - a.y_m;
+        const double vx = c.x_m - d.x_m, vy = c.y_m - d.y_m;
+        const double det = ux * (-vy) - uy * (-vx);
+        if (std::fabs(det) < 1e-12) continue;
+        const double ex_ = c.x_m - b.x_m, ey_ = c.y_m - b.y_m;
+        const double s_ = (ex_ * (-vy) - ey_ * (-vx)) / det;
+        const double r_ = (ux * ey_ - uy * ex_) / det;
+        if (s_ < 0.0 || r_ < 0.0) continue;
+        const coverage::Point2 q{b.x_m + s_ * ux, b.y_m + s_ * uy};
+        const double before_s =
+            leg_s(a, b) + turn_s(a, b, c) + leg_s(b, c) + turn_s(b, c, d) + leg_s(c, d);
+        const double after_s = leg_s(a, q) + turn_s(a, q, d) + leg_s(q, d);
+        if (after_s < before_s - 1e-6 && clear(a, q) && clear(q, d)) {
+          w[i] = q;
+          w.erase(w.begin() + static_cast<long>(i) + 1);
+          merged = true;
+        }
+      }
+    }
+    return w;
+  };
   auto follow = [&](const Route& route, SegmentRole role, int pass, double speed) {
+    std::vector<coverage::Point2> w;
+    w.push_back({ex.state().x_m, ex.state().y_m});
     for (size_t i = 1; i < route.waypoints.size(); ++i)
-      ex.MoveTo({route.waypoints[i].x_m, route.waypoints[i].y_m}, speed, role, pass);
+      w.push_back({route.waypoints[i].x_m, route.waypoints[i].y_m});
+    w = fewer_stops(std::move(w));
+    for (size_t i = 1; i < w.size(); ++i) ex.MoveTo({w[i].x_m, w[i].y_m}, speed, role, pass);
   };
 
   const int pass_count = static_cast<int>(plan.coverage.passes.size());
@@ -331,81 +447,57 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     std::vector<std::vector<CellWay>> ways;
     std::vector<CellWays> tour_ways;
     const TourPose here{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
-    for (int c = 0; c < static_cast<int>(by_cell.size()); ++c)
-      for (const std::vector<Lane>& strip : SplitIntoStrips(by_cell[c], pass.sweep_angle_rad)) {
-        auto cell_ways = WaysOf(strip, admissible);
-        const coverage::Pose2 from{here.x_m, here.y_m, here.heading_rad};
-        const coverage::Pose2 to{cell_ways[0].lanes.front().start.x_m,
-                                 cell_ways[0].lanes.front().start.y_m, 0.0};
-        // The cheap query first; the full one only to say why a cell cannot be reached.
-        const Route probe =
-            times.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
-        if (!probe.message.empty() && !probe.found) {
-          plan.issues.push_back(
-              {k, c,
-               CellName(k, c) +
-                   " cannot be reached from the machine's position: " + probe.message});
-          continue;
-        }
-        CellWays tw;
-        for (const CellWay& w : cell_ways) {
-          tw.entry.push_back(EntryOf(w));
-          tw.exit.push_back(ExitOf(w));
-        }
-        cell_ids.push_back(c);
-        ways.push_back(std::move(cell_ways));
-        tour_ways.push_back(std::move(tw));
+    // Lanes of two cells join a strip if the turn between them, at either end, is no worse than
+    // three times the straight stop-turn-go move: round a column, not round a wall.
+    auto joinable = [&](const Lane& a, const Lane& b) {
+      auto turn = [&](coverage::Point2 from, double from_heading, coverage::Point2 to,
+                      double to_heading) {
+        poll();
+        const double t =
+            times.Time({from.x_m, from.y_m, from_heading}, {to.x_m, to.y_m, to_heading}, true);
+        return t <= 2.0 * StopTurnGoTime({from, to}, from_heading, to_heading, true, ro);
+      };
+      const double h = a.heading_rad();
+      return turn(a.end, h, b.end, h + dynamics::kPi) &&
+             turn(a.start, h + dynamics::kPi, b.start, h);
+    };
+    std::vector<Lane> pass_lanes;
+    for (const auto& cell_lanes : by_cell)
+      pass_lanes.insert(pass_lanes.end(), cell_lanes.begin(), cell_lanes.end());
+    for (const std::vector<Lane>& strip :
+         SplitIntoStrips(pass_lanes, pass.sweep_angle_rad, lane_spacing, joinable)) {
+      const int c = strip.front().cell;
+      auto cell_ways = WaysOf(strip, admissible);
+      const coverage::Pose2 from{here.x_m, here.y_m, here.heading_rad};
+      const coverage::Pose2 to{cell_ways[0].lanes.front().start.x_m,
+                               cell_ways[0].lanes.front().start.y_m, 0.0};
+      // The cheap query first; the full one only to say why a cell cannot be reached.
+      const Route probe =
+          times.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
+      if (!probe.message.empty() && !probe.found) {
+        plan.issues.push_back(
+            {k, c,
+             CellName(k, c) + " cannot be reached from the machine's position: " + probe.message});
+        continue;
       }
+      CellWays tw;
+      for (const CellWay& w : cell_ways) {
+        tw.entry.push_back(EntryOf(w));
+        tw.exit.push_back(ExitOf(w));
+      }
+      cell_ids.push_back(c);
+      ways.push_back(std::move(cell_ways));
+      tour_ways.push_back(std::move(tw));
+    }
     std::optional<TourPose> finish;
     if (k + 1 == pass_count && site.exit)
       finish = TourPose{site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)};
-    const Tour tour = OrderCells(here, finish, tour_ways, hop, hop_bound);
     const size_t pass_first_segment = ex.segments().size();
     const dynamics::State pass_start = ex.state();
 
-    for (size_t i = 0; i < tour.order.size(); ++i) {
-      report(0.2 + 0.6 * (k + 0.9 * i / tour.order.size()) / pass_count,
-             "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
-      const CellWay& way = ways[tour.order[i]][tour.way[i]];
-      const int cell = cell_ids[tour.order[i]];
-      const Lane& first = way.lanes.front();
-      const Route in = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                   {first.start.x_m, first.start.y_m, first.heading_rad()}, true);
-      if (!in.found) {
-        plan.issues.push_back(
-            {k, cell, CellName(k, cell) + ": no route to its first lane: " + in.message});
-        continue;
-      }
-      follow(in, SegmentRole::kTransit, k, v_max);
-      for (size_t j = 0; j < way.lanes.size(); ++j) {
-        const Lane& lane = way.lanes[j];
-        poll();
-        ex.RotateTo(lane.heading_rad(), j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
-        ex.Advance(lane.length_m(), lane_speed, SegmentRole::kLane, k);
-        ++plan.metrics.lane_count;
-        if (j + 1 == way.lanes.size()) break;
-        ++plan.metrics.turn_count;
-        const Lane& next = way.lanes[j + 1];
-        if (way.link_after[j]) {
-          ex.MoveTo({next.start.x_m, next.start.y_m}, lane_speed, SegmentRole::kTurn, k);
-        } else {
-          const Route turn =
-              router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                          {next.start.x_m, next.start.y_m, next.heading_rad()}, true);
-          if (!turn.found) {
-            plan.issues.push_back({k, cell,
-                                   CellName(k, cell) + ": no way from lane " + std::to_string(j) +
-                                       " to the next: " + turn.message});
-            break;
-          }
-          follow(turn, SegmentRole::kTurn, k, lane_speed);
-        }
-      }
-    }
-    // Mop-up: lanes end with quarter turns, which finish a lane's end where it meets the slab
-    // edge square on; where it meets it at a slant a little is left. Verify the pass and send the
-    // machine to each patch left, for a full turn in place at the nearest admissible centre.
-    for (int round = 0; round < 2; ++round) {
+    // Patches of the reachable region the pass so far leaves unfinished, as the admissible
+    // centres nearest to them (where a full turn in place finishes them).
+    auto patches_left = [&](double* ratio) {
       poll();
       const auto poses =
           PosesOf(machine, pass_start, ex.segments(), pass_first_segment, options, k);
@@ -423,31 +515,162 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         const double n = static_cast<double>(patch.outer.points.size());
         targets.push_back(NearestAdmissible(admissible, {centre.x_m / n, centre.y_m / n}));
       }
-      if (targets.empty()) break;
-      std::vector<coverage::Point2> visited;
-      while (!targets.empty()) {
-        // Greedy: nearest patch first; a full turn finishes everything within the reach.
-        size_t best = 0;
-        for (size_t t = 1; t < targets.size(); ++t)
-          if (std::hypot(targets[t].x_m - ex.state().x_m, targets[t].y_m - ex.state().y_m) <
-              std::hypot(targets[best].x_m - ex.state().x_m, targets[best].y_m - ex.state().y_m))
-            best = t;
-        poll();
-        const coverage::Point2 target = targets[best];
-        targets.erase(targets.begin() + static_cast<long>(best));
-        bool near_visited = false;
-        for (const auto& v : visited)
-          near_visited |=
-              std::hypot(v.x_m - target.x_m, v.y_m - target.y_m) < 0.5 * footprint.reach_m();
-        if (near_visited) continue;
-        const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                     {target.x_m, target.y_m, 0.0}, false);
-        if (!to.found) continue;
-        follow(to, SegmentRole::kTransit, k, v_max);
-        ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
-        visited.push_back(target);
+      *ratio = pass_cover.coverage_ratio;
+      return targets;
+    };
+
+    // Drives the pass: its strips, and a full turn in place at each of `spins`, all in the order
+    // OrderCells finds from the machine's position. Issues and counts go to the plan only for
+    // the drive that is kept.
+    struct Drive {
+      std::vector<PlanIssue> issues;
+      int lanes = 0, turns = 0;
+    };
+    // A stop of the pass: a strip run one of its ways (order, way as in Tour), or a full turn in
+    // place at spin_at[way] (order −1).
+    std::vector<coverage::Point2> spin_at;
+    auto drive = [&](const Tour& tour) {
+      Drive d;
+      for (size_t i = 0; i < tour.order.size(); ++i) {
+        report(0.2 + 0.6 * (k + 0.9 * i / tour.order.size()) / pass_count,
+               "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
+        if (tour.order[i] < 0) {
+          const coverage::Point2 target = spin_at[tour.way[i]];
+          const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                       {target.x_m, target.y_m, 0.0}, false);
+          if (!to.found) continue;
+          follow(to, SegmentRole::kTransit, k, v_max);
+          ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
+          continue;
+        }
+        const CellWay& way = ways[tour.order[i]][tour.way[i]];
+        const int cell = cell_ids[tour.order[i]];
+        const Lane& first = way.lanes.front();
+        const Route in = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                     {first.start.x_m, first.start.y_m, first.heading_rad()}, true);
+        if (!in.found) {
+          d.issues.push_back(
+              {k, cell, CellName(k, cell) + ": no route to its first lane: " + in.message});
+          continue;
+        }
+        follow(in, SegmentRole::kTransit, k, v_max);
+        for (size_t j = 0; j < way.lanes.size(); ++j) {
+          const Lane& lane = way.lanes[j];
+          poll();
+          ex.RotateTo(lane.heading_rad(), j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
+          ex.Advance(lane.length_m(), lane_speed, SegmentRole::kLane, k);
+          ++d.lanes;
+          if (j + 1 == way.lanes.size()) break;
+          ++d.turns;
+          const Lane& next = way.lanes[j + 1];
+          if (way.link_after[j]) {
+            ex.MoveTo({next.start.x_m, next.start.y_m}, lane_speed, SegmentRole::kTurn, k);
+          } else {
+            const Route turn =
+                router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                            {next.start.x_m, next.start.y_m, next.heading_rad()}, true);
+            if (!turn.found) {
+              d.issues.push_back({k, cell,
+                                  CellName(k, cell) + ": no way from lane " + std::to_string(j) +
+                                      " to the next: " + turn.message});
+              break;
+            }
+            follow(turn, SegmentRole::kTurn, k, lane_speed);
+          }
+        }
+      }
+      return d;
+    };
+
+    // Mop-up: the machine goes to each patch still left, nearest first, for a full turn in place
+    // at the nearest admissible centre; at most two rounds. Returns the pass's coverage ratio.
+    auto mop_up = [&]() {
+      double ratio = 0.0;
+      for (int round = 0;; ++round) {
+        std::vector<coverage::Point2> targets = patches_left(&ratio);
+        if (targets.empty() || round == 2) break;
+        std::vector<coverage::Point2> visited;
+        while (!targets.empty()) {
+          // Greedy: nearest patch first; a full turn finishes everything within the reach.
+          size_t best = 0;
+          for (size_t t = 1; t < targets.size(); ++t)
+            if (std::hypot(targets[t].x_m - ex.state().x_m, targets[t].y_m - ex.state().y_m) <
+                std::hypot(targets[best].x_m - ex.state().x_m, targets[best].y_m - ex.state().y_m))
+              best = t;
+          poll();
+          const coverage::Point2 target = targets[best];
+          targets.erase(targets.begin() + static_cast<long>(best));
+          bool near_visited = false;
+          for (const auto& v : visited)
+            near_visited |=
+                std::hypot(v.x_m - target.x_m, v.y_m - target.y_m) < 0.5 * footprint.reach_m();
+          if (near_visited) continue;
+          const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                       {target.x_m, target.y_m, 0.0}, false);
+          if (!to.found) continue;
+          follow(to, SegmentRole::kTransit, k, v_max);
+          ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
+          visited.push_back(target);
+        }
+      }
+      return ratio;
+    };
+
+    // Lanes end with quarter turns, which finish a lane's end where it meets the slab edge
+    // square on; where it meets it at a slant, or round a column, a little is left. The pass is
+    // driven and verified, and the patches it leaves are finished in one of two ways, whichever
+    // is faster of those that finish the pass: a mop-up after the pass, or the pass driven again
+    // with a full turn in place at each patch ordered in among the strips (OrderCells), which
+    // saves the trip back but may run strips other ways and so leave other patches, mopped up in
+    // turn.
+    const Executor before_pass = ex;
+    const Tour tour = OrderCells(here, finish, tour_ways, hop, hop_bound);
+    Drive driven = drive(tour);
+    double ratio = 0.0;
+    const std::vector<coverage::Point2> patches = patches_left(&ratio);
+    ratio = mop_up();
+    if (!patches.empty()) {
+      const Executor after_mop_up = ex;
+      std::vector<CellWays> stops = tour_ways;
+      for (const coverage::Point2& p : patches) {
+        bool near_another = false;
+        for (const coverage::Point2& q : spin_at)
+          near_another |= std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) < 0.5 * footprint.reach_m();
+        if (near_another ||
+            times.Time({here.x_m, here.y_m, here.heading_rad}, {p.x_m, p.y_m, 0.0}, false) == kInf)
+          continue;
+        // Any heading will do: four ways, arriving and leaving square to the site frame.
+        CellWays w;
+        for (int q = 0; q < 4; ++q) {
+          const TourPose pose{p.x_m, p.y_m, 0.5 * dynamics::kPi * q};
+          w.entry.push_back(pose);
+          w.exit.push_back(pose);
+        }
+        stops.push_back(std::move(w));
+        spin_at.push_back(p);
+      }
+      Tour with_spins = OrderCells(here, finish, stops, hop, hop_bound);
+      for (size_t i = 0; i < with_spins.order.size(); ++i)
+        if (with_spins.order[i] >= static_cast<int>(ways.size())) {
+          with_spins.way[i] = with_spins.order[i] - static_cast<int>(ways.size());
+          with_spins.order[i] = -1;
+        }
+      ex = before_pass;
+      Drive again = drive(with_spins);
+      const double again_ratio = mop_up();
+      const bool done = ratio >= kMopUpTargetRatio, again_done = again_ratio >= kMopUpTargetRatio;
+      const bool keep_again =
+          again_done == done ? (done ? ex.time_s() < after_mop_up.time_s() : again_ratio > ratio)
+                             : again_done;
+      if (keep_again) {
+        driven = std::move(again);
+      } else {
+        ex = after_mop_up;
       }
     }
+    plan.issues.insert(plan.issues.end(), driven.issues.begin(), driven.issues.end());
+    plan.metrics.lane_count += driven.lanes;
+    plan.metrics.turn_count += driven.turns;
   }
   if (site.exit) {
     const Route out =
@@ -500,8 +723,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     m.path_length_m += std::hypot(plan.trajectory[i].state.x_m - plan.trajectory[i - 1].state.x_m,
                                   plan.trajectory[i].state.y_m - plan.trajectory[i - 1].state.y_m);
   m.duration_s = plan.trajectory.empty() ? 0.0 : plan.trajectory.back().t_s;
-  const double spacing = coverage::LaneSpacing_m(footprint, {options.overlap});
-  m.lower_bound_duration_s = pass_count * m.reachable_area_m2 / (spacing * v_max);
+  m.lower_bound_duration_s = pass_count * m.reachable_area_m2 / (lane_spacing * v_max);
   m.planning_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   report(1.0, "done");

@@ -44,6 +44,19 @@ INSTANTIATE_TEST_SUITE_P(Maps, PlanOnMap, ::testing::ValuesIn(MapNames()),
                            return info.param;
                          });
 
+// Must show: the warehouse bay (72 x 48 m, 15 columns) in at most 1.25 times the lower bound.
+// Measured 1.202: strips run past the columns across cells, lane ends pulled back from a column
+// to a straight link, patches finished on the way, and routes round a column driven with fewer
+// stops; each of those went in because the bay was 1.31 without them.
+TEST(Plan, TheWarehouseBayTakesAtMostAQuarterMoreThanItsLowerBound) {
+  const coverage::Site site = LoadMap("warehouse_bay");
+  const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
+  EXPECT_LE(plan.metrics.duration_s, 1.25 * plan.metrics.lower_bound_duration_s);
+  const CheckReport r = CheckPlan(site, RecordOf(plan));
+  EXPECT_TRUE(r.contact_ok) << r.first_violation;
+  for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995);
+}
+
 TEST(Plan, SegmentsTileTimeAndTheTrajectoryIsTheirReplay) {
   const coverage::Site site = LoadMap("rectangle");
   PlanOptions options;
