@@ -28,6 +28,11 @@ struct CellWay {
   std::vector<std::optional<Link>> link_after;  // link from lane i to lane i+1, if straight
 };
 
+// A lane that ends in a U-turn stops running straight this far before its end: the turn's own
+// sweep (the discs swing forward round the centre as it yaws) finishes the lane's last stretch.
+// Measured on the rectangle: per-pass coverage stays 99.99–100 % (0.45 m starts to leave patches).
+constexpr double kUTurnEarly_m = 0.3;
+
 // Largest distance a lane end is pulled back so that the straight link to the next lane clears
 // the region's boundary (see LinkBetween).
 constexpr double kMaxPullBack_m = 0.45;
@@ -291,6 +296,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   std::string last_stage;
   auto last_call = std::chrono::steady_clock::now();
   auto report = [&](double fraction, const std::string& stage) {
+    // Never backwards, though a pass may be driven more than once.
+    fraction = std::max(fraction, last_fraction);
     last_fraction = fraction;
     last_stage = stage;
     last_call = std::chrono::steady_clock::now();
@@ -328,6 +335,26 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   // tests/fuzz/pipeline_fuzz with an entry on the slab's edge).
   if (site.entry && !coverage::Contains(admissible, {site.entry->x_m, site.entry->y_m}))
     throw std::invalid_argument(EntryNotAdmissible(site, footprint));
+
+  // The headland layout, for a slab whose admissible centres are one piece without holes: each
+  // pass drives once round the edge of the admissible centres (the edging run: its swath
+  // finishes the slab's edge and the reach inside it), and its lanes are those coverage lays on
+  // the admissible centres as if they were the slab, so they stop a reach short of the edge and
+  // leave room to U-turn at speed between them. Planned alongside the layout above, pass by
+  // pass, and kept where it is faster and finishes the pass.
+  std::optional<coverage::CoveragePlan> inner;
+  if (admissible.size() == 1 && admissible.front().holes.empty() && !plan.coverage.passes.empty()) {
+    coverage::Site headland_site = site;
+    headland_site.pour.outer = admissible.front().outer;
+    coverage::CoverageOptions ico = co;
+    ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
+    try {
+      inner = coverage::PlanCoverage(headland_site, footprint, ico);
+      if (inner->passes.size() != plan.coverage.passes.size()) inner.reset();
+    } catch (const std::invalid_argument&) {
+      inner.reset();  // nothing left inside the edging run
+    }
+  }
 
   report(0.15, "routes");
   RouteOptions ro;
@@ -443,12 +470,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     for (const Lane& l : pass.lanes)
       if (l.cell >= 0 && l.cell < static_cast<int>(by_cell.size())) by_cell[l.cell].push_back(l);
 
-    std::vector<int> cell_ids;
-    std::vector<std::vector<CellWay>> ways;
-    std::vector<CellWays> tour_ways;
     const TourPose here{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
     // Lanes of two cells join a strip if the turn between them, at either end, is no worse than
-    // three times the straight stop-turn-go move: round a column, not round a wall.
+    // twice the straight stop-turn-go move: round a column, not round a wall.
     auto joinable = [&](const Lane& a, const Lane& b) {
       auto turn = [&](coverage::Point2 from, double from_heading, coverage::Point2 to,
                       double to_heading) {
@@ -461,34 +485,53 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       return turn(a.end, h, b.end, h + dynamics::kPi) &&
              turn(a.start, h + dynamics::kPi, b.start, h);
     };
-    std::vector<Lane> pass_lanes;
-    for (const auto& cell_lanes : by_cell)
-      pass_lanes.insert(pass_lanes.end(), cell_lanes.begin(), cell_lanes.end());
-    for (const std::vector<Lane>& strip :
-         SplitIntoStrips(pass_lanes, pass.sweep_angle_rad, lane_spacing, joinable)) {
-      const int c = strip.front().cell;
-      auto cell_ways = WaysOf(strip, admissible);
-      const coverage::Pose2 from{here.x_m, here.y_m, here.heading_rad};
-      const coverage::Pose2 to{cell_ways[0].lanes.front().start.x_m,
-                               cell_ways[0].lanes.front().start.y_m, 0.0};
-      // The cheap query first; the full one only to say why a cell cannot be reached.
-      const Route probe =
-          times.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
-      if (!probe.message.empty() && !probe.found) {
-        plan.issues.push_back(
-            {k, c,
-             CellName(k, c) + " cannot be reached from the machine's position: " + probe.message});
-        continue;
+    // The strips of a pass's lanes (cells' lanes in coverage's order), each with its four ways;
+    // strips the machine cannot reach become issues.
+    struct Strips {
+      std::vector<int> cell_ids;
+      std::vector<std::vector<CellWay>> ways;
+      std::vector<CellWays> tour_ways;
+      std::vector<PlanIssue> issues;
+    };
+    auto strips_of = [&](const coverage::PassPlan& lanes_of, const coverage::Region& link_region) {
+      Strips st;
+      std::vector<std::vector<Lane>> by_cell(lanes_of.decomposition.cells.size());
+      for (const Lane& l : lanes_of.lanes)
+        if (l.cell >= 0 && l.cell < static_cast<int>(by_cell.size())) by_cell[l.cell].push_back(l);
+      std::vector<Lane> pass_lanes;
+      for (const auto& cell_lanes : by_cell)
+        pass_lanes.insert(pass_lanes.end(), cell_lanes.begin(), cell_lanes.end());
+      for (const std::vector<Lane>& strip :
+           SplitIntoStrips(pass_lanes, lanes_of.sweep_angle_rad, lane_spacing, joinable)) {
+        const int c = strip.front().cell;
+        auto cell_ways = WaysOf(strip, link_region);
+        const coverage::Pose2 from{here.x_m, here.y_m, here.heading_rad};
+        const coverage::Pose2 to{cell_ways[0].lanes.front().start.x_m,
+                                 cell_ways[0].lanes.front().start.y_m, 0.0};
+        // The cheap query first; the full one only to say why a cell cannot be reached.
+        const Route probe =
+            times.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
+        if (!probe.message.empty() && !probe.found) {
+          st.issues.push_back({k, c,
+                               CellName(k, c) + " cannot be reached from the machine's position: " +
+                                   probe.message});
+          continue;
+        }
+        CellWays tw;
+        for (const CellWay& w : cell_ways) {
+          tw.entry.push_back(EntryOf(w));
+          tw.exit.push_back(ExitOf(w));
+        }
+        st.cell_ids.push_back(c);
+        st.ways.push_back(std::move(cell_ways));
+        st.tour_ways.push_back(std::move(tw));
       }
-      CellWays tw;
-      for (const CellWay& w : cell_ways) {
-        tw.entry.push_back(EntryOf(w));
-        tw.exit.push_back(ExitOf(w));
-      }
-      cell_ids.push_back(c);
-      ways.push_back(std::move(cell_ways));
-      tour_ways.push_back(std::move(tw));
-    }
+      return st;
+    };
+    const Strips strips = strips_of(pass, admissible);
+    plan.issues.insert(plan.issues.end(), strips.issues.begin(), strips.issues.end());
+    const std::vector<std::vector<CellWay>>& ways = strips.ways;
+    const std::vector<CellWays>& tour_ways = strips.tour_ways;
     std::optional<TourPose> finish;
     if (k + 1 == pass_count && site.exit)
       finish = TourPose{site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)};
@@ -526,10 +569,16 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       std::vector<PlanIssue> issues;
       int lanes = 0, turns = 0;
     };
+    auto inside = [&](const dynamics::State& q) {
+      return coverage::Contains(admissible, {q.x_m, q.y_m});
+    };
     // A stop of the pass: a strip run one of its ways (order, way as in Tour), or a full turn in
     // place at spin_at[way] (order −1).
     std::vector<coverage::Point2> spin_at;
-    auto drive = [&](const Tour& tour) {
+    // With `uturns`, consecutive lanes are joined by a U-turn at speed wherever it stays on
+    // admissible centres (Executor::UTurn; the headland layout below leaves room for it), by a
+    // turn in place elsewhere.
+    auto drive = [&](const Tour& tour, const Strips& st, bool uturns) {
       Drive d;
       for (size_t i = 0; i < tour.order.size(); ++i) {
         report(0.2 + 0.6 * (k + 0.9 * i / tour.order.size()) / pass_count,
@@ -543,8 +592,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
           continue;
         }
-        const CellWay& way = ways[tour.order[i]][tour.way[i]];
-        const int cell = cell_ids[tour.order[i]];
+        const CellWay& way = st.ways[tour.order[i]][tour.way[i]];
+        const int cell = st.cell_ids[tour.order[i]];
         const Lane& first = way.lanes.front();
         const Route in = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                                      {first.start.x_m, first.start.y_m, first.heading_rad()}, true);
@@ -554,12 +603,44 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           continue;
         }
         follow(in, SegmentRole::kTransit, k, v_max);
+        bool moving = false;  // entering lane j at speed, out of a U-turn
         for (size_t j = 0; j < way.lanes.size(); ++j) {
           const Lane& lane = way.lanes[j];
           poll();
-          ex.RotateTo(lane.heading_rad(), j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
-          ex.Advance(lane.length_m(), lane_speed, SegmentRole::kLane, k);
+          // What is left of the lane, along it from where the machine is.
+          const double h = lane.heading_rad(), c = std::cos(h), sn = std::sin(h);
+          const double left_m = uturns ? std::max(0.0, (lane.end.x_m - ex.state().x_m) * c +
+                                                           (lane.end.y_m - ex.state().y_m) * sn)
+                                       : lane.length_m();
           ++d.lanes;
+          if (uturns && j + 1 < way.lanes.size()) {
+            const Lane& next = way.lanes[j + 1];
+            // Run on to whichever lane end reaches further, brake for the U-turn's first phase
+            // and turn; or, if that does not work out, stop at the lane end and turn in place.
+            const double further_m = std::max(
+                0.0, (next.start.x_m - lane.end.x_m) * c + (next.start.y_m - lane.end.y_m) * sn);
+            const Executor::Mark before_lane = ex.mark();
+            if (!moving) ex.RotateTo(h, j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
+            const double brake_m = ex.UTurnBrakeDistance(lane_speed);
+            if (left_m + further_m > brake_m + kUTurnEarly_m + 1.0) {
+              ex.Cruise(left_m + further_m - brake_m - kUTurnEarly_m, h, lane_speed,
+                        SegmentRole::kLane, k);
+              if (ex.UTurn({next.start.x_m, next.start.y_m}, next.heading_rad(), lane_speed, inside,
+                           SegmentRole::kTurn, k)) {
+                ++d.turns;
+                moving = true;
+                continue;
+              }
+            }
+            ex.Rollback(before_lane);
+          }
+          if (moving) {
+            ex.CruiseToStop(left_m, h, lane_speed, SegmentRole::kLane, k);
+          } else {
+            ex.RotateTo(h, j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
+            ex.Advance(left_m, lane_speed, SegmentRole::kLane, k);
+          }
+          moving = false;
           if (j + 1 == way.lanes.size()) break;
           ++d.turns;
           const Lane& next = way.lanes[j + 1];
@@ -625,7 +706,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // turn.
     const Executor before_pass = ex;
     const Tour tour = OrderCells(here, finish, tour_ways, hop, hop_bound);
-    Drive driven = drive(tour);
+    Drive driven = drive(tour, strips, false);
     double ratio = 0.0;
     const std::vector<coverage::Point2> patches = patches_left(&ratio);
     ratio = mop_up();
@@ -656,7 +737,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           with_spins.order[i] = -1;
         }
       ex = before_pass;
-      Drive again = drive(with_spins);
+      Drive again = drive(with_spins, strips, false);
       const double again_ratio = mop_up();
       const bool done = ratio >= kMopUpTargetRatio, again_done = again_ratio >= kMopUpTargetRatio;
       const bool keep_again =
@@ -664,8 +745,78 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                              : again_done;
       if (keep_again) {
         driven = std::move(again);
+        ratio = again_ratio;
       } else {
         ex = after_mop_up;
+      }
+    }
+
+    // The headland layout, where the site has one:
+    if (inner) {
+      const Executor standard = ex;
+      ex = before_pass;
+      const Strips inner_strips = strips_of(inner->passes[k], inner->region.admissible_centres);
+      // The edging run's corners, 2 cm inside the admissible centres' ring (each edge moved in
+      // by that much): the ring's own corners put a disc on the slab's edge to rounding, and at
+      // a sharp corner a few millimetres over it.
+      std::vector<coverage::Point2> ring;
+      {
+        const auto& r = admissible.front().outer.points;  // CCW: the inside is on the left
+        for (size_t i = 0; i < r.size(); ++i) {
+          const coverage::Point2 a = r[(i + r.size() - 1) % r.size()], v = r[i],
+                                 b = r[(i + 1) % r.size()];
+          auto left_normal = [](coverage::Point2 p, coverage::Point2 q) {
+            const double l = std::hypot(q.x_m - p.x_m, q.y_m - p.y_m);
+            return coverage::Point2{-(q.y_m - p.y_m) / l, (q.x_m - p.x_m) / l};
+          };
+          const coverage::Point2 n1 = left_normal(a, v), n2 = left_normal(v, b);
+          coverage::Point2 n{n1.x_m + n2.x_m, n1.y_m + n2.y_m};
+          const double ln = std::hypot(n.x_m, n.y_m);
+          if (!(ln > 1e-9)) continue;
+          n = {n.x_m / ln, n.y_m / ln};
+          const double along = 0.02 / std::max(0.2, n.x_m * n1.x_m + n.y_m * n1.y_m);
+          const coverage::Point2 q{v.x_m + along * n.x_m, v.y_m + along * n.y_m};
+          if (coverage::Contains(admissible, q)) ring.push_back(q);
+        }
+      }
+      // The edging run first, from the ring's corner nearest the machine, round and back to it.
+      size_t first = 0;
+      for (size_t i = 1; i < ring.size(); ++i)
+        if (std::hypot(ring[i].x_m - here.x_m, ring[i].y_m - here.y_m) <
+            std::hypot(ring[first].x_m - here.x_m, ring[first].y_m - here.y_m))
+          first = i;
+      const coverage::Point2 corner = ring.empty() ? coverage::Point2{} : ring[first];
+      const Route to_ring =
+          router.Plan({here.x_m, here.y_m, here.heading_rad}, {corner.x_m, corner.y_m, 0.0}, false);
+      // Without lanes inside the edging run a pass would be the edging run alone, in the same
+      // direction every pass: not the cross-trowelling the passes are for.
+      if (inner_strips.issues.empty() && !inner_strips.ways.empty() && ring.size() >= 3 &&
+          to_ring.found) {
+        follow(to_ring, SegmentRole::kTransit, k, v_max);
+        for (size_t i = 1; i <= ring.size(); ++i) {
+          const coverage::Point2 q = ring[(first + i) % ring.size()];
+          const double dx = q.x_m - ex.state().x_m, dy = q.y_m - ex.state().y_m;
+          if (std::hypot(dx, dy) < 1e-6) continue;
+          ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
+          ex.Advance(dx * std::cos(ex.state().heading_rad) + dy * std::sin(ex.state().heading_rad),
+                     lane_speed, SegmentRole::kLane, k);
+        }
+        const TourPose at{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
+        Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),
+                               inner_strips, true);
+        const double headland_ratio = mop_up();
+        const bool done = ratio >= kMopUpTargetRatio,
+                   headland_done = headland_ratio >= kMopUpTargetRatio;
+        const bool keep_headland = headland_done == done ? (done ? ex.time_s() < standard.time_s()
+                                                                 : headland_ratio > ratio)
+                                                         : headland_done;
+        if (keep_headland) {
+          driven = std::move(headland);
+        } else {
+          ex = standard;
+        }
+      } else {
+        ex = standard;
       }
     }
     plan.issues.insert(plan.issues.end(), driven.issues.begin(), driven.issues.end());

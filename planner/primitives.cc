@@ -23,6 +23,10 @@ double AmountRate(double t1_s, double w, double tau_s) {
   return w * (1.0 - e / (2.0 - e));
 }
 
+// U-turn: braking phase in units of τ_u, and the forward share of the counter-yaw command.
+constexpr double kUTurnBrakeTaus = 0.75;
+constexpr double kCounterForward = 0.15;
+
 struct Phase {
   DiscCommand command;
   double duration_s;
@@ -84,6 +88,12 @@ Executor::Executor(const dynamics::Machine& machine, const State& start, double 
   backward_ = MustAllocate(machine, -v_max_mps_, 0.0);
   turn_left_ = MustAllocate(machine, 0.0, yaw_max_radps_);
   turn_right_ = MustAllocate(machine, 0.0, -yaw_max_radps_);
+  // The U-turn's counter-yaw: 85 % of the diamond |u| + L·|Ω| ≤ v_max on yaw, the rest forward
+  // (the best of the mixes tried on the simulator, by a little).
+  counter_left_ =
+      MustAllocate(machine, kCounterForward * v_max_mps_, (1.0 - kCounterForward) * yaw_max_radps_);
+  counter_right_ = MustAllocate(machine, kCounterForward * v_max_mps_,
+                                -(1.0 - kCounterForward) * yaw_max_radps_);
   surge_tau_s_ = dynamics::TimeConstantsOf(machine, forward_).surge_s;
   yaw_tau_s_ = dynamics::TimeConstantsOf(machine, turn_left_).yaw_s;
 }
@@ -160,6 +170,156 @@ void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass
   const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
   Advance(dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad), speed_mps, role,
           pass);
+}
+
+void Executor::Rollback(const Mark& m) {
+  if (m.segments > segments_.size()) throw std::invalid_argument("Rollback: mark is not from here");
+  segments_.resize(m.segments);
+  state_ = m.state;
+  time_s_ = m.time_s;
+}
+
+namespace {
+
+// Time to cover `distance` holding a line command of steady speed s from speed u0 under the
+// surge lag τ: d(t) = s·t − (s − u0)·τ·(1 − e^{−t/τ}), solved by Newton from the steady guess.
+double CruiseTime(double distance, double s, double u0, double tau) {
+  if (!(distance > 0.0)) return 0.0;
+  double t = distance / s + (s - u0) / s * tau;
+  for (int i = 0; i < 50; ++i) {
+    const double e = std::exp(-t / tau);
+    const double f = s * t - (s - u0) * tau * (1.0 - e) - distance;
+    const double rate = std::max(s - (s - u0) * e, 1e-6);
+    const double step = f / rate;
+    t = std::max(t - step, 0.5 * t);
+    if (std::fabs(step) < 1e-12) break;
+  }
+  return t;
+}
+
+}  // namespace
+
+void Executor::Cruise(double distance_m, double along_heading_rad, double speed_mps,
+                      SegmentRole role, int pass) {
+  if (!std::isfinite(distance_m) || distance_m < 0.0)
+    throw std::invalid_argument("Cruise: distance_m must be a non-negative number");
+  if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
+    throw std::invalid_argument("Cruise: speed_mps must be in (0, v_max]");
+  if (distance_m < 1e-9) return;
+  const DiscCommand hold = MustAllocate(machine_, speed_mps, 0.0);
+  double t = CruiseTime(distance_m, speed_mps, state_.u_mps, surge_tau_s_);
+  const double c = std::cos(along_heading_rad), s = std::sin(along_heading_rad);
+  const State trial = dynamics::Propagate(machine_, state_, hold, t, step_s_);
+  const double covered = (trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * s;
+  t = std::max(0.0, t + (distance_m - covered) / std::max(trial.u_mps, 1e-3));
+  Hold(hold, t, Primitive::kLine, role, pass);
+}
+
+void Executor::CruiseToStop(double distance_m, double along_heading_rad, double speed_mps,
+                            SegmentRole role, int pass) {
+  if (!std::isfinite(distance_m) || distance_m < 0.0)
+    throw std::invalid_argument("CruiseToStop: distance_m must be a non-negative number");
+  if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
+    throw std::invalid_argument("CruiseToStop: speed_mps must be in (0, v_max]");
+  if (std::fabs(state_.u_mps) < 1e-9) {
+    Advance(distance_m, speed_mps, role, pass);
+    return;
+  }
+  const double tau = surge_tau_s_, v = v_max_mps_, s = speed_mps, u0 = state_.u_mps;
+  const DiscCommand hold = MustAllocate(machine_, speed_mps, 0.0);
+  // Distance of hold x then full reverse until rest: d(x) + u1·τ − v·τ·ln((u1 + v)/v).
+  auto speed_after = [&](double x) { return s - (s - u0) * std::exp(-x / tau); };
+  auto brake_s = [&](double x) { return tau * std::log((speed_after(x) + v) / v); };
+  auto total = [&](double x) {
+    const double u1 = speed_after(x);
+    return s * x - (s - u0) * tau * (1.0 - std::exp(-x / tau)) + u1 * tau - v * brake_s(x);
+  };
+  double lo = 0.0, hi = distance_m / std::max(1e-3, std::min(s, u0)) + 10.0 * tau;
+  for (int i = 0; i < 100 && hi - lo > 1e-9; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (total(mid) < distance_m ? lo : hi) = mid;
+  }
+  double x = 0.5 * (lo + hi);
+  const double c = std::cos(along_heading_rad), sn = std::sin(along_heading_rad);
+  State trial = dynamics::Propagate(machine_, state_, hold, x, step_s_);
+  trial = dynamics::Propagate(machine_, trial, backward_, brake_s(x), step_s_);
+  const double covered = (trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * sn;
+  x = std::max(0.0, x + (distance_m - covered) / std::max(speed_after(x), 1e-3));
+  const double b = brake_s(x);
+  Hold(hold, x, Primitive::kLine, role, pass);
+  Hold(backward_, b, Primitive::kLine, role, pass);
+}
+
+bool Executor::UTurn(Point lane_start, double lane_heading_rad, double speed_mps,
+                     const std::function<bool(const State&)>& allowed, SegmentRole role, int pass) {
+  if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
+    throw std::invalid_argument("UTurn: speed_mps must be in (0, v_max]");
+  const double dx = lane_start.x_m - state_.x_m, dy = lane_start.y_m - state_.y_m;
+  const double c0 = std::cos(state_.heading_rad), s0 = std::sin(state_.heading_rad);
+  const bool left = c0 * dy - s0 * dx > 0.0;  // the lane lies to the left
+  const DiscCommand& yaw = left ? turn_left_ : turn_right_;
+  const DiscCommand& counter = left ? counter_right_ : counter_left_;
+  const double brake_s = kUTurnBrakeTaus * surge_tau_s_;
+  const State braked = dynamics::Propagate(machine_, state_, backward_, brake_s, step_s_);
+  const DiscCommand lane = MustAllocate(machine_, speed_mps, 0.0);
+  const double lc = std::cos(lane_heading_rad), ls = std::sin(lane_heading_rad);
+  // Long enough under the line command for the yaw and lateral lags to die out (several τ_Ω).
+  const double settle_s = 6.0 * yaw_tau_s_;
+  struct Miss {
+    double heading, offset;
+  };
+  auto miss = [&](double t1, double t2) {
+    State s = dynamics::Propagate(machine_, braked, yaw, t1, step_s_);
+    s = dynamics::Propagate(machine_, s, counter, t2, step_s_);
+    s = dynamics::Propagate(machine_, s, lane, settle_s, step_s_);
+    return Miss{WrapAngle(s.heading_rad - lane_heading_rad),
+                lc * (s.y_m - lane_start.y_m) - ls * (s.x_m - lane_start.x_m)};
+  };
+  // Start from the switch times measured at 0.9 m spacing on the reference machine (t1 ≈ 1.7 s,
+  // t2 ≈ 0.5 s, scaled by τ_u); Newton's method with finite differences does the rest.
+  double t1 = 2.3 * surge_tau_s_, t2 = 0.7 * surge_tau_s_;
+  bool converged = false;
+  for (int i = 0; i < 12; ++i) {
+    const Miss m = miss(t1, t2);
+    if (std::fabs(m.heading) < 1e-5 && std::fabs(m.offset) < 1e-3) {
+      converged = true;
+      break;
+    }
+    const double h = 1e-4;
+    const Miss a = miss(t1 + h, t2), b = miss(t1, t2 + h);
+    const double j11 = (a.heading - m.heading) / h, j12 = (b.heading - m.heading) / h;
+    const double j21 = (a.offset - m.offset) / h, j22 = (b.offset - m.offset) / h;
+    const double det = j11 * j22 - j12 * j21;
+    if (!std::isfinite(det) || std::fabs(det) < 1e-12) break;
+    double d1 = (j22 * m.heading - j12 * m.offset) / det;
+    double d2 = (-j21 * m.heading + j11 * m.offset) / det;
+    // Damped: at most 0.3 s a step.
+    const double scale = std::min(1.0, 0.3 / std::max(std::fabs(d1), std::fabs(d2)));
+    t1 -= scale * d1;
+    t2 -= scale * d2;
+    if (!(t1 > 0.0) || !(t2 >= 0.0) || t1 > 10.0 || t2 > 10.0) return false;
+  }
+  if (!converged) return false;
+  // Every state of the turn and of the lane's first seconds must be allowed.
+  const double check_s = step_s_;
+  State s = state_;
+  for (const auto& [command, duration] :
+       {std::pair{backward_, brake_s}, std::pair{yaw, t1}, std::pair{counter, t2},
+        std::pair{lane, 2.0 * yaw_tau_s_}}) {
+    for (double t = 0.0; t < duration - 1e-12; t += check_s) {
+      s = dynamics::Propagate(machine_, s, command, std::min(check_s, duration - t), step_s_);
+      if (!allowed(s)) return false;
+    }
+  }
+  Hold(backward_, brake_s, Primitive::kLine, role, pass);
+  Hold(yaw, t1, Primitive::kRotate, role, pass);
+  Hold(counter, t2, Primitive::kArc, role, pass);
+  return true;
+}
+
+double Executor::UTurnBrakeDistance(double speed_mps) const {
+  const double tau = surge_tau_s_, v = v_max_mps_, t = kUTurnBrakeTaus * surge_tau_s_;
+  return -v * t + (speed_mps + v) * tau * (1.0 - std::exp(-t / tau));
 }
 
 }  // namespace trowel::planner

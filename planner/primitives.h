@@ -19,6 +19,7 @@
 // one more Newton step on the switch time before the segment is committed.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,47 @@ class Executor {
   // RotateTo the bearing of the target, then Advance to it. Ends at rest on the target.
   void MoveTo(Point target, double speed_mps, SegmentRole role, int pass);
 
+  // Drives straight on by distance_m (≥ 0, measured along along_heading_rad: the lane's, which
+  // out of a U-turn the machine is still settling onto) from whatever speed the machine has,
+  // holding the line command at speed_mps, and arrives still moving: a lane that ends in a
+  // U-turn. The hold time comes from the surge lag in closed form and one correction on the
+  // simulator.
+  void Cruise(double distance_m, double along_heading_rad, double speed_mps, SegmentRole role,
+              int pass);
+
+  // The same, then full reverse command until the machine stops, at rest distance_m on: a lane
+  // entered at speed (out of a U-turn) that ends in a turn in place.
+  void CruiseToStop(double distance_m, double along_heading_rad, double speed_mps, SegmentRole role,
+                    int pass);
+
+  // A U-turn at speed onto the lane through lane_start with heading lane_heading_rad (about a
+  // half turn from the current heading, to either side), from a lane cruised at speed_mps: full
+  // reverse line command for a fixed 0.75·τ_u (which takes the way off, UTurnBrakeDistance
+  // on), full yaw command for t1 while the machine rolls on, then a counter-yaw arc command for
+  // t2, then the lane's line command. t1 and t2 are found by Newton's method on the simulator
+  // so that, once the lags have died out under the line command, the heading is the lane's and
+  // the centre on the lane's line. (Measured on the reference machine at 0.9 m spacing: the
+  // turn costs about 3.4 s over an instant reversal, against about 6.4 s for stopping, turning
+  // in place twice and starting again, and it stays behind the lane's end.) Commits the three
+  // phases and returns true; the caller then Cruises the lane. Commits nothing and returns
+  // false when no such t1, t2 are found or `allowed` refuses a state along the turn or in the
+  // first seconds of the lane.
+  bool UTurn(Point lane_start, double lane_heading_rad, double speed_mps,
+             const std::function<bool(const dynamics::State&)>& allowed, SegmentRole role,
+             int pass);
+
+  // How far the U-turn's braking phase carries a machine cruising at speed_mps.
+  double UTurnBrakeDistance(double speed_mps) const;
+
+  // What has been laid so far, to go back to (Rollback) when a move is tried and not kept.
+  struct Mark {
+    size_t segments = 0;
+    dynamics::State state;
+    double time_s = 0.0;
+  };
+  Mark mark() const { return {segments_.size(), state_, time_s_}; }
+  void Rollback(const Mark& m);
+
  private:
   // Holds a command for duration_s from the current state and records it.
   void Hold(const dynamics::DiscCommand& command, double duration_s, dynamics::Primitive primitive,
@@ -85,7 +127,7 @@ class Executor {
   double time_s_ = 0.0;
   std::vector<PlanSegment> segments_;
   // Bang-bang commands and their lags, computed once from the machine.
-  dynamics::DiscCommand forward_, backward_, turn_left_, turn_right_;
+  dynamics::DiscCommand forward_, backward_, turn_left_, turn_right_, counter_left_, counter_right_;
   double v_max_mps_ = 0.0, yaw_max_radps_ = 0.0, surge_tau_s_ = 0.0, yaw_tau_s_ = 0.0;
 };
 

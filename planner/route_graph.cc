@@ -442,8 +442,9 @@ RouteSearchResult RouteGraph::SearchGraph(const RouteQuery& q, const EndLegs& st
                                : start_legs[static_cast<size_t>(state - first_start)].node;
   };
   auto bearing_of = [&](int state) {
-    return state < first_start ? arcs_[static_cast<size_t>(state)].bearing_rad
-                               : start_legs[static_cast<size_t>(state - first_start)].out_bearing_rad;
+    return state < first_start
+               ? arcs_[static_cast<size_t>(state)].bearing_rad
+               : start_legs[static_cast<size_t>(state - first_start)].out_bearing_rad;
   };
   while (!open.empty()) {
     const int state = open.top().second;

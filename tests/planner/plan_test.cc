@@ -57,6 +57,23 @@ TEST(Plan, TheWarehouseBayTakesAtMostAQuarterMoreThanItsLowerBound) {
   for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995);
 }
 
+// Must show: the plain rectangle in at most 1.10 times the lower bound. Measured 1.091: each
+// pass drives once round the edge, then lanes that stop a reach short of it with U-turns at
+// speed between them (1.246 with turns in place at the edge).
+TEST(Plan, TheRectangleTakesAtMostATenthMoreThanItsLowerBound) {
+  const coverage::Site site = LoadMap("rectangle");
+  const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
+  EXPECT_LE(plan.metrics.duration_s, 1.10 * plan.metrics.lower_bound_duration_s);
+  int arcs = 0;  // the U-turns' counter-yaw phases
+  for (const PlanSegment& s : plan.segments)
+    arcs += s.role == SegmentRole::kTurn && s.primitive == dynamics::Primitive::kArc;
+  EXPECT_GT(arcs, 40);
+  const CheckReport r = CheckPlan(site, RecordOf(plan));
+  EXPECT_TRUE(r.contact_ok) << r.first_violation;
+  EXPECT_TRUE(r.replay_ok);
+  for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995);
+}
+
 TEST(Plan, SegmentsTileTimeAndTheTrajectoryIsTheirReplay) {
   const coverage::Site site = LoadMap("rectangle");
   PlanOptions options;

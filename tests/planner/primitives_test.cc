@@ -95,6 +95,71 @@ TEST(Executor, RestToRestCostsTwoLnTwoTimeConstants) {
   EXPECT_NEAR(ex.time_s(), 8.0 / dynamics::MaxSpeed(m) + 2.0 * std::log(2.0) * tau, 1e-4);
 }
 
+// Out of a U-turn the machine settles onto the next lane: a lane 0.9 m over, run back, is driven
+// on its line with its heading, and the turn stays behind the lane's end. It costs less than
+// stopping at the lane end and turning in place twice (the pivot turn), measured here on the same
+// two lanes, and it is refused, with nothing committed, where it would leave the allowed region.
+TEST(Executor, AUTurnAtSpeedLandsOnTheNextLaneFasterThanAPivotTurn) {
+  const dynamics::Machine m;
+  const double v = dynamics::MaxSpeed(m);
+  Executor ex(m, dynamics::State{});
+  ex.Cruise(20.0 - ex.UTurnBrakeDistance(v), 0.0, v, SegmentRole::kLane, 0);
+  EXPECT_NEAR(ex.state().u_mps, v, 1e-3);  // still cruising
+  const Executor::Mark lane_end = ex.mark();
+  double furthest = -1e9;
+  ASSERT_TRUE(ex.UTurn(
+      {20.0, 0.9}, kPi, v,
+      [&](const dynamics::State& s) {
+        furthest = std::max(furthest, s.x_m);
+        return true;
+      },
+      SegmentRole::kTurn, 0));
+  EXPECT_LT(furthest, 20.05);  // it brakes first, so it barely passes the lane's end
+  ex.CruiseToStop(ex.state().x_m - 0.0, kPi, v, SegmentRole::kLane, 0);
+  EXPECT_NEAR(ex.state().x_m, 0.0, 0.01);
+  EXPECT_NEAR(ex.state().y_m, 0.9, 0.03);
+  EXPECT_NEAR(WrapAngle(ex.state().heading_rad - kPi), 0.0, 3e-3);
+  EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-3);
+  const double with_uturn = ex.time_s();
+
+  Executor pivot(m, dynamics::State{});
+  pivot.Advance(20.0, v, SegmentRole::kLane, 0);
+  pivot.RotateTo(kPi / 2, SegmentRole::kTurn, 0);
+  pivot.Advance(0.9, v, SegmentRole::kTurn, 0);
+  pivot.RotateTo(kPi, SegmentRole::kTurn, 0);
+  pivot.Advance(20.0, v, SegmentRole::kLane, 0);
+  EXPECT_LT(with_uturn, pivot.time_s() - 2.0);
+
+  // Refused: nothing beyond x = 19.9 is allowed, and the turn needs a little more.
+  ex.Rollback(lane_end);
+  const size_t segments = ex.segments().size();
+  EXPECT_FALSE(ex.UTurn(
+      {20.0, 0.9}, kPi, v, [](const dynamics::State& s) { return s.x_m < 19.9; },
+      SegmentRole::kTurn, 0));
+  EXPECT_EQ(ex.segments().size(), segments);
+  EXPECT_EQ(ex.state().x_m, lane_end.state.x_m);
+}
+
+TEST(Executor, CruisesCoverTheirDistanceFromAnySpeed) {
+  const dynamics::Machine m;
+  const double v = dynamics::MaxSpeed(m);
+  Executor ex(m, dynamics::State{});
+  ex.Cruise(7.0, 0.0, 0.8, SegmentRole::kLane, 0);  // from rest
+  EXPECT_NEAR(ex.state().x_m, 7.0, 1e-4);
+  EXPECT_GT(ex.state().u_mps, 0.5);
+  ex.Cruise(5.0, 0.0, v, SegmentRole::kLane, 0);  // from 0.8 m/s up to v_max
+  EXPECT_NEAR(ex.state().x_m, 12.0, 1e-4);
+  ex.CruiseToStop(6.0, 0.0, 0.5, SegmentRole::kLane, 0);  // down to 0.5 m/s, then brake
+  EXPECT_NEAR(ex.state().x_m, 18.0, 1e-3);
+  EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-4);
+  const Executor::Mark stopped = ex.mark();
+  ex.RotateBy(1.0, SegmentRole::kTurn, 0);
+  ex.Rollback(stopped);
+  EXPECT_EQ(ex.segments().size(), stopped.segments);
+  EXPECT_EQ(ex.state().heading_rad, stopped.state.heading_rad);
+  EXPECT_EQ(ex.time_s(), stopped.time_s);
+}
+
 TEST(Executor, RejectsBadMoves) {
   const dynamics::Machine m;
   Executor ex(m, dynamics::State{});
