@@ -89,6 +89,85 @@ void MergeThinChains(std::vector<Face>* faces, double min_width) {
   }
 }
 
+// The vertical decomposition of internal::VerticalDecomposition in doubles. Between two
+// consecutive vertex abscissae no edge ends, so a slab of the plane meets the polygon in intervals
+// each bounded below and above by one edge; walls stand at every vertex, so a trapezoid runs on
+// into the next slab exactly while the same two edges bound it there (a vertex between them
+// would start or end an edge inside it). Polygons are decomposed one at a time, as CGAL does.
+std::vector<Ring> SweptTrapezoids(const Region& region) {
+  struct Edge {
+    Point2 a, b;  // a.x_m < b.x_m
+    double YAt(double x) const {
+      if (x == a.x_m) return a.y_m;
+      if (x == b.x_m) return b.y_m;
+      return a.y_m + (b.y_m - a.y_m) * ((x - a.x_m) / (b.x_m - a.x_m));
+    }
+  };
+  std::vector<Ring> faces;
+  for (const PolygonWithHoles& polygon : region) {
+    if (polygon.outer.points.size() < 3) continue;
+    std::vector<Edge> edges;
+    std::vector<double> xs;
+    auto add = [&](const Ring& ring) {
+      const auto& p = ring.points;
+      if (p.size() < 3) return;
+      for (size_t i = 0; i < p.size(); ++i) {
+        Point2 a = p[i], b = p[(i + 1) % p.size()];
+        xs.push_back(a.x_m);
+        if (a.x_m == b.x_m) continue;  // a vertical edge spans no slab
+        if (a.x_m > b.x_m) std::swap(a, b);
+        edges.push_back({a, b});
+      }
+    };
+    add(polygon.outer);
+    for (const Ring& hole : polygon.holes) add(hole);
+    std::sort(xs.begin(), xs.end());
+    xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
+
+    // A trapezoid still open at the current slab: its lower and upper edge and where it began.
+    struct Open {
+      size_t low, high;
+      double x_min;
+    };
+    auto close = [&](const Open& o, double x_max) {
+      const Edge &low = edges[o.low], &high = edges[o.high];
+      Ring ring;
+      ring.points.push_back({o.x_min, low.YAt(o.x_min)});
+      ring.points.push_back({x_max, low.YAt(x_max)});
+      const Point2 upper_right{x_max, high.YAt(x_max)};
+      const Point2 upper_left{o.x_min, high.YAt(o.x_min)};
+      if (upper_right.y_m != ring.points.back().y_m) ring.points.push_back(upper_right);
+      if (upper_left.y_m != ring.points.front().y_m) ring.points.push_back(upper_left);
+      faces.push_back(ring);
+    };
+    std::vector<Open> open, next;
+    std::vector<std::pair<double, size_t>> crossing;
+    for (size_t s = 0; s + 1 < xs.size(); ++s) {
+      const double x0 = xs[s], x1 = xs[s + 1], mid = 0.5 * (x0 + x1);
+      crossing.clear();
+      for (size_t e = 0; e < edges.size(); ++e)
+        if (edges[e].a.x_m <= x0 && edges[e].b.x_m >= x1) crossing.push_back({edges[e].YAt(mid), e});
+      std::sort(crossing.begin(), crossing.end());
+      next.clear();
+      for (size_t k = 0; k + 1 < crossing.size(); k += 2) {
+        const size_t low = crossing[k].second, high = crossing[k + 1].second;
+        auto same = std::find_if(open.begin(), open.end(),
+                                 [&](const Open& o) { return o.low == low && o.high == high; });
+        if (same != open.end()) {
+          next.push_back(*same);
+          open.erase(same);
+        } else {
+          next.push_back({low, high, x0});
+        }
+      }
+      for (const Open& o : open) close(o, x0);
+      std::swap(open, next);
+    }
+    for (const Open& o : open) close(o, xs.back());
+  }
+  return faces;
+}
+
 }  // namespace
 
 Decomposition DecomposeRegion(const Region& region, double sweep_angle_rad,
@@ -98,7 +177,8 @@ Decomposition DecomposeRegion(const Region& region, double sweep_angle_rad,
   // Turn the lane direction onto +y: CGAL's walls are vertical, and walls are slices.
   const double to_frame = M_PI / 2.0 - sweep_angle_rad;
   const Region rotated = Rotate(region, to_frame);
-  const std::vector<Ring> rings = internal::VerticalDecomposition(rotated);
+  const std::vector<Ring> rings =
+      options.exact ? internal::VerticalDecomposition(rotated) : SweptTrapezoids(rotated);
   if (rings.empty()) return out;
 
   const Box2 box = Bounds(rotated);

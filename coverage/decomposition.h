@@ -41,6 +41,14 @@ struct DecompositionOptions {
   // the neighbour's outermost lane covers them. Default 0: Choset's cells exactly. The planner
   // uses the swath width.
   double merge_below_width_m = 0.0;
+  // Trapezoids by CGAL's exact decomposition (true), or by a floating-point sweep of the same
+  // walls (false): the same faces, their corners rounded differently (a wall's end on an edge is
+  // interpolated in doubles rather than constructed exactly), at a few hundredths of the cost.
+  // Choset's cells come out the same; merged ones may not, since chains of equal width (above
+  // and below a column) are merged in the order the faces come in, which differs. So the sweep
+  // gives estimates (BestSweepAngle ranks its ~20 directions by it), and cells that are laned and
+  // driven come from the exact one.
+  bool exact = true;
 };
 
 Decomposition DecomposeRegion(const Region& region, double sweep_angle_rad,

@@ -56,8 +56,13 @@ CoveragePlan PlanCoverage(const Site& site, const Footprint& footprint,
     pass.pass = k;
     pass.sweep_angle_rad =
         std::remainder(angle + (options.cross_passes ? k * M_PI / 2.0 : 0.0), 2.0 * M_PI);
-    pass.decomposition =
-        DecomposeRegion(plan.region.reachable, pass.sweep_angle_rad, {footprint.swath_width_m()});
+    // The search has already decomposed exactly at its best angle.
+    if (plan.sweep_search && pass.sweep_angle_rad == plan.sweep_search->best_sweep_angle_rad &&
+        !plan.sweep_search->best_decomposition.cells.empty())
+      pass.decomposition = plan.sweep_search->best_decomposition;
+    else
+      pass.decomposition = DecomposeRegion(plan.region.reachable, pass.sweep_angle_rad,
+                                           {footprint.swath_width_m()});
     pass.lanes =
         LayLanes(pass.decomposition, plan.region.admissible_centres, footprint, lane_options, k);
     pass.links = LinkLanes(pass.lanes, plan.region.admissible_centres);

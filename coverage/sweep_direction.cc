@@ -56,17 +56,33 @@ SweepSearch BestSweepAngle(const Region& reachable, const Region& admissible_cen
   std::stable_sort(
       search.candidates.begin(), search.candidates.end(),
       [](const SweepCandidate& x, const SweepCandidate& y) { return x.altitude_m < y.altitude_m; });
-  const SweepCandidate* best = nullptr;
-  for (size_t i = 0; i < search.candidates.size(); ++i) {
-    SweepCandidate& c = search.candidates[i];
+  DecompositionOptions merged;
+  merged.merge_below_width_m = footprint.swath_width_m();
+  DecompositionOptions swept = merged;
+  swept.exact = false;
+  auto count = [&](SweepCandidate* c, const DecompositionOptions& how) {
     if (checkpoint) checkpoint();
-    const Decomposition d =
-        DecomposeRegion(reachable, c.sweep_angle_rad, {footprint.swath_width_m()});
-    c.cell_count = static_cast<int>(d.cells.size());
-    c.lane_count = static_cast<int>(LayLanes(d, admissible_centres, footprint, options).size());
+    Decomposition d = DecomposeRegion(reachable, c->sweep_angle_rad, how);
+    c->cell_count = static_cast<int>(d.cells.size());
+    c->lane_count = static_cast<int>(LayLanes(d, admissible_centres, footprint, options).size());
+    c->exact = how.exact;
+    return d;
+  };
+  int best_estimate = -1;
+  for (SweepCandidate& c : search.candidates) {
+    count(&c, swept);
+    if (best_estimate < 0 || c.lane_count < best_estimate) best_estimate = c.lane_count;
+  }
+  const double contention = kSweepContention * best_estimate + kSweepContentionLanes;
+  const SweepCandidate* best = nullptr;
+  for (SweepCandidate& c : search.candidates) {
+    if (c.lane_count > contention) continue;
+    Decomposition d = count(&c, merged);
     if (!best || c.lane_count < best->lane_count ||
-        (c.lane_count == best->lane_count && c.cell_count < best->cell_count))  // then altitude
+        (c.lane_count == best->lane_count && c.cell_count < best->cell_count)) {  // then altitude
       best = &c;
+      search.best_decomposition = std::move(d);
+    }
   }
   if (best) search.best_sweep_angle_rad = best->sweep_angle_rad;
   return search;

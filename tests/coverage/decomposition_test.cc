@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "coverage/region.h"
 #include "tests/coverage/test_sites.h"
@@ -119,6 +120,47 @@ TEST(CoverageDecompositionTest, CellsPartitionTheRegion) {
         EXPECT_TRUE(IsMonotone(c, angle)) << site.name << " cell " << c.id;
       }
       EXPECT_NEAR(total, Area(region), 1e-6 * Area(region)) << site.name;
+    }
+  }
+}
+
+// The floating-point sweep gives CGAL's Choset cells, corners equal to rounding, on every map
+// and seeded random pours, along grid directions and along edges (where walls end on edges); with
+// thin cells merged its cells still partition the region into monotone cells.
+TEST(CoverageDecompositionTest, SweptTrapezoidsGiveTheExactCells) {
+  std::vector<Site> sites;
+  for (const std::string& name : testing::MapNames()) sites.push_back(testing::LoadMap(name));
+  for (unsigned seed = 1; seed <= 8; ++seed) sites.push_back(testing::RandomSite(seed));
+  for (const Site& site : sites) {
+    const Region region = Reachable(site);
+    std::vector<double> angles = {0.0, 10 * kDeg, 45 * kDeg, 90 * kDeg, 133 * kDeg};
+    const Ring& outer = region.front().outer;
+    for (size_t i = 0; i < outer.points.size() && i < 6; ++i) {
+      const Point2 a = outer.points[i], b = outer.points[(i + 1) % outer.points.size()];
+      angles.push_back(std::atan2(b.y_m - a.y_m, b.x_m - a.x_m));
+    }
+    for (double angle : angles) {
+      DecompositionOptions swept;
+      swept.exact = false;
+      const Decomposition e = DecomposeRegion(region, angle);
+      const Decomposition f = DecomposeRegion(region, angle, swept);
+      ASSERT_EQ(e.cells.size(), f.cells.size()) << site.name << " at " << angle;
+      for (size_t c = 0; c < e.cells.size(); ++c) {
+        const Ring &a = e.cells[c].boundary, &b = f.cells[c].boundary;
+        ASSERT_EQ(a.points.size(), b.points.size()) << site.name << " at " << angle << " cell " << c;
+        for (size_t k = 0; k < a.points.size(); ++k) {
+          EXPECT_NEAR(a.points[k].x_m, b.points[k].x_m, 1e-9) << site.name << " cell " << c;
+          EXPECT_NEAR(a.points[k].y_m, b.points[k].y_m, 1e-9) << site.name << " cell " << c;
+        }
+        EXPECT_EQ(e.cells[c].neighbours, f.cells[c].neighbours) << site.name << " cell " << c;
+      }
+      swept.merge_below_width_m = 1.8;
+      double total = 0.0;
+      for (const Cell& c : DecomposeRegion(region, angle, swept).cells) {
+        total += c.area_m2;
+        EXPECT_TRUE(IsMonotone(c, angle)) << site.name << " at " << angle << " cell " << c.id;
+      }
+      EXPECT_NEAR(total, Area(region), 1e-6 * Area(region)) << site.name << " at " << angle;
     }
   }
 }

@@ -41,6 +41,49 @@ TEST(CoverageSweepDirectionTest, RectangleRunsAlongItsLongSide) {
     EXPECT_LE(search.candidates[i - 1].altitude_m, search.candidates[i].altitude_m);
 }
 
+// The search estimates on the floating-point decomposition and counts exactly only the
+// candidates in contention; it still picks what counting every candidate exactly would, and
+// hands back the exact cells of its choice.
+TEST(CoverageSweepDirectionTest, ChoosesWhatCountingEveryCandidateExactlyWould) {
+  std::vector<Site> sites;
+  for (const std::string& name : testing::MapNames()) sites.push_back(testing::LoadMap(name));
+  for (unsigned seed = 1; seed <= 6; ++seed) sites.push_back(testing::RandomSite(seed));
+  const Footprint footprint;
+  for (const Site& site : sites) {
+    const Reachability region = ReachableRegion(site, footprint);
+    const SweepSearch search =
+        BestSweepAngle(region.reachable, region.admissible_centres, footprint, LaneOptions{});
+    const SweepCandidate* best = nullptr;
+    int best_lanes = 0, best_cells = 0;
+    for (const SweepCandidate& c : search.candidates) {
+      const Decomposition d =
+          DecomposeRegion(region.reachable, c.sweep_angle_rad, {footprint.swath_width_m()});
+      const int cells = static_cast<int>(d.cells.size());
+      const int lanes =
+          static_cast<int>(LayLanes(d, region.admissible_centres, footprint, LaneOptions{}).size());
+      if (c.exact) {
+        EXPECT_EQ(c.cell_count, cells) << site.name;
+        EXPECT_EQ(c.lane_count, lanes) << site.name;
+      }
+      if (!best || lanes < best_lanes || (lanes == best_lanes && cells < best_cells)) {
+        best = &c;
+        best_lanes = lanes;
+        best_cells = cells;
+      }
+    }
+    ASSERT_NE(best, nullptr) << site.name;
+    EXPECT_EQ(search.best_sweep_angle_rad, best->sweep_angle_rad) << site.name;
+    EXPECT_TRUE(best->exact) << site.name;
+    const Decomposition chosen = DecomposeRegion(region.reachable, search.best_sweep_angle_rad,
+                                                 {footprint.swath_width_m()});
+    ASSERT_EQ(search.best_decomposition.cells.size(), chosen.cells.size()) << site.name;
+    for (size_t k = 0; k < chosen.cells.size(); ++k)
+      EXPECT_EQ(search.best_decomposition.cells[k].boundary.points.size(),
+                chosen.cells[k].boundary.points.size())
+          << site.name;
+  }
+}
+
 // Property: the chosen direction needs no more lanes than any of 12 random directions.
 TEST(CoverageSweepDirectionTest, BestNeedsNoMoreLanesThanRandomDirections) {
   std::vector<Site> sites = {testing::LoadMap("warehouse_bay"), testing::LoadMap("l_shape"),
