@@ -69,6 +69,12 @@ State Propagate(const Machine& machine, const State& start, const DiscCommand& c
 std::vector<Sample> Simulate(const Machine& machine, const State& start,
                              const std::vector<HeldCommand>& schedule,
                              const SimulationOptions& options) {
+  return Simulate(machine, start, schedule, options, 0.0);
+}
+
+std::vector<Sample> Simulate(const Machine& machine, const State& start,
+                             const std::vector<HeldCommand>& schedule,
+                             const SimulationOptions& options, double t0_s) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("simulation options: " + error);
   for (size_t k = 0; k < schedule.size(); ++k) {
@@ -88,9 +94,9 @@ std::vector<Sample> Simulate(const Machine& machine, const State& start,
     total_steps += StepCount(held.duration_s, options.step_s);
   samples.reserve(static_cast<size_t>(total_steps / every) + schedule.size() + 1);
   State s = start;
-  double t0 = 0.0;
+  double t0 = t0_s;
   const DiscCommand first = schedule.empty() ? IdleCommand(machine) : schedule.front().command;
-  samples.push_back({0.0, s, first});
+  samples.push_back({t0, s, first});
   for (size_t k = 0; k < schedule.size(); ++k) {
     const HeldCommand& held = schedule[k];
     // The command recorded with a segment's end sample is the next one in force.

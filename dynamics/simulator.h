@@ -44,6 +44,13 @@ struct Sample {
 std::vector<Sample> Simulate(const Machine& machine, const State& start,
                              const std::vector<HeldCommand>& schedule,
                              const SimulationOptions& options = {});
+// As above, with the schedule starting at t0_s instead of 0. Segments are stepped from their own
+// start, so a schedule played in pieces, each piece from the last sample of the one before and
+// at its time, gives the samples of the whole schedule bit for bit (less each piece's first
+// sample, which repeats the last one; the command recorded there is the next piece's first).
+std::vector<Sample> Simulate(const Machine& machine, const State& start,
+                             const std::vector<HeldCommand>& schedule,
+                             const SimulationOptions& options, double t0_s);
 
 // Integrates one held command for duration_s with the simulator's stepping, without recording.
 State Propagate(const Machine& machine, const State& start, const DiscCommand& command,

@@ -120,20 +120,44 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
-// Poses of the segments [first, end) played from `start`, sampled as the plan will be, tagged
-// with `pass`.
-std::vector<coverage::TimedPose> PosesOf(const dynamics::Machine& m, const dynamics::State& start,
-                                         const std::vector<PlanSegment>& segments, size_t first,
-                                         const PlanOptions& options, int pass) {
-  std::vector<dynamics::HeldCommand> schedule;
-  for (size_t i = first; i < segments.size(); ++i)
-    schedule.push_back({segments[i].command, segments[i].duration_s});
-  std::vector<coverage::TimedPose> poses;
-  for (const auto& s :
-       dynamics::Simulate(m, start, schedule, {options.step_s, options.sample_period_s}))
-    poses.push_back({s.t_s, s.state.x_m, s.state.y_m, s.state.heading_rad, pass});
-  return poses;
-}
+// The plan's trajectory, simulated piece by piece as segments are laid: each PlayTo plays only
+// the segments laid since the last one, from the last sample and at its time. The simulator steps
+// every segment from its own start, so the samples are those of simulating the whole plan at
+// once (dynamics::Simulate with a start time), and the mop-up's verification of a pass and the
+// final trajectory share one simulation instead of each replaying from its own start.
+class Replay {
+ public:
+  Replay(const dynamics::Machine& machine, const dynamics::State& start,
+         const PlanOptions& options)
+      : machine_(machine), start_(start), sim_{options.step_s, options.sample_period_s} {}
+
+  // Plays segments [played(), end); the first call also records the start sample.
+  void PlayTo(const std::vector<PlanSegment>& segments, size_t end) {
+    if (!samples_.empty() && end <= played_) return;
+    std::vector<dynamics::HeldCommand> schedule;
+    for (size_t i = played_; i < end; ++i)
+      schedule.push_back({segments[i].command, segments[i].duration_s});
+    played_ = std::max(played_, end);
+    if (samples_.empty()) {
+      samples_ = dynamics::Simulate(machine_, start_, schedule, sim_);
+      return;
+    }
+    const std::vector<dynamics::Sample> more =
+        dynamics::Simulate(machine_, samples_.back().state, schedule, sim_, samples_.back().t_s);
+    samples_.back().command = more.front().command;
+    samples_.insert(samples_.end(), more.begin() + 1, more.end());
+  }
+  size_t played() const { return played_; }
+  const std::vector<dynamics::Sample>& samples() const { return samples_; }
+  std::vector<dynamics::Sample> Take() { return std::move(samples_); }
+
+ private:
+  const dynamics::Machine& machine_;
+  dynamics::State start_;
+  dynamics::SimulationOptions sim_;
+  size_t played_ = 0;
+  std::vector<dynamics::Sample> samples_;
+};
 
 // The admissible centre nearest to p: p itself, or a point a millimetre inside the closest
 // point of the region's boundary.
@@ -311,6 +335,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   }
   plan.start = start;
   Executor ex(machine, start, options.step_s);
+  Replay replay(machine, start, options);
 
   auto follow = [&](const Route& route, SegmentRole role, int pass, double speed) {
     for (size_t i = 1; i < route.waypoints.size(); ++i)
@@ -405,10 +430,18 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // Mop-up: lanes end with quarter turns, which finish a lane's end where it meets the slab
     // edge square on; where it meets it at a slant a little is left. Verify the pass and send the
     // machine to each patch left, for a full turn in place at the nearest admissible centre.
+    replay.PlayTo(ex.segments(), pass_first_segment);
+    const size_t pass_first_sample = replay.samples().size();  // the first after pass_start
     for (int round = 0; round < 2; ++round) {
       poll();
-      const auto poses =
-          PosesOf(machine, pass_start, ex.segments(), pass_first_segment, options, k);
+      replay.PlayTo(ex.segments(), ex.segments().size());
+      std::vector<coverage::TimedPose> poses;
+      poses.reserve(replay.samples().size() - pass_first_sample + 1);
+      poses.push_back({0.0, pass_start.x_m, pass_start.y_m, pass_start.heading_rad, k});
+      for (size_t i = pass_first_sample; i < replay.samples().size(); ++i) {
+        const dynamics::State& s = replay.samples()[i].state;
+        poses.push_back({replay.samples()[i].t_s, s.x_m, s.y_m, s.heading_rad, k});
+      }
       poll();
       const coverage::CoverageReport pass_cover =
           coverage::VerifyCoverage(plan.coverage.region.reachable, poses, footprint);
@@ -465,11 +498,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   plan.segments = ex.segments();
 
   report(0.85, "simulation");
-  std::vector<dynamics::HeldCommand> schedule;
-  schedule.reserve(plan.segments.size());
-  for (const PlanSegment& s : plan.segments) schedule.push_back({s.command, s.duration_s});
-  dynamics::SimulationOptions sim{options.step_s, options.sample_period_s};
-  plan.trajectory = dynamics::Simulate(machine, start, schedule, sim);
+  replay.PlayTo(plan.segments, plan.segments.size());
+  plan.trajectory = replay.Take();
 
   // The pass of each sample: that of the segment in force over the step leading to it.
   plan.sample_pass = SamplePasses(plan.segments, plan.trajectory);

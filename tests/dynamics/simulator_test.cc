@@ -69,6 +69,34 @@ TEST(Simulator, SamplePeriodThinsTheRecord) {
   EXPECT_EQ(samples[10].state.x_m, dense[100].state.x_m);
 }
 
+// A schedule played in pieces, each from the last sample of the one before and at its time, gives
+// the samples of playing it whole, bit for bit (the planner simulates its plan that way).
+TEST(Simulator, PlayingInPiecesGivesTheWholeSimulation) {
+  const Machine m;
+  SimulationOptions o;
+  o.sample_period_s = 0.1;
+  const auto schedule = MixedSchedule();
+  const auto whole = Simulate(m, State{}, schedule, o);
+  for (size_t cut = 0; cut <= schedule.size(); ++cut) {
+    const std::vector<HeldCommand> head(schedule.begin(), schedule.begin() + cut);
+    const std::vector<HeldCommand> tail(schedule.begin() + cut, schedule.end());
+    auto pieces = Simulate(m, State{}, head, o);
+    const auto more = Simulate(m, pieces.back().state, tail, o, pieces.back().t_s);
+    EXPECT_EQ(more.front().t_s, pieces.back().t_s);
+    if (!tail.empty()) pieces.back().command = more.front().command;
+    pieces.insert(pieces.end(), more.begin() + 1, more.end());
+    ASSERT_EQ(pieces.size(), whole.size()) << "cut at " << cut;
+    for (size_t i = 0; i < whole.size(); ++i) {
+      EXPECT_EQ(pieces[i].t_s, whole[i].t_s) << "cut at " << cut << ", sample " << i;
+      EXPECT_EQ(pieces[i].state.x_m, whole[i].state.x_m) << "cut at " << cut << ", sample " << i;
+      EXPECT_EQ(pieces[i].state.heading_rad, whole[i].state.heading_rad) << "cut at " << cut;
+      EXPECT_EQ(pieces[i].state.u_mps, whole[i].state.u_mps) << "cut at " << cut;
+      EXPECT_EQ(pieces[i].command.theta1_rad, whole[i].command.theta1_rad) << "cut at " << cut;
+      EXPECT_EQ(pieces[i].command.theta2_rad, whole[i].command.theta2_rad) << "cut at " << cut;
+    }
+  }
+}
+
 // Fourth order: halving the step cuts the error at 2 s by about 16.
 TEST(Simulator, Rk4ConvergesAtFourthOrder) {
   const Machine m;
