@@ -102,6 +102,18 @@ class Raster {
                             {b.x_m + nx, b.y_m + ny},
                             {b.x_m - nx, b.y_m - ny},
                             {a.x_m - nx, a.y_m - ny}};
+    // The quad's edges with their rows' y-range, so each row only visits the edges it meets.
+    struct Side {
+      Point2 p, q;
+      double y_low, y_high;
+    };
+    Side sides[4];
+    int side_count = 0;
+    if (length > 0.0)
+      for (int k = 0; k < 4; ++k) {
+        const Point2 p = quad[k], q = quad[(k + 1) % 4];
+        sides[side_count++] = {p, q, std::min(p.y_m, q.y_m), std::max(p.y_m, q.y_m)};
+      }
     const auto [j0, j1] = Rows(std::min(a.y_m, b.y_m) - rho, std::max(a.y_m, b.y_m) + rho);
     for (int j = j0; j <= j1; ++j) {
       const double y = RowY(j);
@@ -114,19 +126,17 @@ class Raster {
           hi = std::max(hi, c.x_m + w);
         }
       }
-      if (length > 0.0) {
-        for (int k = 0; k < 4; ++k) {
-          const Point2 p = quad[k], q = quad[(k + 1) % 4];
-          if ((p.y_m <= y && y <= q.y_m) || (q.y_m <= y && y <= p.y_m)) {
-            const double x =
-                p.y_m == q.y_m ? p.x_m : p.x_m + (y - p.y_m) / (q.y_m - p.y_m) * (q.x_m - p.x_m);
-            lo = std::min(lo, x);
-            hi = std::max(hi, x);
-            if (p.y_m == q.y_m) {
-              lo = std::min(lo, q.x_m);
-              hi = std::max(hi, q.x_m);
-            }
-          }
+      for (int k = 0; k < side_count; ++k) {
+        const Side& e = sides[k];
+        if (y < e.y_low || y > e.y_high) continue;
+        const Point2 p = e.p, q = e.q;
+        const double x =
+            p.y_m == q.y_m ? p.x_m : p.x_m + (y - p.y_m) / (q.y_m - p.y_m) * (q.x_m - p.x_m);
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+        if (p.y_m == q.y_m) {
+          lo = std::min(lo, q.x_m);
+          hi = std::max(hi, q.x_m);
         }
       }
       MarkRun(j, lo, hi, bit);
@@ -310,14 +320,19 @@ CoverageReport VerifyCoverage(const Region& reachable, const std::vector<TimedPo
   Raster raster(reachable, options.cell_size_m);
   int passes = 0;
   const double l = footprint.half_spacing_m, r = footprint.disc_radius_m;
+  // Each pose's discs serve two capsules: the one ending there and the one starting there.
+  std::pair<Point2, Point2> discs;
+  if (!trajectory.empty())
+    discs = Discs(trajectory[0].x_m, trajectory[0].y_m, trajectory[0].heading_rad, l);
   for (size_t k = 0; k < trajectory.size(); ++k) {
     const TimedPose& p = trajectory[k];
     const uint32_t bit = PassBit("VerifyCoverage", p.pass);
     passes = std::max(passes, p.pass + 1);
-    const auto [a1, a2] = Discs(p.x_m, p.y_m, p.heading_rad, l);
+    const auto [a1, a2] = discs;
     if (k + 1 < trajectory.size()) {
       const TimedPose& q = trajectory[k + 1];
-      const auto [b1, b2] = Discs(q.x_m, q.y_m, q.heading_rad, l);
+      discs = Discs(q.x_m, q.y_m, q.heading_rad, l);
+      const auto [b1, b2] = discs;
       raster.MarkCapsule(a1, b1, r, bit);
       raster.MarkCapsule(a2, b2, r, bit);
     } else {
