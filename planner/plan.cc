@@ -120,45 +120,6 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
-// The plan's trajectory, simulated piece by piece as segments are laid: each PlayTo plays only
-// the segments laid since the last one, from the last sample and at its time. The simulator steps
-// every segment from its own start, so the samples are those of simulating the whole plan at
-// once (dynamics::Simulate with a start time), and the mop-up's verification of a pass and the
-// final trajectory share one simulation instead of each replaying from its own start.
-class Replay {
- public:
-  Replay(const dynamics::Machine& machine, const dynamics::State& start,
-         const PlanOptions& options)
-      : machine_(machine), start_(start), sim_{options.step_s, options.sample_period_s} {}
-
-  // Plays segments [played(), end); the first call also records the start sample.
-  void PlayTo(const std::vector<PlanSegment>& segments, size_t end) {
-    if (!samples_.empty() && end <= played_) return;
-    std::vector<dynamics::HeldCommand> schedule;
-    for (size_t i = played_; i < end; ++i)
-      schedule.push_back({segments[i].command, segments[i].duration_s});
-    played_ = std::max(played_, end);
-    if (samples_.empty()) {
-      samples_ = dynamics::Simulate(machine_, start_, schedule, sim_);
-      return;
-    }
-    const std::vector<dynamics::Sample> more =
-        dynamics::Simulate(machine_, samples_.back().state, schedule, sim_, samples_.back().t_s);
-    samples_.back().command = more.front().command;
-    samples_.insert(samples_.end(), more.begin() + 1, more.end());
-  }
-  size_t played() const { return played_; }
-  const std::vector<dynamics::Sample>& samples() const { return samples_; }
-  std::vector<dynamics::Sample> Take() { return std::move(samples_); }
-
- private:
-  const dynamics::Machine& machine_;
-  dynamics::State start_;
-  dynamics::SimulationOptions sim_;
-  size_t played_ = 0;
-  std::vector<dynamics::Sample> samples_;
-};
-
 // The admissible centre nearest to p: p itself, or a point a millimetre inside the closest
 // point of the region's boundary.
 coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Point2 p) {
@@ -335,7 +296,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   }
   plan.start = start;
   Executor ex(machine, start, options.step_s);
-  Replay replay(machine, start, options);
+  // The executor keeps the samples of what it lays: the mop-up verifies them, and they are the
+  // plan's trajectory.
+  ex.RecordSamples(options.sample_period_s);
 
   auto follow = [&](const Route& route, SegmentRole role, int pass, double speed) {
     for (size_t i = 1; i < route.waypoints.size(); ++i)
@@ -430,17 +393,25 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // Mop-up: lanes end with quarter turns, which finish a lane's end where it meets the slab
     // edge square on; where it meets it at a slant a little is left. Verify the pass and send the
     // machine to each patch left, for a full turn in place at the nearest admissible centre.
-    replay.PlayTo(ex.segments(), pass_first_segment);
-    const size_t pass_first_sample = replay.samples().size();  // the first after pass_start
+    // The pass's samples follow the one at its start time (where it began: pass_start).
+    const double pass_start_s = pass_first_segment < ex.segments().size()
+                                    ? ex.segments()[pass_first_segment].start_s
+                                    : ex.time_s();
+    const size_t pass_first_sample =
+        1 + static_cast<size_t>(std::lower_bound(ex.samples().begin(), ex.samples().end(),
+                                                 pass_start_s,
+                                                 [](const dynamics::Sample& s, double t) {
+                                                   return s.t_s < t;
+                                                 }) -
+                                ex.samples().begin());
     for (int round = 0; round < 2; ++round) {
       poll();
-      replay.PlayTo(ex.segments(), ex.segments().size());
       std::vector<coverage::TimedPose> poses;
-      poses.reserve(replay.samples().size() - pass_first_sample + 1);
+      poses.reserve(ex.samples().size() - pass_first_sample + 1);
       poses.push_back({0.0, pass_start.x_m, pass_start.y_m, pass_start.heading_rad, k});
-      for (size_t i = pass_first_sample; i < replay.samples().size(); ++i) {
-        const dynamics::State& s = replay.samples()[i].state;
-        poses.push_back({replay.samples()[i].t_s, s.x_m, s.y_m, s.heading_rad, k});
+      for (size_t i = pass_first_sample; i < ex.samples().size(); ++i) {
+        const dynamics::State& s = ex.samples()[i].state;
+        poses.push_back({ex.samples()[i].t_s, s.x_m, s.y_m, s.heading_rad, k});
       }
       poll();
       const coverage::CoverageReport pass_cover =
@@ -498,8 +469,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   plan.segments = ex.segments();
 
   report(0.85, "simulation");
-  replay.PlayTo(plan.segments, plan.segments.size());
-  plan.trajectory = replay.Take();
+  plan.trajectory = ex.samples();
 
   // The pass of each sample: that of the segment in force over the step leading to it.
   plan.sample_pass = SamplePasses(plan.segments, plan.trajectory);

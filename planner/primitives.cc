@@ -91,9 +91,30 @@ Executor::Executor(const dynamics::Machine& machine, const State& start, double 
 void Executor::Hold(const DiscCommand& command, double duration_s, Primitive primitive,
                     SegmentRole role, int pass) {
   if (!(duration_s > 0.0)) return;
-  state_ = dynamics::Propagate(machine_, state_, command, duration_s, step_s_);
+  if (recording_) {
+    // The segment's samples from the state it starts in, at its start time: the simulator steps
+    // each segment from its own start, so these are the samples of the whole plan.
+    const std::vector<dynamics::Sample> more =
+        dynamics::Simulate(machine_, state_, {{command, duration_s}}, sampling_, time_s_);
+    samples_.back().command = command;
+    samples_.insert(samples_.end(), more.begin() + 1, more.end());
+    state_ = samples_.back().state;
+  } else {
+    state_ = dynamics::Propagate(machine_, state_, command, duration_s, step_s_);
+  }
   segments_.push_back({primitive, role, pass, time_s_, duration_s, command});
   time_s_ += duration_s;
+}
+
+void Executor::RecordSamples(double sample_period_s) {
+  if (!segments_.empty())
+    throw std::invalid_argument("RecordSamples: segments have been laid already");
+  const dynamics::SimulationOptions sampling{step_s_, sample_period_s};
+  std::string error;
+  if (!sampling.IsValid(&error)) throw std::invalid_argument("RecordSamples: " + error);
+  recording_ = true;
+  sampling_ = sampling;
+  samples_ = {{time_s_, state_, dynamics::IdleCommand(machine_)}};
 }
 
 void Executor::RotateTo(double heading_rad, SegmentRole role, int pass) {

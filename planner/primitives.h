@@ -74,6 +74,14 @@ class Executor {
   // RotateTo the bearing of the target, then Advance to it. Ends at rest on the target.
   void MoveTo(Point target, double speed_mps, SegmentRole role, int pass);
 
+  // From now on, keeps the simulator's samples of every segment as it is held, every
+  // sample_period_s (dynamics::SimulationOptions): the samples dynamics::Simulate gives when it
+  // plays segments() from the start, without playing them again.
+  // @throws std::invalid_argument if segments have been laid already or the period is not valid.
+  void RecordSamples(double sample_period_s);
+  // The recorded samples: the start, then those of each segment (empty unless recording).
+  const std::vector<dynamics::Sample>& samples() const { return samples_; }
+
  private:
   // Holds a command for duration_s from the current state and records it.
   void Hold(const dynamics::DiscCommand& command, double duration_s, dynamics::Primitive primitive,
@@ -84,6 +92,9 @@ class Executor {
   dynamics::State state_;
   double time_s_ = 0.0;
   std::vector<PlanSegment> segments_;
+  bool recording_ = false;
+  dynamics::SimulationOptions sampling_;
+  std::vector<dynamics::Sample> samples_;
   // Bang-bang commands and their lags, computed once from the machine.
   dynamics::DiscCommand forward_, backward_, turn_left_, turn_right_;
   double v_max_mps_ = 0.0, yaw_max_radps_ = 0.0, surge_tau_s_ = 0.0, yaw_tau_s_ = 0.0;

@@ -95,6 +95,34 @@ TEST(Executor, RestToRestCostsTwoLnTwoTimeConstants) {
   EXPECT_NEAR(ex.time_s(), 8.0 / dynamics::MaxSpeed(m) + 2.0 * std::log(2.0) * tau, 1e-4);
 }
 
+// Recorded samples are those of simulating the laid segments from the start, bit for bit.
+TEST(Executor, RecordedSamplesAreTheSimulationOfItsSegments) {
+  const dynamics::Machine m;
+  const dynamics::State start{2.0, -1.0, 0.3, 0.0, 0.0, 0.0};
+  Executor ex(m, start);
+  ex.RecordSamples(0.1);
+  ex.Advance(7.3, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
+  ex.RotateBy(2.0 * kPi, SegmentRole::kTurn, 0);
+  ex.MoveTo({-3.0, 4.0}, 0.6, SegmentRole::kTransit, 1);
+  std::vector<dynamics::HeldCommand> schedule;
+  for (const PlanSegment& s : ex.segments()) schedule.push_back({s.command, s.duration_s});
+  const auto whole = dynamics::Simulate(m, start, schedule, {0.01, 0.1});
+  ASSERT_EQ(ex.samples().size(), whole.size());
+  for (size_t i = 0; i < whole.size(); ++i) {
+    EXPECT_EQ(ex.samples()[i].t_s, whole[i].t_s) << i;
+    EXPECT_EQ(ex.samples()[i].state.x_m, whole[i].state.x_m) << i;
+    EXPECT_EQ(ex.samples()[i].state.y_m, whole[i].state.y_m) << i;
+    EXPECT_EQ(ex.samples()[i].state.heading_rad, whole[i].state.heading_rad) << i;
+    EXPECT_EQ(ex.samples()[i].state.omega_radps, whole[i].state.omega_radps) << i;
+    EXPECT_EQ(ex.samples()[i].command.theta1_rad, whole[i].command.theta1_rad) << i;
+  }
+  EXPECT_EQ(ex.samples().back().state.x_m, ex.state().x_m);
+  // Recording starts with the first segment or not at all.
+  EXPECT_THROW(ex.RecordSamples(0.1), std::invalid_argument);
+  Executor fresh(m, start);
+  EXPECT_THROW(fresh.RecordSamples(0.015), std::invalid_argument);  // not a multiple of the step
+}
+
 TEST(Executor, RejectsBadMoves) {
   const dynamics::Machine m;
   Executor ex(m, dynamics::State{});
