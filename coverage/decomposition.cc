@@ -146,7 +146,8 @@ std::vector<Ring> SweptTrapezoids(const Region& region) {
       const double x0 = xs[s], x1 = xs[s + 1], mid = 0.5 * (x0 + x1);
       crossing.clear();
       for (size_t e = 0; e < edges.size(); ++e)
-        if (edges[e].a.x_m <= x0 && edges[e].b.x_m >= x1) crossing.push_back({edges[e].YAt(mid), e});
+        if (edges[e].a.x_m <= x0 && edges[e].b.x_m >= x1)
+          crossing.push_back({edges[e].YAt(mid), e});
       std::sort(crossing.begin(), crossing.end());
       next.clear();
       for (size_t k = 0; k + 1 < crossing.size(); k += 2) {

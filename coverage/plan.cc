@@ -61,8 +61,8 @@ CoveragePlan PlanCoverage(const Site& site, const Footprint& footprint,
         !plan.sweep_search->best_decomposition.cells.empty())
       pass.decomposition = plan.sweep_search->best_decomposition;
     else
-      pass.decomposition = DecomposeRegion(plan.region.reachable, pass.sweep_angle_rad,
-                                           {footprint.swath_width_m()});
+      pass.decomposition =
+          DecomposeRegion(plan.region.reachable, pass.sweep_angle_rad, {footprint.swath_width_m()});
     pass.lanes =
         LayLanes(pass.decomposition, plan.region.admissible_centres, footprint, lane_options, k);
     pass.links = LinkLanes(pass.lanes, plan.region.admissible_centres);

@@ -397,13 +397,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     const double pass_start_s = pass_first_segment < ex.segments().size()
                                     ? ex.segments()[pass_first_segment].start_s
                                     : ex.time_s();
-    const size_t pass_first_sample =
-        1 + static_cast<size_t>(std::lower_bound(ex.samples().begin(), ex.samples().end(),
-                                                 pass_start_s,
-                                                 [](const dynamics::Sample& s, double t) {
-                                                   return s.t_s < t;
-                                                 }) -
-                                ex.samples().begin());
+    const auto at_start =
+        std::lower_bound(ex.samples().begin(), ex.samples().end(), pass_start_s,
+                         [](const dynamics::Sample& s, double t) { return s.t_s < t; });
+    const size_t pass_first_sample = static_cast<size_t>(at_start - ex.samples().begin()) + 1;
     for (int round = 0; round < 2; ++round) {
       poll();
       std::vector<coverage::TimedPose> poses;

@@ -147,7 +147,8 @@ TEST(CoverageDecompositionTest, SweptTrapezoidsGiveTheExactCells) {
       ASSERT_EQ(e.cells.size(), f.cells.size()) << site.name << " at " << angle;
       for (size_t c = 0; c < e.cells.size(); ++c) {
         const Ring &a = e.cells[c].boundary, &b = f.cells[c].boundary;
-        ASSERT_EQ(a.points.size(), b.points.size()) << site.name << " at " << angle << " cell " << c;
+        ASSERT_EQ(a.points.size(), b.points.size())
+            << site.name << " at " << angle << " cell " << c;
         for (size_t k = 0; k < a.points.size(); ++k) {
           EXPECT_NEAR(a.points[k].x_m, b.points[k].x_m, 1e-9) << site.name << " cell " << c;
           EXPECT_NEAR(a.points[k].y_m, b.points[k].y_m, 1e-9) << site.name << " cell " << c;

@@ -74,8 +74,8 @@ TEST(CoverageSweepDirectionTest, ChoosesWhatCountingEveryCandidateExactlyWould) 
     ASSERT_NE(best, nullptr) << site.name;
     EXPECT_EQ(search.best_sweep_angle_rad, best->sweep_angle_rad) << site.name;
     EXPECT_TRUE(best->exact) << site.name;
-    const Decomposition chosen = DecomposeRegion(region.reachable, search.best_sweep_angle_rad,
-                                                 {footprint.swath_width_m()});
+    const Decomposition chosen =
+        DecomposeRegion(region.reachable, search.best_sweep_angle_rad, {footprint.swath_width_m()});
     ASSERT_EQ(search.best_decomposition.cells.size(), chosen.cells.size()) << site.name;
     for (size_t k = 0; k < chosen.cells.size(); ++k)
       EXPECT_EQ(search.best_decomposition.cells[k].boundary.points.size(),
