@@ -179,21 +179,6 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
-// Poses of the segments [first, end) played from `start`, sampled as the plan will be, tagged
-// with `pass`.
-std::vector<coverage::TimedPose> PosesOf(const dynamics::Machine& m, const dynamics::State& start,
-                                         const std::vector<PlanSegment>& segments, size_t first,
-                                         const PlanOptions& options, int pass) {
-  std::vector<dynamics::HeldCommand> schedule;
-  for (size_t i = first; i < segments.size(); ++i)
-    schedule.push_back({segments[i].command, segments[i].duration_s});
-  std::vector<coverage::TimedPose> poses;
-  for (const auto& s :
-       dynamics::Simulate(m, start, schedule, {options.step_s, options.sample_period_s}))
-    poses.push_back({s.t_s, s.state.x_m, s.state.y_m, s.state.heading_rad, pass});
-  return poses;
-}
-
 // The admissible centre nearest to p: p itself, or a point a millimetre inside the closest
 // point of the region's boundary.
 coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Point2 p) {
@@ -392,6 +377,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   }
   plan.start = start;
   Executor ex(machine, start, options.step_s);
+  // The executor keeps the samples of what it lays: the mop-up verifies them, and they are the
+  // plan's trajectory.
+  ex.RecordSamples(options.sample_period_s);
 
   // A route is driven as rest-to-rest moves, and each waypoint costs a stop and a start that
   // the route's stop-turn-go model (constant speed and yaw rate) does not see: round a column's
@@ -535,15 +523,21 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     std::optional<TourPose> finish;
     if (k + 1 == pass_count && site.exit)
       finish = TourPose{site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)};
-    const size_t pass_first_segment = ex.segments().size();
     const dynamics::State pass_start = ex.state();
+    // The pass's samples are those the executor records after the one it has now.
+    const size_t pass_first_sample = ex.samples().size();
 
     // Patches of the reachable region the pass so far leaves unfinished, as the admissible
     // centres nearest to them (where a full turn in place finishes them).
     auto patches_left = [&](double* ratio) {
       poll();
-      const auto poses =
-          PosesOf(machine, pass_start, ex.segments(), pass_first_segment, options, k);
+      std::vector<coverage::TimedPose> poses;
+      poses.reserve(ex.samples().size() - pass_first_sample + 1);
+      poses.push_back({0.0, pass_start.x_m, pass_start.y_m, pass_start.heading_rad, k});
+      for (size_t i = pass_first_sample; i < ex.samples().size(); ++i) {
+        const dynamics::State& s = ex.samples()[i].state;
+        poses.push_back({ex.samples()[i].t_s, s.x_m, s.y_m, s.heading_rad, k});
+      }
       poll();
       const coverage::CoverageReport pass_cover =
           coverage::VerifyCoverage(plan.coverage.region.reachable, poses, footprint);
@@ -839,11 +833,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   plan.segments = ex.segments();
 
   report(0.85, "simulation");
-  std::vector<dynamics::HeldCommand> schedule;
-  schedule.reserve(plan.segments.size());
-  for (const PlanSegment& s : plan.segments) schedule.push_back({s.command, s.duration_s});
-  dynamics::SimulationOptions sim{options.step_s, options.sample_period_s};
-  plan.trajectory = dynamics::Simulate(machine, start, schedule, sim);
+  plan.trajectory = ex.samples();
 
   // The pass of each sample: that of the segment in force over the step leading to it.
   plan.sample_pass = SamplePasses(plan.segments, plan.trajectory);

@@ -101,9 +101,30 @@ Executor::Executor(const dynamics::Machine& machine, const State& start, double 
 void Executor::Hold(const DiscCommand& command, double duration_s, Primitive primitive,
                     SegmentRole role, int pass) {
   if (!(duration_s > 0.0)) return;
-  state_ = dynamics::Propagate(machine_, state_, command, duration_s, step_s_);
+  if (recording_) {
+    // The segment's samples from the state it starts in, at its start time: the simulator steps
+    // each segment from its own start, so these are the samples of the whole plan.
+    const std::vector<dynamics::Sample> more =
+        dynamics::Simulate(machine_, state_, {{command, duration_s}}, sampling_, time_s_);
+    samples_.back().command = command;
+    samples_.insert(samples_.end(), more.begin() + 1, more.end());
+    state_ = samples_.back().state;
+  } else {
+    state_ = dynamics::Propagate(machine_, state_, command, duration_s, step_s_);
+  }
   segments_.push_back({primitive, role, pass, time_s_, duration_s, command});
   time_s_ += duration_s;
+}
+
+void Executor::RecordSamples(double sample_period_s) {
+  if (!segments_.empty())
+    throw std::invalid_argument("RecordSamples: segments have been laid already");
+  const dynamics::SimulationOptions sampling{step_s_, sample_period_s};
+  std::string error;
+  if (!sampling.IsValid(&error)) throw std::invalid_argument("RecordSamples: " + error);
+  recording_ = true;
+  sampling_ = sampling;
+  samples_ = {{time_s_, state_, dynamics::IdleCommand(machine_)}};
 }
 
 void Executor::RotateTo(double heading_rad, SegmentRole role, int pass) {
@@ -174,7 +195,10 @@ void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass
 
 void Executor::Rollback(const Mark& m) {
   if (m.segments > segments_.size()) throw std::invalid_argument("Rollback: mark is not from here");
+  if (m.samples > samples_.size()) throw std::invalid_argument("Rollback: mark is not from here");
   segments_.resize(m.segments);
+  samples_.resize(m.samples);
+  if (!samples_.empty()) samples_.back().command = m.last_sample_command;
   state_ = m.state;
   time_s_ = m.time_s;
 }

@@ -109,12 +109,24 @@ class Executor {
 
   // What has been laid so far, to go back to (Rollback) when a move is tried and not kept.
   struct Mark {
-    size_t segments = 0;
+    size_t segments = 0, samples = 0;
     dynamics::State state;
     double time_s = 0.0;
+    dynamics::DiscCommand last_sample_command;  // in force from the last sample on
   };
-  Mark mark() const { return {segments_.size(), state_, time_s_}; }
+  Mark mark() const {
+    return {segments_.size(), samples_.size(), state_, time_s_,
+            samples_.empty() ? dynamics::DiscCommand{} : samples_.back().command};
+  }
   void Rollback(const Mark& m);
+
+  // From now on, keeps the simulator's samples of every segment as it is held, every
+  // sample_period_s (dynamics::SimulationOptions): the samples dynamics::Simulate gives when it
+  // plays segments() from the start, without playing them again.
+  // @throws std::invalid_argument if segments have been laid already or the period is not valid.
+  void RecordSamples(double sample_period_s);
+  // The recorded samples: the start, then those of each segment (empty unless recording).
+  const std::vector<dynamics::Sample>& samples() const { return samples_; }
 
  private:
   // Holds a command for duration_s from the current state and records it.
@@ -126,6 +138,9 @@ class Executor {
   dynamics::State state_;
   double time_s_ = 0.0;
   std::vector<PlanSegment> segments_;
+  bool recording_ = false;
+  dynamics::SimulationOptions sampling_;
+  std::vector<dynamics::Sample> samples_;
   // Bang-bang commands and their lags, computed once from the machine.
   dynamics::DiscCommand forward_, backward_, turn_left_, turn_right_, counter_left_, counter_right_;
   double v_max_mps_ = 0.0, yaw_max_radps_ = 0.0, surge_tau_s_ = 0.0, yaw_tau_s_ = 0.0;
