@@ -314,33 +314,70 @@ bool RasterOptions::IsValid(std::string* error) const {
   return false;
 }
 
+struct TrajectoryCoverage::Impl {
+  Impl(const Region& reachable, const Footprint& footprint, double cell_size_m)
+      : raster(reachable, cell_size_m),
+        area_m2(internal::ExactArea(reachable)),
+        l(footprint.half_spacing_m),
+        r(footprint.disc_radius_m) {}
+  Raster raster;
+  double area_m2;
+  double l, r;
+  int passes = 0;
+  bool any = false;
+  TimedPose last;  // the last pose so far, and its discs
+  std::pair<Point2, Point2> last_discs;
+};
+
+TrajectoryCoverage::TrajectoryCoverage(const Region& reachable, const Footprint& footprint,
+                                       const RasterOptions& options) {
+  CheckArguments("VerifyCoverage", footprint, options);
+  impl_ = std::make_unique<Impl>(reachable, footprint, options.cell_size_m);
+}
+TrajectoryCoverage::~TrajectoryCoverage() = default;
+TrajectoryCoverage::TrajectoryCoverage(const TrajectoryCoverage& other)
+    : impl_(std::make_unique<Impl>(*other.impl_)) {}
+TrajectoryCoverage& TrajectoryCoverage::operator=(const TrajectoryCoverage& other) {
+  if (this != &other) *impl_ = *other.impl_;
+  return *this;
+}
+
+void TrajectoryCoverage::Extend(const std::vector<TimedPose>& poses) {
+  Impl& m = *impl_;
+  // Each pose's discs serve two capsules: the one ending there and the one starting there. The
+  // sweep between two poses counts for the earlier pose's pass; the last pose so far marks its
+  // discs alone (a capsule from it, once the trajectory goes on, covers them again).
+  for (const TimedPose& q : poses) {
+    PassBit("VerifyCoverage", q.pass);  // throws outside 0..31
+    m.passes = std::max(m.passes, q.pass + 1);
+    const auto discs = Discs(q.x_m, q.y_m, q.heading_rad, m.l);
+    if (m.any) {
+      const uint32_t last_bit = PassBit("VerifyCoverage", m.last.pass);
+      m.raster.MarkCapsule(m.last_discs.first, discs.first, m.r, last_bit);
+      m.raster.MarkCapsule(m.last_discs.second, discs.second, m.r, last_bit);
+    }
+    m.last = q;
+    m.last_discs = discs;
+    m.any = true;
+  }
+}
+
+CoverageReport TrajectoryCoverage::Report() const {
+  const Impl& m = *impl_;
+  if (!m.any) return m.raster.Report(m.area_m2, m.passes);
+  // The last pose's discs alone, on a copy: the trajectory may go on.
+  Raster raster = m.raster;
+  const uint32_t bit = PassBit("VerifyCoverage", m.last.pass);
+  raster.MarkCapsule(m.last_discs.first, m.last_discs.first, m.r, bit);
+  raster.MarkCapsule(m.last_discs.second, m.last_discs.second, m.r, bit);
+  return raster.Report(m.area_m2, m.passes);
+}
+
 CoverageReport VerifyCoverage(const Region& reachable, const std::vector<TimedPose>& trajectory,
                               const Footprint& footprint, const RasterOptions& options) {
-  CheckArguments("VerifyCoverage", footprint, options);
-  Raster raster(reachable, options.cell_size_m);
-  int passes = 0;
-  const double l = footprint.half_spacing_m, r = footprint.disc_radius_m;
-  // Each pose's discs serve two capsules: the one ending there and the one starting there.
-  std::pair<Point2, Point2> discs;
-  if (!trajectory.empty())
-    discs = Discs(trajectory[0].x_m, trajectory[0].y_m, trajectory[0].heading_rad, l);
-  for (size_t k = 0; k < trajectory.size(); ++k) {
-    const TimedPose& p = trajectory[k];
-    const uint32_t bit = PassBit("VerifyCoverage", p.pass);
-    passes = std::max(passes, p.pass + 1);
-    const auto [a1, a2] = discs;
-    if (k + 1 < trajectory.size()) {
-      const TimedPose& q = trajectory[k + 1];
-      discs = Discs(q.x_m, q.y_m, q.heading_rad, l);
-      const auto [b1, b2] = discs;
-      raster.MarkCapsule(a1, b1, r, bit);
-      raster.MarkCapsule(a2, b2, r, bit);
-    } else {
-      raster.MarkCapsule(a1, a1, r, bit);
-      raster.MarkCapsule(a2, a2, r, bit);
-    }
-  }
-  return raster.Report(internal::ExactArea(reachable), passes);
+  TrajectoryCoverage coverage(reachable, footprint, options);
+  coverage.Extend(trajectory);
+  return coverage.Report();
 }
 
 CoverageReport LaneCoverage(const Region& reachable, const std::vector<Lane>& lanes,

@@ -15,6 +15,7 @@
 // heading along them.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,27 @@ struct CoverageReport {
 // @throws std::invalid_argument on an invalid footprint or options, or a pass outside 0..31.
 CoverageReport VerifyCoverage(const Region& reachable, const std::vector<TimedPose>& trajectory,
                               const Footprint& footprint, const RasterOptions& options = {});
+
+// VerifyCoverage built up as a trajectory grows: Extend marks what the new poses sweep, joined
+// to the last pose of the previous call, and Report gives what VerifyCoverage would give for all
+// poses so far (the same raster, cell for cell). For a planner that verifies a pass, adds a few
+// moves and verifies again. Copies are deep: keep a blank one and copy it to start over.
+// @throws std::invalid_argument as VerifyCoverage.
+class TrajectoryCoverage {
+ public:
+  TrajectoryCoverage(const Region& reachable, const Footprint& footprint,
+                     const RasterOptions& options = {});
+  ~TrajectoryCoverage();
+  TrajectoryCoverage(const TrajectoryCoverage& other);
+  TrajectoryCoverage& operator=(const TrajectoryCoverage& other);
+
+  void Extend(const std::vector<TimedPose>& poses);
+  CoverageReport Report() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Raster coverage of lanes' swaths (see above), of the links between them and of perimeter runs
 // (each edge driven with the heading along it, turning in place at vertices), per pass.

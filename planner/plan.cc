@@ -449,6 +449,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   };
 
   const int pass_count = static_cast<int>(plan.coverage.passes.size());
+  // An empty raster of the reachable region, copied for each pass verified as it is driven.
+  const coverage::TrajectoryCoverage blank(plan.coverage.region.reachable, footprint);
   for (int k = 0; k < pass_count; ++k) {
     const coverage::PassPlan& pass = plan.coverage.passes[k];
     report(0.2 + 0.6 * k / pass_count,
@@ -529,18 +531,27 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
 
     // Patches of the reachable region the pass so far leaves unfinished, as the admissible
     // centres nearest to them (where a full turn in place finishes them).
+    // The pass's coverage so far, extended with the samples laid since the last look (and
+    // started again, from `blank`, whenever the pass is).
+    coverage::TrajectoryCoverage pass_coverage = blank;
+    size_t fed = pass_first_sample;
+    auto start_over = [&](const Executor& at) {
+      ex = at;
+      pass_coverage = blank;
+      fed = pass_first_sample;
+    };
     auto patches_left = [&](double* ratio) {
       poll();
       std::vector<coverage::TimedPose> poses;
-      poses.reserve(ex.samples().size() - pass_first_sample + 1);
-      poses.push_back({0.0, pass_start.x_m, pass_start.y_m, pass_start.heading_rad, k});
-      for (size_t i = pass_first_sample; i < ex.samples().size(); ++i) {
-        const dynamics::State& s = ex.samples()[i].state;
-        poses.push_back({ex.samples()[i].t_s, s.x_m, s.y_m, s.heading_rad, k});
+      if (fed == pass_first_sample)
+        poses.push_back({0.0, pass_start.x_m, pass_start.y_m, pass_start.heading_rad, k});
+      for (; fed < ex.samples().size(); ++fed) {
+        const dynamics::State& s = ex.samples()[fed].state;
+        poses.push_back({ex.samples()[fed].t_s, s.x_m, s.y_m, s.heading_rad, k});
       }
+      pass_coverage.Extend(poses);
       poll();
-      const coverage::CoverageReport pass_cover =
-          coverage::VerifyCoverage(plan.coverage.region.reachable, poses, footprint);
+      const coverage::CoverageReport pass_cover = pass_coverage.Report();
       poll();
       std::vector<coverage::Point2> targets;
       const double smallest =
@@ -659,10 +670,12 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
 
     // Mop-up: the machine goes to each patch still left, nearest first, for a full turn in place
     // at the nearest admissible centre; at most two rounds. Returns the pass's coverage ratio.
-    auto mop_up = [&]() {
-      double ratio = 0.0;
+    // `known`, if given, are the patches as the pass stands (with its ratio), already measured.
+    auto mop_up = [&](const std::vector<coverage::Point2>* known = nullptr,
+                      double known_ratio = 0.0) {
+      double ratio = known_ratio;
       for (int round = 0;; ++round) {
-        std::vector<coverage::Point2> targets = patches_left(&ratio);
+        std::vector<coverage::Point2> targets = round == 0 && known ? *known : patches_left(&ratio);
         if (targets.empty() || round == 2) break;
         std::vector<coverage::Point2> visited;
         while (!targets.empty()) {
@@ -703,7 +716,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     Drive driven = drive(tour, strips, false);
     double ratio = 0.0;
     const std::vector<coverage::Point2> patches = patches_left(&ratio);
-    ratio = mop_up();
+    ratio = mop_up(&patches, ratio);
     if (!patches.empty()) {
       const Executor after_mop_up = ex;
       std::vector<CellWays> stops = tour_ways;
@@ -730,7 +743,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           with_spins.way[i] = with_spins.order[i] - static_cast<int>(ways.size());
           with_spins.order[i] = -1;
         }
-      ex = before_pass;
+      start_over(before_pass);
       Drive again = drive(with_spins, strips, false);
       const double again_ratio = mop_up();
       const bool done = ratio >= kMopUpTargetRatio, again_done = again_ratio >= kMopUpTargetRatio;
@@ -748,7 +761,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // The headland layout, where the site has one:
     if (inner) {
       const Executor standard = ex;
-      ex = before_pass;
+      start_over(before_pass);
       const Strips inner_strips = strips_of(inner->passes[k], inner->region.admissible_centres);
       // The edging run's corners, 2 cm inside the admissible centres' ring (each edge moved in
       // by that much): the ring's own corners put a disc on the slab's edge to rounding, and at
@@ -813,6 +826,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         ex = standard;
       }
     }
+    // (The executor may have gone back to an earlier candidate's end: pass_coverage is not used
+    // again.)
     plan.issues.insert(plan.issues.end(), driven.issues.begin(), driven.issues.end());
     plan.metrics.lane_count += driven.lanes;
     plan.metrics.turn_count += driven.turns;

@@ -96,6 +96,39 @@ TEST(CoverageVerificationTest, SkippedLaneShowsAsUncoveredBand) {
   EXPECT_NEAR(total, report.uncovered_area_m2, 0.05 * report.uncovered_area_m2);
 }
 
+// Built up in pieces, with a look after each, the coverage is VerifyCoverage's of the whole
+// trajectory, cell for cell; a copy goes on from where the original was.
+TEST(CoverageVerificationTest, ATrajectoryVerifiedAsItGrowsGivesTheWholeTrajectorysReport) {
+  Case c = Rectangle8x5(0.3);
+  for (Lane& lane : c.lanes) lane.pass = (&lane - &c.lanes[0]) % 2;
+  const std::vector<TimedPose> poses = DriveLanes(c.lanes, 0.5, 0.1, 0.1);
+  ASSERT_GT(poses.size(), 100u);
+  const CoverageReport whole = VerifyCoverage(c.region.reachable, poses, Footprint{});
+  TrajectoryCoverage growing(c.region.reachable, Footprint{});
+  double last_ratio = -1.0;
+  for (size_t from = 0; from < poses.size(); from += 37) {
+    const size_t to = std::min(poses.size(), from + 37);
+    growing.Extend(
+        {poses.begin() + static_cast<long>(from), poses.begin() + static_cast<long>(to)});
+    const CoverageReport so_far = growing.Report();
+    EXPECT_GE(so_far.coverage_ratio, last_ratio);
+    last_ratio = so_far.coverage_ratio;
+    if (to == poses.size() / 2 / 37 * 37) {
+      // A copy taken half way, finished on its own, ends the same.
+      TrajectoryCoverage copy = growing;
+      copy.Extend({poses.begin() + static_cast<long>(to), poses.end()});
+      EXPECT_EQ(copy.Report().coverage_ratio, whole.coverage_ratio);
+    }
+  }
+  const CoverageReport grown = growing.Report();
+  EXPECT_EQ(grown.coverage_ratio, whole.coverage_ratio);
+  ASSERT_EQ(grown.passes.size(), whole.passes.size());
+  for (size_t p = 0; p < whole.passes.size(); ++p)
+    EXPECT_EQ(grown.passes[p].coverage_ratio, whole.passes[p].coverage_ratio);
+  EXPECT_EQ(grown.uncovered.size(), whole.uncovered.size());
+  EXPECT_LT(whole.coverage_ratio, 1.0);  // something is left, so the comparison means something
+}
+
 TEST(CoverageVerificationTest, LaneSwathsOfARectangleCoverIt) {
   const Case c = Rectangle8x5(0.0);
   const auto links = LinkLanes(c.lanes, c.region.admissible_centres);
