@@ -314,6 +314,25 @@ bool RasterOptions::IsValid(std::string* error) const {
   return false;
 }
 
+// A disc's straight run so far: consecutive capsules along one line (a lane, a straight leg)
+// are one capsule from the run's start to its end, which marks the same cells as the chain of
+// short ones (to a nanometre), for a fraction of the work.
+struct DiscRun {
+  Point2 start, end;
+  uint32_t bit = 0;
+  bool open = false;
+
+  // Whether p goes straight on: within a nanometre of the run's line, not back along it.
+  bool Continues(Point2 p, uint32_t pass_bit) const {
+    if (!open || pass_bit != bit) return false;
+    const double dx = end.x_m - start.x_m, dy = end.y_m - start.y_m;
+    const double ex = p.x_m - end.x_m, ey = p.y_m - end.y_m;
+    const double length = std::hypot(dx, dy);
+    if (length < 1e-12) return std::hypot(ex, ey) < 1e-12;  // standing still
+    return dx * ex + dy * ey >= 0.0 && std::fabs(dx * ey - dy * ex) <= 1e-9 * length;
+  }
+};
+
 struct TrajectoryCoverage::Impl {
   Impl(const Region& reachable, const Footprint& footprint, double cell_size_m)
       : raster(reachable, cell_size_m),
@@ -324,11 +343,13 @@ struct TrajectoryCoverage::Impl {
   double area_m2;
   double l, r;
   int passes = 0;
-  bool any = false;
-  TimedPose last;  // the last pose so far, and its discs
-  std::pair<Point2, Point2> last_discs;
-};
+  DiscRun runs[2];  // one per disc; the last pose so far ends both
 
+  // Marks a run (its end's disc included) on `into`.
+  void Flush(const DiscRun& run, Raster* into) const {
+    if (run.open) into->MarkCapsule(run.start, run.end, r, run.bit);
+  }
+};
 TrajectoryCoverage::TrajectoryCoverage(const Region& reachable, const Footprint& footprint,
                                        const RasterOptions& options) {
   CheckArguments("VerifyCoverage", footprint, options);
@@ -344,33 +365,45 @@ TrajectoryCoverage& TrajectoryCoverage::operator=(const TrajectoryCoverage& othe
 
 void TrajectoryCoverage::Extend(const std::vector<TimedPose>& poses) {
   Impl& m = *impl_;
-  // Each pose's discs serve two capsules: the one ending there and the one starting there. The
-  // sweep between two poses counts for the earlier pose's pass; the last pose so far marks its
-  // discs alone (a capsule from it, once the trajectory goes on, covers them again).
+  // Each pose's discs end one capsule and start the next; the sweep between two poses counts for
+  // the earlier pose's pass. A disc's run is marked when the next pose leaves its line; the last
+  // pose so far ends an open run (Report marks it on a copy, as the trajectory may go on).
   for (const TimedPose& q : poses) {
-    PassBit("VerifyCoverage", q.pass);  // throws outside 0..31
+    const uint32_t bit = PassBit("VerifyCoverage", q.pass);  // throws outside 0..31
     m.passes = std::max(m.passes, q.pass + 1);
     const auto discs = Discs(q.x_m, q.y_m, q.heading_rad, m.l);
-    if (m.any) {
-      const uint32_t last_bit = PassBit("VerifyCoverage", m.last.pass);
-      m.raster.MarkCapsule(m.last_discs.first, discs.first, m.r, last_bit);
-      m.raster.MarkCapsule(m.last_discs.second, discs.second, m.r, last_bit);
+    const Point2 at[2] = {discs.first, discs.second};
+    for (int d = 0; d < 2; ++d) {
+      DiscRun& run = m.runs[d];
+      if (run.Continues(at[d], run.bit)) {
+        run.end = at[d];
+      } else if (run.open) {
+        // A bend: the run so far is marked, and the capsule just driven starts the next run.
+        m.Flush(run, &m.raster);
+        run.start = run.end;
+        run.end = at[d];
+      } else {
+        run.start = run.end = at[d];
+        run.open = true;
+      }
+      // The capsule to the next pose counts for this pose's pass.
+      if (run.bit != bit) {
+        if (run.start.x_m != run.end.x_m || run.start.y_m != run.end.y_m) {
+          m.Flush(run, &m.raster);
+          run.start = run.end;
+        }
+        run.bit = bit;
+      }
     }
-    m.last = q;
-    m.last_discs = discs;
-    m.any = true;
   }
 }
 
-CoverageReport TrajectoryCoverage::Report() const {
-  const Impl& m = *impl_;
-  if (!m.any) return m.raster.Report(m.area_m2, m.passes);
-  // The last pose's discs alone, on a copy: the trajectory may go on.
-  Raster raster = m.raster;
-  const uint32_t bit = PassBit("VerifyCoverage", m.last.pass);
-  raster.MarkCapsule(m.last_discs.first, m.last_discs.first, m.r, bit);
-  raster.MarkCapsule(m.last_discs.second, m.last_discs.second, m.r, bit);
-  return raster.Report(m.area_m2, m.passes);
+CoverageReport TrajectoryCoverage::Report() {
+  Impl& m = *impl_;
+  // The open runs are marked as they stand; should the trajectory go on, a run only grows, and
+  // its longer capsule covers the same cells again.
+  for (const DiscRun& run : m.runs) m.Flush(run, &m.raster);
+  return m.raster.Report(m.area_m2, m.passes);
 }
 
 CoverageReport VerifyCoverage(const Region& reachable, const std::vector<TimedPose>& trajectory,

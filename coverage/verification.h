@@ -78,7 +78,8 @@ class TrajectoryCoverage {
   TrajectoryCoverage& operator=(const TrajectoryCoverage& other);
 
   void Extend(const std::vector<TimedPose>& poses);
-  CoverageReport Report() const;
+  // Marks what has been swept so far (any continuation marks it again) and reports.
+  CoverageReport Report();
 
  private:
   struct Impl;
