@@ -13,9 +13,11 @@
 // Turns: a lane ends at the edge of the admissible centres, so the machine turns in place there
 // (a full turn in place sweeps the disc of radius L + R2 about the centre, which finishes the
 // lane's end: coverage/verification.h), drives the link along the cell's end and turns in place
-// again. Each of the three moves is rest to rest and bang-bang (primitives.h). An arc U-turn or a
-// bulb turn would have to leave the lane before its end to stay on the slab, and leave the ends
-// unfinished; see the README for the measured comparison.
+// again. Each of the three moves is rest to rest and bang-bang (primitives.h). Where the
+// admissible centres are one piece without holes, each pass is also planned in the headland
+// layout: an edging run round the admissible centres finishes the edge, and the lanes, laid a
+// reach short of it, are joined by U-turns at speed (Executor::UTurn); the faster layout that
+// finishes the pass is kept, pass by pass. See the README for the measured comparison.
 #pragma once
 
 #include <functional>
