@@ -329,15 +329,19 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   // pass, and kept where it is faster and finishes the pass.
   std::optional<coverage::CoveragePlan> inner;
   if (admissible.size() == 1 && admissible.front().holes.empty() && !plan.coverage.passes.empty()) {
+    // The admissible centres' outline already keeps a reach from every blockout and obstacle
+    // (none lies inside it), so the slab's holes are left out; obstacles stay, harmlessly.
     coverage::Site headland_site = site;
-    headland_site.pour.outer = admissible.front().outer;
+    headland_site.pour = {admissible.front().outer, {}};
     coverage::CoverageOptions ico = co;
     ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
     try {
       inner = coverage::PlanCoverage(headland_site, footprint, ico);
       if (inner->passes.size() != plan.coverage.passes.size()) inner.reset();
-    } catch (const std::invalid_argument&) {
-      inner.reset();  // nothing left inside the edging run
+    } catch (const PlanCancelled&) {
+      throw;
+    } catch (const std::exception&) {
+      inner.reset();  // nothing left inside the edging run, or geometry CGAL will not take
     }
   }
 
@@ -455,11 +459,6 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     const coverage::PassPlan& pass = plan.coverage.passes[k];
     report(0.2 + 0.6 * k / pass_count,
            "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
-    // Group lanes by cell, keeping coverage's order inside a cell.
-    std::vector<std::vector<Lane>> by_cell(pass.decomposition.cells.size());
-    for (const Lane& l : pass.lanes)
-      if (l.cell >= 0 && l.cell < static_cast<int>(by_cell.size())) by_cell[l.cell].push_back(l);
-
     const TourPose here{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
     // Lanes of two cells join a strip if the turn between them, at either end, is no worse than
     // twice the straight stop-turn-go move: round a column, not round a wall.
@@ -485,6 +484,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     };
     auto strips_of = [&](const coverage::PassPlan& lanes_of, const coverage::Region& link_region) {
       Strips st;
+      // Lanes grouped by cell, in coverage's order inside a cell.
       std::vector<std::vector<Lane>> by_cell(lanes_of.decomposition.cells.size());
       for (const Lane& l : lanes_of.lanes)
         if (l.cell >= 0 && l.cell < static_cast<int>(by_cell.size())) by_cell[l.cell].push_back(l);
