@@ -220,6 +220,15 @@ constexpr double kMopUpPatch_m2 = 0.25;
 constexpr double kMopUpNoise_m2 = 0.02;
 constexpr double kMopUpTargetRatio = 0.997;
 
+// Whether a way of driving a pass (its coverage ratio and the time it ends) beats another: one
+// that finishes the pass (kMopUpTargetRatio) beats one that does not; of two that do, the faster;
+// of two that do not, the one that covers more.
+bool Better(double ratio, double end_s, double other_ratio, double other_end_s) {
+  const bool done = ratio >= kMopUpTargetRatio, other_done = other_ratio >= kMopUpTargetRatio;
+  if (done != other_done) return done;
+  return done ? end_s < other_end_s : ratio > other_ratio;
+}
+
 // "feature 2 ("ramp"): entry (0, 1) is closer than the machine's reach ..."
 std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footprint& footprint) {
   const std::string where =
@@ -746,11 +755,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       start_over(before_pass);
       Drive again = drive(with_spins, strips, false);
       const double again_ratio = mop_up();
-      const bool done = ratio >= kMopUpTargetRatio, again_done = again_ratio >= kMopUpTargetRatio;
-      const bool keep_again =
-          again_done == done ? (done ? ex.time_s() < after_mop_up.time_s() : again_ratio > ratio)
-                             : again_done;
-      if (keep_again) {
+      if (Better(again_ratio, ex.time_s(), ratio, after_mop_up.time_s())) {
         driven = std::move(again);
         ratio = again_ratio;
       } else {
@@ -812,12 +817,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),
                                inner_strips, true);
         const double headland_ratio = mop_up();
-        const bool done = ratio >= kMopUpTargetRatio,
-                   headland_done = headland_ratio >= kMopUpTargetRatio;
-        const bool keep_headland = headland_done == done ? (done ? ex.time_s() < standard.time_s()
-                                                                 : headland_ratio > ratio)
-                                                         : headland_done;
-        if (keep_headland) {
+        if (Better(headland_ratio, ex.time_s(), ratio, standard.time_s())) {
           driven = std::move(headland);
         } else {
           ex = standard;
