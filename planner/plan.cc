@@ -324,6 +324,18 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   const coverage::Region& admissible = plan.coverage.region.admissible_centres;
   const double lane_spacing = coverage::LaneSpacing_m(footprint, {options.overlap});
 
+  // A slab with no room for the machine anywhere has no plan, not an empty one that starts off
+  // the slab (found by tests/fuzz/pipeline_fuzz with a slab smaller than the machine).
+  if (admissible.empty() || admissible.front().outer.points.empty()) {
+    char message[300];
+    std::snprintf(message, sizeof message,
+                  ": the machine fits nowhere on this slab: it needs a circle of radius L + R2 = "
+                  "%g m clear of the slab's edge and of every obstacle (grown by its clearance)",
+                  footprint.reach_m());
+    throw std::invalid_argument(
+        coverage::DescribeFeature(site.pour_feature_index, site.pour_name, "pour") + message);
+  }
+
   // The machine is set down at the entry, so it must fit there: a centre outside the admissible
   // region puts a disc off the slab or over an obstacle before the plan has begun (found by
   // tests/fuzz/pipeline_fuzz with an entry on the slab's edge).
@@ -380,6 +392,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     start.y_m = site.entry->y_m;
     start.heading_rad = site.entry->heading_rad;
   } else {
+    // Where no pass has a lane, anywhere the machine fits: next to a corner of its centres.
+    const coverage::Point2 somewhere =
+        NearestAdmissible(admissible, admissible.front().outer.points.front());
+    start.x_m = somewhere.x_m;
+    start.y_m = somewhere.y_m;
     for (const auto& p : plan.coverage.passes)
       if (!p.lanes.empty()) {
         start.x_m = p.lanes.front().start.x_m;

@@ -90,9 +90,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     plan = trowel::planner::PlanSite(*site, machine, options);
   } catch (const std::invalid_argument& e) {
-    // The one refusal a valid site can still get: an entry where this machine does not fit.
-    Require(std::string(e.what()).find("entry") != std::string::npos,
-            "a valid site is refused only for its entry");
+    // The refusals a valid site can still get: an entry where this machine does not fit, or a
+    // slab where it fits nowhere.
+    const std::string why = e.what();
+    Require(why.find("entry") != std::string::npos || why.find("fits nowhere") != std::string::npos,
+            "a valid site is refused only for its entry or for having no room for the machine");
     return 0;
   }
 

@@ -189,6 +189,26 @@ TEST(Plan, AnEntryWhereTheMachineDoesNotFitIsRefused) {
   EXPECT_TRUE(r.replay_ok);
 }
 
+// Found by tests/fuzz/pipeline_fuzz: a slab smaller than the machine gave an empty plan that
+// started at the origin, off the slab, and `trowel check` failed it at t = 0. Such a slab is now
+// refused, naming it.
+TEST(Plan, ASlabTheMachineFitsNowhereOnIsRefused) {
+  std::string error;
+  const auto site = coverage::ReadSiteFile(
+      trowel::testing::SourcePath("tests/data/fuzz/pipeline_slab_smaller_than_the_machine.geojson"),
+      &error);
+  ASSERT_TRUE(site) << error;
+  try {
+    PlanSite(*site, dynamics::Machine{}, PlanOptions{});
+    FAIL() << "planned a slab smaller than the machine";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(),
+                 "feature 0 (\"slab\"): the machine fits nowhere on this slab: it needs a circle "
+                 "of radius L + R2 = 0.9 m clear of the slab's edge and of every obstacle (grown "
+                 "by its clearance)");
+  }
+}
+
 // Found by tests/fuzz/pipeline_fuzz: on this outline (a narrow neck between reflex corners)
 // CGAL's straight skeleton returned a non-simple inset however it was retried, and planning
 // failed with that message. The centres are now cut out by capsules round the edges instead:
