@@ -323,8 +323,8 @@ struct DiscRun {
   bool open = false;
 
   // Whether p goes straight on: within a nanometre of the run's line, not back along it.
-  bool Continues(Point2 p, uint32_t pass_bit) const {
-    if (!open || pass_bit != bit) return false;
+  bool Continues(Point2 p) const {
+    if (!open) return false;
     const double dx = end.x_m - start.x_m, dy = end.y_m - start.y_m;
     const double ex = p.x_m - end.x_m, ey = p.y_m - end.y_m;
     const double length = std::hypot(dx, dy);
@@ -375,7 +375,7 @@ void TrajectoryCoverage::Extend(const std::vector<TimedPose>& poses) {
     const Point2 at[2] = {discs.first, discs.second};
     for (int d = 0; d < 2; ++d) {
       DiscRun& run = m.runs[d];
-      if (run.Continues(at[d], run.bit)) {
+      if (run.Continues(at[d])) {
         run.end = at[d];
       } else if (run.open) {
         // A bend: the run so far is marked, and the capsule just driven starts the next run.

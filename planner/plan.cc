@@ -44,14 +44,17 @@ constexpr double kMaxPullBack_m = 0.45;
 // two lane ends are pulled back to it, by at most kMaxPullBack_m. The turns in place at the
 // link's ends still sweep the reach round them, so the lane ends stay finished, and the
 // machine turns in three moves instead of following a route round the boundary's vertices.
+// Whether the straight move from a to b keeps the centre admissible (coverage's link test).
+bool StraightIsClear(coverage::Point2 a, coverage::Point2 b, const coverage::Region& admissible) {
+  Lane before, after;
+  before.end = a;
+  after.start = b;
+  return !coverage::LinkLanes({before, after}, admissible).empty();
+}
+
 std::optional<Link> LinkBetween(Lane* a, Lane* b, const coverage::Region& admissible) {
   auto straight = [&](coverage::Point2 from, coverage::Point2 to) {
-    Lane before = *a, after = *b;
-    before.end = from;
-    after.start = to;
-    after.cell = before.cell;
-    after.pass = before.pass;
-    return !coverage::LinkLanes({before, after}, admissible).empty();
+    return StraightIsClear(from, to, admissible);
   };
   if (straight(a->end, b->start)) return Link{a->end, b->start, a->pass, a->cell, 0};
   const double length = a->length_m();
@@ -436,12 +439,6 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     const double out = std::atan2(c.y_m - b.y_m, c.x_m - b.x_m);
     return rest_to_rest(std::fabs(WrapAngle(out - in)), yaw_max, yaw_tau_s);
   };
-  auto clear = [&](coverage::Point2 a, coverage::Point2 b) {
-    Lane before, after;
-    before.end = a;
-    after.start = b;
-    return !coverage::LinkLanes({before, after}, admissible).empty();
-  };
   auto fewer_stops = [&](std::vector<coverage::Point2> w) {
     for (bool merged = true; merged;) {
       merged = false;
@@ -460,7 +457,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         const double before_s =
             leg_s(a, b) + turn_s(a, b, c) + leg_s(b, c) + turn_s(b, c, d) + leg_s(c, d);
         const double after_s = leg_s(a, q) + turn_s(a, q, d) + leg_s(q, d);
-        if (after_s < before_s - 1e-6 && clear(a, q) && clear(q, d)) {
+        if (after_s < before_s - 1e-6 && StraightIsClear(a, q, admissible) &&
+            StraightIsClear(q, d, admissible)) {
           w[i] = q;
           w.erase(w.begin() + static_cast<long>(i) + 1);
           merged = true;
