@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -127,6 +128,28 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
                       const CheckOptions& options) {
   CheckReport r;
   const dynamics::Machine& m = plan.machine;
+
+  // Turning: the steady turn radius of every command, against L where turns in place are out.
+  r.min_turn_radius_m = std::numeric_limits<double>::infinity();
+  std::string first_turn;
+  for (size_t i = 0; i < plan.segments.size(); ++i) {
+    std::string why;
+    if (!dynamics::ValidateCommand(m, plan.segments[i].command, &why)) continue;  // replay says
+    const double radius = std::fabs(dynamics::SteadyStateOf(m, plan.segments[i].command).radius_m);
+    r.min_turn_radius_m = std::min(r.min_turn_radius_m, radius);
+    if (radius < m.disc_half_spacing_m * (1.0 - 1e-6)) {
+      ++r.turns_in_place;
+      if (first_turn.empty()) {
+        char message[200];
+        std::snprintf(message, sizeof message,
+                      "segments[%zu] turns with radius %.3g m, below L = %g m, in a plan made "
+                      "without turns in place",
+                      i, radius, m.disc_half_spacing_m);
+        first_turn = message;
+      }
+    }
+  }
+  r.turning_ok = plan.rotation_in_place || r.turns_in_place == 0;
 
   // Sampling.
   r.sampling_ok = !plan.trajectory.empty();
@@ -259,6 +282,7 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
   const coverage::CoverageReport covered =
       coverage::VerifyCoverage(region.reachable, poses, footprint);
   r.coverage_ratio = covered.coverage_ratio;
+  if (!r.turning_ok && r.first_violation.empty()) r.first_violation = first_turn;
   r.coverage_ok = region.reachable_area_m2 > 0.0;
   for (int k = 0; k < plan.passes; ++k) {
     double ratio = 0.0;

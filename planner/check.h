@@ -8,6 +8,9 @@
 //  - contact: at every simulator step, and along the straight move between steps, both discs
 //    stay on the slab (inside the pour, off its blockouts) and off every obstacle grown by its
 //    clearance; circles are judged as circles;
+//  - turning: a plan made without turns in place (PlanOptions::rotation_in_place false) has no
+//    command whose steady turn radius is below L (dynamics::SteadyStateOf): none drives the
+//    discs' centres opposite ways;
 //  - coverage: the trajectory's footprint covers at least `min_coverage_ratio` of the reachable
 //    region on every pass (coverage/verification.h), the reachable region being derived anew
 //    from the site and the plan's machine.
@@ -30,7 +33,8 @@ struct PlanRecord {
   int passes = 1;
   std::vector<PlanSegment> segments;
   std::vector<dynamics::Sample> trajectory;
-  std::vector<int> sample_pass;  // pass of each sample (from the segments)
+  std::vector<int> sample_pass;   // pass of each sample (from the segments)
+  bool rotation_in_place = true;  // as the plan's options say
 };
 
 struct CheckOptions {
@@ -49,10 +53,13 @@ struct CheckReport {
   int contact_violations = 0;
   double min_clearance_m = 0.0;  // smallest distance from a disc's rim to a boundary (≥ 0 is fine)
   std::string first_violation;   // where and what, if any
+  bool turning_ok = false;
+  int turns_in_place = 0;          // segments turning tighter than radius L
+  double min_turn_radius_m = 0.0;  // smallest |steady turn radius| of any segment
   bool coverage_ok = false;
   std::vector<double> pass_coverage_ratio;
   double coverage_ratio = 0.0;
-  bool ok() const { return replay_ok && sampling_ok && contact_ok && coverage_ok; }
+  bool ok() const { return replay_ok && sampling_ok && contact_ok && turning_ok && coverage_ok; }
 };
 
 // Assigns each sample the pass of the segment in force over the step that led to it.

@@ -245,6 +245,17 @@ std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footp
   return where + message;
 }
 
+// Why a slab has no headland layout, for the refusal of a plan without turns in place.
+std::string NoHeadlandReason(const coverage::Site& site, const coverage::Region& admissible) {
+  std::string why = coverage::DescribeFeature(site.pour_feature_index, site.pour_name, "pour") +
+                    ": rotation in place is not allowed, and then only the headland layout is "
+                    "planned, which needs the machine's admissible centres to be one piece";
+  if (admissible.size() > 1)
+    return why + "; on this slab they are " + std::to_string(admissible.size()) +
+           " pieces, apart where the slab is narrower than the machine";
+  return why + ", with lanes inside its edging runs; on this slab they could not be laid";
+}
+
 }  // namespace
 
 bool PlanOptions::IsValid(std::string* error) const {
@@ -352,11 +363,15 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   // leave room to U-turn at speed between them. Planned alongside the layout above, pass by
   // pass, and kept where it is faster and finishes the pass.
   std::optional<coverage::CoveragePlan> inner;
-  if (admissible.size() == 1 && admissible.front().holes.empty() && !plan.coverage.passes.empty()) {
+  if (admissible.size() == 1 && (admissible.front().holes.empty() || !options.rotation_in_place) &&
+      !plan.coverage.passes.empty()) {
     // The admissible centres' outline already keeps a reach from every blockout and obstacle
     // (none lies inside it), so the slab's holes are left out; obstacles stay, harmlessly.
+    // Without turns in place the admissible centres' holes are kept as the virtual slab's
+    // blockouts: each gets an edging run of its own, and the lanes stop a reach short of it.
     coverage::Site headland_site = site;
     headland_site.pour = {admissible.front().outer, {}};
+    if (!options.rotation_in_place) headland_site.pour = admissible.front();
     coverage::CoverageOptions ico = co;
     ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
     try {
@@ -369,11 +384,16 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
   }
 
+  if (!options.rotation_in_place && !inner)
+    throw std::invalid_argument(NoHeadlandReason(site, admissible));
+
   report(0.15, "routes");
   RouteOptions ro;
   ro.speed_mps = v_max;
   ro.yaw_rate_radps = dynamics::MaxYawRate(machine);
-  ro.margin_m = 0.0;
+  // Turning in place the machine stops on a route's corners exactly; a three-point turn ends
+  // there to a few millimetres, so without it routes keep the router's usual margin.
+  ro.margin_m = options.rotation_in_place ? 0.0 : RouteOptions{}.margin_m;
   const RoutePlanner router(admissible, ro);
   RouteTimes times(router);
   auto hop = [&](const TourPose& a, const TourPose& b) {
@@ -410,6 +430,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   }
   plan.start = start;
   Executor ex(machine, start, options.step_s);
+  auto inside = [&](const dynamics::State& q) {
+    return coverage::Contains(admissible, {q.x_m, q.y_m});
+  };
+  if (!options.rotation_in_place) ex.ForbidTurnsInPlace(inside);
   // The executor keeps the samples of what it lays: the mop-up verifies them, and they are the
   // plan's trajectory.
   ex.RecordSamples(options.sample_period_s);
@@ -598,9 +622,6 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       std::vector<PlanIssue> issues;
       int lanes = 0, turns = 0;
     };
-    auto inside = [&](const dynamics::State& q) {
-      return coverage::Contains(admissible, {q.x_m, q.y_m});
-    };
     // A stop of the pass: a strip run one of its ways (order, way as in Tour), or a full turn in
     // place at spin_at[way] (order −1).
     std::vector<coverage::Point2> spin_at;
@@ -720,8 +741,14 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                                        {target.x_m, target.y_m, 0.0}, false);
           if (!to.found) continue;
-          follow(to, SegmentRole::kTransit, k, v_max);
-          ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
+          const Executor::Mark before_spin = ex.mark();
+          try {
+            follow(to, SegmentRole::kTransit, k, v_max);
+            ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
+          } catch (const NoTurnHere&) {
+            ex.Rollback(before_spin);  // no room to turn there without turning in place
+            continue;
+          }
           visited.push_back(target);
         }
       }
@@ -736,45 +763,51 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // saves the trip back but may run strips other ways and so leave other patches, mopped up in
     // turn.
     const Executor before_pass = ex;
-    const Tour tour = OrderCells(here, finish, tour_ways, hop, hop_bound);
-    Drive driven = drive(tour, strips, false);
-    double ratio = 0.0;
-    const std::vector<coverage::Point2> patches = patches_left(&ratio);
-    ratio = mop_up(&patches, ratio);
-    if (!patches.empty()) {
-      const Executor after_mop_up = ex;
-      std::vector<CellWays> stops = tour_ways;
-      for (const coverage::Point2& p : patches) {
-        bool near_another = false;
-        for (const coverage::Point2& q : spin_at)
-          near_another |= std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) < 0.5 * footprint.reach_m();
-        if (near_another ||
-            times.Time({here.x_m, here.y_m, here.heading_rad}, {p.x_m, p.y_m, 0.0}, false) == kInf)
-          continue;
-        // Any heading will do: four ways, arriving and leaving square to the site frame.
-        CellWays w;
-        for (int q = 0; q < 4; ++q) {
-          const TourPose pose{p.x_m, p.y_m, 0.5 * dynamics::kPi * q};
-          w.entry.push_back(pose);
-          w.exit.push_back(pose);
+    Drive driven;
+    double ratio = -1.0;  // nothing driven yet
+    // Without turns in place only the headland layout is planned: the standard layout's lanes end
+    // on the boundary of the admissible centres, with no room for a three-point turn.
+    if (options.rotation_in_place) {
+      const Tour tour = OrderCells(here, finish, tour_ways, hop, hop_bound);
+      driven = drive(tour, strips, false);
+      ratio = 0.0;
+      const std::vector<coverage::Point2> patches = patches_left(&ratio);
+      ratio = mop_up(&patches, ratio);
+      if (!patches.empty()) {
+        const Executor after_mop_up = ex;
+        std::vector<CellWays> stops = tour_ways;
+        for (const coverage::Point2& p : patches) {
+          bool near_another = false;
+          for (const coverage::Point2& q : spin_at)
+            near_another |= std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) < 0.5 * footprint.reach_m();
+          if (near_another || times.Time({here.x_m, here.y_m, here.heading_rad},
+                                         {p.x_m, p.y_m, 0.0}, false) == kInf)
+            continue;
+          // Any heading will do: four ways, arriving and leaving square to the site frame.
+          CellWays w;
+          for (int q = 0; q < 4; ++q) {
+            const TourPose pose{p.x_m, p.y_m, 0.5 * dynamics::kPi * q};
+            w.entry.push_back(pose);
+            w.exit.push_back(pose);
+          }
+          stops.push_back(std::move(w));
+          spin_at.push_back(p);
         }
-        stops.push_back(std::move(w));
-        spin_at.push_back(p);
-      }
-      Tour with_spins = OrderCells(here, finish, stops, hop, hop_bound);
-      for (size_t i = 0; i < with_spins.order.size(); ++i)
-        if (with_spins.order[i] >= static_cast<int>(ways.size())) {
-          with_spins.way[i] = with_spins.order[i] - static_cast<int>(ways.size());
-          with_spins.order[i] = -1;
+        Tour with_spins = OrderCells(here, finish, stops, hop, hop_bound);
+        for (size_t i = 0; i < with_spins.order.size(); ++i)
+          if (with_spins.order[i] >= static_cast<int>(ways.size())) {
+            with_spins.way[i] = with_spins.order[i] - static_cast<int>(ways.size());
+            with_spins.order[i] = -1;
+          }
+        start_over(before_pass);
+        Drive again = drive(with_spins, strips, false);
+        const double again_ratio = mop_up();
+        if (Better(again_ratio, ex.time_s(), ratio, after_mop_up.time_s())) {
+          driven = std::move(again);
+          ratio = again_ratio;
+        } else {
+          ex = after_mop_up;
         }
-      start_over(before_pass);
-      Drive again = drive(with_spins, strips, false);
-      const double again_ratio = mop_up();
-      if (Better(again_ratio, ex.time_s(), ratio, after_mop_up.time_s())) {
-        driven = std::move(again);
-        ratio = again_ratio;
-      } else {
-        ex = after_mop_up;
       }
     }
 
@@ -786,9 +819,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       // The edging run's corners, 2 cm inside the admissible centres' ring (each edge moved in
       // by that much): the ring's own corners put a disc on the slab's edge to rounding, and at
       // a sharp corner a few millimetres over it.
-      std::vector<coverage::Point2> ring;
-      {
-        const auto& r = admissible.front().outer.points;  // CCW: the inside is on the left
+      // (A hole's ring runs clockwise, so the admissible centres are on its left too.)
+      auto inset = [&](const coverage::Ring& outline) {
+        std::vector<coverage::Point2> out;
+        const auto& r = outline.points;
         for (size_t i = 0; i < r.size(); ++i) {
           const coverage::Point2 a = r[(i + r.size() - 1) % r.size()], v = r[i],
                                  b = r[(i + 1) % r.size()];
@@ -803,42 +837,126 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           n = {n.x_m / ln, n.y_m / ln};
           const double along = 0.02 / std::max(0.2, n.x_m * n1.x_m + n.y_m * n1.y_m);
           const coverage::Point2 q{v.x_m + along * n.x_m, v.y_m + along * n.y_m};
-          if (coverage::Contains(admissible, q)) ring.push_back(q);
+          if (coverage::Contains(admissible, q)) out.push_back(q);
         }
-      }
+        return out;
+      };
+      std::vector<coverage::Point2> ring = inset(admissible.front().outer);  // CCW
+      // Drives round a ring from its point `from`, back to it, stopping at each corner.
+      auto edging_run = [&](const std::vector<coverage::Point2>& r, size_t from) {
+        for (size_t i = 1; i <= r.size(); ++i) {
+          const coverage::Point2 q = r[(from + i) % r.size()];
+          const double dx = q.x_m - ex.state().x_m, dy = q.y_m - ex.state().y_m;
+          if (std::hypot(dx, dy) < 1e-6) continue;
+          ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
+          // Measured again: a three-point turn ends within millimetres of where it began.
+          const double ax = q.x_m - ex.state().x_m, ay = q.y_m - ex.state().y_m;
+          ex.Advance(std::max(0.0, ax * std::cos(ex.state().heading_rad) +
+                                       ay * std::sin(ex.state().heading_rad)),
+                     lane_speed, SegmentRole::kLane, k);
+        }
+      };
       // The edging run first, from the ring's corner nearest the machine, round and back to it.
       size_t first = 0;
       for (size_t i = 1; i < ring.size(); ++i)
         if (std::hypot(ring[i].x_m - here.x_m, ring[i].y_m - here.y_m) <
             std::hypot(ring[first].x_m - here.x_m, ring[first].y_m - here.y_m))
           first = i;
+      // Without turns in place the run starts instead on the edge nearest the machine, clear of
+      // its corners: a three-point turn onto the edge needs room behind or ahead, which a corner
+      // of the admissible centres does not leave.
+      if (!options.rotation_in_place && ring.size() >= 3) {
+        size_t edge = 0;
+        coverage::Point2 best{};
+        double best_d = kInf;
+        for (size_t i = 0; i < ring.size(); ++i) {
+          const coverage::Point2 a = ring[i], b = ring[(i + 1) % ring.size()];
+          const double len = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+          if (!(len > 1e-6)) continue;
+          const double ux = (b.x_m - a.x_m) / len, uy = (b.y_m - a.y_m) / len;
+          const double keep = std::min(1.5, 0.5 * len);
+          const double t =
+              std::clamp((here.x_m - a.x_m) * ux + (here.y_m - a.y_m) * uy, keep, len - keep);
+          const coverage::Point2 q{a.x_m + t * ux, a.y_m + t * uy};
+          const double d = std::hypot(q.x_m - here.x_m, q.y_m - here.y_m);
+          if (d < best_d) {
+            best_d = d;
+            best = q;
+            edge = i;
+          }
+        }
+        ring.insert(ring.begin() + static_cast<long>(edge) + 1, best);
+        first = edge + 1;
+      }
       const coverage::Point2 corner = ring.empty() ? coverage::Point2{} : ring[first];
       const Route to_ring =
           router.Plan({here.x_m, here.y_m, here.heading_rad}, {corner.x_m, corner.y_m, 0.0}, false);
       // Without lanes inside the edging run a pass would be the edging run alone, in the same
       // direction every pass: not the cross-trowelling the passes are for.
-      if (inner_strips.issues.empty() && !inner_strips.ways.empty() && ring.size() >= 3 &&
+      // Without turns in place there is no other layout, and a slab too narrow for lanes inside
+      // the edging run gets the edging run alone.
+      if (inner_strips.issues.empty() &&
+          (!inner_strips.ways.empty() || !options.rotation_in_place) && ring.size() >= 3 &&
           to_ring.found) {
-        follow(to_ring, SegmentRole::kTransit, k, v_max);
-        for (size_t i = 1; i <= ring.size(); ++i) {
-          const coverage::Point2 q = ring[(first + i) % ring.size()];
-          const double dx = q.x_m - ex.state().x_m, dy = q.y_m - ex.state().y_m;
-          if (std::hypot(dx, dy) < 1e-6) continue;
-          ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
-          ex.Advance(dx * std::cos(ex.state().heading_rad) + dy * std::sin(ex.state().heading_rad),
-                     lane_speed, SegmentRole::kLane, k);
-        }
-        const TourPose at{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
-        Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),
-                               inner_strips, true);
-        const double headland_ratio = mop_up();
-        if (Better(headland_ratio, ex.time_s(), ratio, standard.time_s())) {
-          driven = std::move(headland);
-        } else {
+        try {
+          follow(to_ring, SegmentRole::kTransit, k, v_max);
+          edging_run(ring, first);
+          // The holes' edging runs (without turns in place only), nearest first.
+          std::vector<std::vector<coverage::Point2>> hole_rings;
+          if (!options.rotation_in_place)
+            for (const coverage::Ring& hole : admissible.front().holes) {
+              std::vector<coverage::Point2> r = inset(hole);
+              if (r.size() >= 3) hole_rings.push_back(std::move(r));
+            }
+          while (!hole_rings.empty()) {
+            size_t best_ring = 0, best_vertex = 0;
+            double best_d = kInf;
+            for (size_t h = 0; h < hole_rings.size(); ++h)
+              for (size_t i = 0; i < hole_rings[h].size(); ++i) {
+                const double d = std::hypot(hole_rings[h][i].x_m - ex.state().x_m,
+                                            hole_rings[h][i].y_m - ex.state().y_m);
+                if (d < best_d) {
+                  best_d = d;
+                  best_ring = h;
+                  best_vertex = i;
+                }
+              }
+            const std::vector<coverage::Point2> r = hole_rings[best_ring];
+            hole_rings.erase(hole_rings.begin() + static_cast<long>(best_ring));
+            const Route to_hole =
+                router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                            {r[best_vertex].x_m, r[best_vertex].y_m, 0.0}, false);
+            if (!to_hole.found) continue;
+            follow(to_hole, SegmentRole::kTransit, k, v_max);
+            edging_run(r, best_vertex);
+          }
+          const TourPose at{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
+          Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),
+                                 inner_strips, true);
+          const double headland_ratio = mop_up();
+          if (Better(headland_ratio, ex.time_s(), ratio, standard.time_s())) {
+            driven = std::move(headland);
+          } else {
+            ex = standard;
+          }
+        } catch (const NoTurnHere& e) {
           ex = standard;
+          if (!options.rotation_in_place)
+            plan.issues.push_back({k, -1,
+                                   "pass " + std::to_string(k) +
+                                       " is not planned: the headland layout needs a "
+                                       "turn where none fits: " +
+                                       e.what()});
         }
       } else {
         ex = standard;
+        if (!options.rotation_in_place)
+          plan.issues.push_back(
+              {k, -1,
+               "pass " + std::to_string(k) +
+                   " is not planned: without turns in place it needs the headland "
+                   "layout, and this pass has none (no lanes inside the edging run, or "
+                   "a strip that cannot be reached)"});
       }
     }
     // (The executor may have gone back to an earlier candidate's end: pass_coverage is not used
@@ -853,9 +971,16 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                     {site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)},
                     site.exit_heading_rad.has_value());
     if (out.found) {
-      follow(out, SegmentRole::kTransit, pass_count - 1, v_max);
-      if (site.exit_heading_rad)
-        ex.RotateTo(*site.exit_heading_rad, SegmentRole::kTransit, pass_count - 1);
+      const Executor before_exit = ex;
+      try {
+        follow(out, SegmentRole::kTransit, pass_count - 1, v_max);
+        if (site.exit_heading_rad)
+          ex.RotateTo(*site.exit_heading_rad, SegmentRole::kTransit, pass_count - 1);
+      } catch (const NoTurnHere& e) {
+        ex = before_exit;
+        plan.issues.push_back(
+            {pass_count - 1, -1, std::string("the exit is not reached: ") + e.what()});
+      }
     } else {
       plan.issues.push_back({pass_count - 1, -1, "the exit cannot be reached: " + out.message});
     }
@@ -902,8 +1027,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
 }
 
 PlanRecord RecordOf(const Plan& plan) {
-  return {plan.machine,  plan.options.step_s, plan.options.passes,
-          plan.segments, plan.trajectory,     plan.sample_pass};
+  return {plan.machine,    plan.options.step_s, plan.options.passes,           plan.segments,
+          plan.trajectory, plan.sample_pass,    plan.options.rotation_in_place};
 }
 
 }  // namespace trowel::planner

@@ -17,7 +17,10 @@
 // admissible centres are one piece without holes, each pass is also planned in the headland
 // layout: an edging run round the admissible centres finishes the edge, and the lanes, laid a
 // reach short of it, are joined by U-turns at speed (Executor::UTurn); the faster layout that
-// finishes the pass is kept, pass by pass. See the README for the measured comparison.
+// finishes the pass is kept, pass by pass. See the README for the measured comparison. Without
+// rotation in place (PlanOptions::rotation_in_place false) only the headland layout is planned,
+// with an edging run round each hole of the admissible centres as well, and every turn in place
+// becomes a three-point turn (Executor::ForbidTurnsInPlace).
 #pragma once
 
 #include <functional>
@@ -43,6 +46,13 @@ struct PlanOptions {
   // Cruise speed on lanes and links; unset: v_max of the machine (the fastest finish the model
   // allows). Finishing passes often run slower.
   std::optional<double> lane_speed_mps;
+  // Whether the machine may turn on the spot (its discs' centres driven opposite ways). Where it
+  // may not, every command's steady turn radius is at least L (the tightest pivots about the
+  // inner disc): turns are three-point turns and U-turns (Executor::ForbidTurnsInPlace), and
+  // only the headland layout is planned, so the slab's admissible centres must be one piece
+  // (holes are fine: each gets an edging run). A pass with no room for the turns it needs is
+  // not planned, and says so in `issues`.
+  bool rotation_in_place = true;
   unsigned long long seed = 1;   // for any randomised step (OMPL); same seed, same plan
   double step_s = 0.01;          // simulator step
   double sample_period_s = 0.1;  // trajectory sample spacing (contracts.md: ≤ 0.1 s)

@@ -1,6 +1,7 @@
 #include "planner/primitives.h"
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace trowel::planner {
@@ -22,6 +23,9 @@ double AmountRate(double t1_s, double w, double tau_s) {
   const double e = std::exp(-t1_s / tau_s);
   return w * (1.0 - e / (2.0 - e));
 }
+
+// Three-point turns below this angle are the pivot arc alone (Executor::ThreePointTurn).
+constexpr double kArcAlone_rad = 2.0 * dynamics::kPi / 180.0;
 
 // U-turn: braking phase in units of τ_u, and the forward share of the counter-yaw command.
 constexpr double kUTurnBrakeTaus = 0.75;
@@ -96,6 +100,17 @@ Executor::Executor(const dynamics::Machine& machine, const State& start, double 
                                 -(1.0 - kCounterForward) * yaw_max_radps_);
   surge_tau_s_ = dynamics::TimeConstantsOf(machine, forward_).surge_s;
   yaw_tau_s_ = dynamics::TimeConstantsOf(machine, turn_left_).yaw_s;
+  // |u| = L·|Ω| = v_max/2: one disc's centre at rest, the other at v_max.
+  const double pu = 0.5 * v_max_mps_, pw = 0.5 * yaw_max_radps_;
+  pivot_forward_left_ = MustAllocate(machine, pu, pw);
+  pivot_forward_right_ = MustAllocate(machine, pu, -pw);
+  pivot_back_left_ = MustAllocate(machine, -pu, pw);
+  pivot_back_right_ = MustAllocate(machine, -pu, -pw);
+}
+
+void Executor::ForbidTurnsInPlace(std::function<bool(const State&)> allowed) {
+  if (!allowed) throw std::invalid_argument("ForbidTurnsInPlace: allowed must be callable");
+  allowed_ = std::move(allowed);
 }
 
 void Executor::Hold(const DiscCommand& command, double duration_s, Primitive primitive,
@@ -134,6 +149,24 @@ void Executor::RotateTo(double heading_rad, SegmentRole role, int pass) {
 void Executor::RotateBy(double angle, SegmentRole role, int pass) {
   if (!std::isfinite(angle)) throw std::invalid_argument("RotateBy: angle_rad must be finite");
   if (std::fabs(angle) < 1e-9) return;
+  if (allowed_) {
+    // A full turn (and more) in parts of at most 120°, each a three-point turn (or two), all
+    // about the spot the machine is on now.
+    const Point spot{state_.x_m, state_.y_m};
+    const int parts =
+        static_cast<int>(std::ceil(std::fabs(angle) / (2.0 * dynamics::kPi / 3.0) - 1e-9));
+    for (int i = 0; i < parts; ++i) {
+      if (!ThreePointTurn(angle / parts, spot, role, pass)) {
+        char where[160];
+        std::snprintf(where, sizeof where,
+                      "no three-point turn by %.1f° fits at (%.2f, %.2f) heading %.1f°",
+                      angle / parts * 180.0 / dynamics::kPi, state_.x_m, state_.y_m,
+                      state_.heading_rad * 180.0 / dynamics::kPi);
+        throw NoTurnHere(where);
+      }
+    }
+    return;
+  }
   const double target = state_.heading_rad + angle;
   const DiscCommand& go = angle > 0 ? turn_left_ : turn_right_;
   const DiscCommand& stop = angle > 0 ? turn_right_ : turn_left_;
@@ -182,11 +215,52 @@ void Executor::Advance(double distance_m, double speed_mps, SegmentRole role, in
   for (const Phase& p : phases(free_s)) Hold(p.command, p.duration_s, p.primitive, role, pass);
 }
 
+void Executor::Back(double distance_m, SegmentRole role, int pass) {
+  if (!std::isfinite(distance_m) || distance_m < 0.0)
+    throw std::invalid_argument("Back: distance_m must be a non-negative number");
+  if (distance_m < 1e-9) return;
+  const double tau = surge_tau_s_, v = v_max_mps_;
+  double t1 = BangBangSwitchTime(distance_m, v, tau);
+  auto phases = [&](double x) {
+    return std::vector<Phase>{{backward_, x, Primitive::kLine},
+                              {forward_, BangBangBrakeTime(x, tau), Primitive::kLine}};
+  };
+  const double c = std::cos(state_.heading_rad), s = std::sin(state_.heading_rad);
+  const State trial = PlayPhases(machine_, state_, phases(t1), step_s_);
+  const double covered = -((trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * s);
+  t1 = std::max(0.0, t1 + (distance_m - covered) / AmountRate(t1, v, tau));
+  for (const Phase& p : phases(t1)) Hold(p.command, p.duration_s, p.primitive, role, pass);
+}
+
 void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass) {
   const double dx = target.x_m - state_.x_m, dy = target.y_m - state_.y_m;
   const double distance = std::hypot(dx, dy);
   if (distance < 1e-6) return;
-  RotateTo(std::atan2(dy, dx), role, pass);
+  const double bearing = std::atan2(dy, dx);
+  if (allowed_) {
+    // Facing the target or backing up to it, the smaller turn first; the other if it does not
+    // fit.
+    const bool back_first =
+        std::fabs(WrapAngle(bearing - state_.heading_rad)) > 0.5 * dynamics::kPi;
+    const Mark before = mark();
+    for (const bool back : {back_first, !back_first}) {
+      try {
+        RotateTo(back ? bearing + dynamics::kPi : bearing, role, pass);
+      } catch (const NoTurnHere&) {
+        Rollback(before);
+        if (back != back_first) throw;
+        continue;
+      }
+      const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
+      const double along = dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad);
+      if (back)
+        Back(std::max(0.0, -along), role, pass);
+      else
+        Advance(std::max(0.0, along), speed_mps, role, pass);
+      return;
+    }
+  }
+  RotateTo(bearing, role, pass);
   // Measure again after the rotation (it leaves the centre where it was, to rounding).
   const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
   Advance(dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad), speed_mps, role,
@@ -281,8 +355,11 @@ bool Executor::UTurn(Point lane_start, double lane_heading_rad, double speed_mps
   const double dx = lane_start.x_m - state_.x_m, dy = lane_start.y_m - state_.y_m;
   const double c0 = std::cos(state_.heading_rad), s0 = std::sin(state_.heading_rad);
   const bool left = c0 * dy - s0 * dx > 0.0;  // the lane lies to the left
-  const DiscCommand& yaw = left ? turn_left_ : turn_right_;
-  const DiscCommand& counter = left ? counter_right_ : counter_left_;
+  // Turns in place forbidden: a forward pivot towards the lane, and one away from it.
+  const DiscCommand& yaw = allowed_ ? (left ? pivot_forward_left_ : pivot_forward_right_)
+                                    : (left ? turn_left_ : turn_right_);
+  const DiscCommand& counter = allowed_ ? (left ? pivot_forward_right_ : pivot_forward_left_)
+                                        : (left ? counter_right_ : counter_left_);
   const double brake_s = kUTurnBrakeTaus * surge_tau_s_;
   const State braked = dynamics::Propagate(machine_, state_, backward_, brake_s, step_s_);
   const DiscCommand lane = MustAllocate(machine_, speed_mps, 0.0);
@@ -301,7 +378,9 @@ bool Executor::UTurn(Point lane_start, double lane_heading_rad, double speed_mps
   };
   // Start from the switch times measured at 0.9 m spacing on the reference machine (t1 ≈ 1.7 s,
   // t2 ≈ 0.5 s, scaled by τ_u); Newton's method with finite differences does the rest.
-  double t1 = 2.3 * surge_tau_s_, t2 = 0.7 * surge_tau_s_;
+  // Pivoting (turns in place forbidden), from a search on the simulator at the same spacing:
+  // t1 ≈ 5.3 s, t2 ≈ 1.05 s.
+  double t1 = (allowed_ ? 7.76 : 2.3) * surge_tau_s_, t2 = (allowed_ ? 1.54 : 0.7) * surge_tau_s_;
   bool converged = false;
   for (int i = 0; i < 12; ++i) {
     const Miss m = miss(t1, t2);
@@ -336,9 +415,155 @@ bool Executor::UTurn(Point lane_start, double lane_heading_rad, double speed_mps
     }
   }
   Hold(backward_, brake_s, Primitive::kLine, role, pass);
-  Hold(yaw, t1, Primitive::kRotate, role, pass);
+  Hold(yaw, t1, allowed_ ? Primitive::kArc : Primitive::kRotate, role, pass);
   Hold(counter, t2, Primitive::kArc, role, pass);
   return true;
+}
+
+bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pass) {
+  if (std::fabs(angle) < 1e-9) return true;
+  const Mark before = mark();
+  auto halves = [&]() {
+    if (ThreePointTurn(0.5 * angle, spot, role, pass) &&
+        ThreePointTurn(0.5 * angle, spot, role, pass))
+      return true;
+    Rollback(before);
+    return false;
+  };
+  if (std::fabs(angle) > 2.0 * dynamics::kPi / 3.0 + 1e-9) return halves();
+  const State start = state_;
+  const double target = start.heading_rad + angle;
+  const bool left = angle > 0;
+  const double v = v_max_mps_, tau = surge_tau_s_;
+  // A straight move by `d` (either sign) from rest to rest.
+  auto line = [&](double d) {
+    if (std::fabs(d) < 1e-9) return std::vector<Phase>{};
+    const double t1 = BangBangSwitchTime(std::fabs(d), v, tau);
+    const DiscCommand& go = d > 0 ? forward_ : backward_;
+    const DiscCommand& stop = d > 0 ? backward_ : forward_;
+    return std::vector<Phase>{{go, t1, Primitive::kLine},
+                              {stop, BangBangBrakeTime(t1, tau), Primitive::kLine}};
+  };
+  // Plays phases from s, checking every step against allowed_ when `check`; false if refused.
+  auto play = [&](State* s, const std::vector<Phase>& phases, bool check) {
+    for (const Phase& p : phases) {
+      if (!check) {
+        *s = dynamics::Propagate(machine_, *s, p.command, p.duration_s, step_s_);
+        continue;
+      }
+      for (double t = 0.0; t < p.duration_s - 1e-12; t += step_s_) {
+        *s = dynamics::Propagate(machine_, *s, p.command, std::min(step_s_, p.duration_s - t),
+                                 step_s_);
+        if (!allowed_(*s)) return false;
+      }
+    }
+    return true;
+  };
+  for (const bool forward_arc : {true, false}) {
+    const DiscCommand& go = forward_arc ? (left ? pivot_forward_left_ : pivot_forward_right_)
+                                        : (left ? pivot_back_left_ : pivot_back_right_);
+    const DiscCommand& stop = forward_arc ? (left ? pivot_back_right_ : pivot_back_left_)
+                                          : (left ? pivot_forward_right_ : pivot_forward_left_);
+    // The arc from rest at `from`: the pivot for t1, its reverse until the yaw rate is zero, a
+    // straight brake until the surge is.
+    auto arc = [&](const State& from, double t1, std::vector<Phase>* phases) {
+      phases->clear();
+      phases->push_back({go, t1, Primitive::kArc});
+      State s = dynamics::Propagate(machine_, from, go, t1, step_s_);
+      const double sign = left ? 1.0 : -1.0;
+      double t2 = 0.0;
+      State before_step = s;
+      for (int i = 0; i < 2000 && s.omega_radps * sign > 0.0; ++i) {
+        before_step = s;
+        s = dynamics::Propagate(machine_, s, stop, step_s_, step_s_);
+        t2 += step_s_;
+      }
+      if (t2 > 0.0) {
+        // The zero of the yaw rate within the last step, by bisection.
+        double lo = 0.0, hi = step_s_;
+        for (int i = 0; i < 30; ++i) {
+          const double mid = 0.5 * (lo + hi);
+          const State q = dynamics::Propagate(machine_, before_step, stop, mid, step_s_);
+          (q.omega_radps * sign > 0.0 ? lo : hi) = mid;
+        }
+        t2 += hi - step_s_;
+        s = dynamics::Propagate(machine_, before_step, stop, hi, step_s_);
+        phases->push_back({stop, t2, Primitive::kArc});
+      }
+      if (std::fabs(s.u_mps) > 1e-9) {
+        const double brake = tau * std::log((std::fabs(s.u_mps) + v) / v);
+        phases->push_back({s.u_mps > 0 ? backward_ : forward_, brake, Primitive::kLine});
+        s = dynamics::Propagate(machine_, s, phases->back().command, brake, step_s_);
+      }
+      return s;
+    };
+    // The switch time for the angle: the arc's heading change rises with t1 (secant).
+    std::vector<Phase> arc_phases;
+    auto turned = [&](double t1) {
+      return (arc(start, t1, &arc_phases).heading_rad - start.heading_rad) * (left ? 1.0 : -1.0);
+    };
+    double t_a = BangBangSwitchTime(std::fabs(angle), 0.5 * yaw_max_radps_, yaw_tau_s_);
+    double t_b = 1.2 * t_a;
+    double f_a = turned(t_a) - std::fabs(angle), f_b = turned(t_b) - std::fabs(angle);
+    for (int i = 0; i < 20 && std::fabs(f_b) > 1e-7; ++i) {
+      if (!(std::fabs(f_b - f_a) > 1e-15)) break;
+      const double t_c = std::max(0.2 * t_b, t_b - f_b * (t_b - t_a) / (f_b - f_a));
+      t_a = t_b;
+      f_a = f_b;
+      t_b = t_c;
+      f_b = turned(t_b) - std::fabs(angle);
+    }
+    if (!(std::fabs(f_b) < 1e-5)) continue;
+    double t1 = t_b;
+    const double dh_dt1 = std::fabs(t_b - t_a) > 1e-12 ? (f_b - f_a) / (t_b - t_a) : 0.0;
+    // The straight move first puts the arc where it ends on the line through the spot with the
+    // target heading: moving the start by d along the heading moves the arc's end by as much,
+    // so its offset from that line changes by −d·sin(angle). The last straight move, by e, comes
+    // back along that line to the spot. Corrected on the whole manoeuvre as simulated (the
+    // lateral slip left after the arc dies out during the last move).
+    const double cx = std::cos(target), cy = std::sin(target), nx = -cy, ny = cx;
+    if (std::fabs(angle) < kArcAlone_rad) {
+      // Too small a turn to aim with straight moves (they would grow as 1/sin(angle)): the arc
+      // alone, which moves the centre by millimetres.
+      State checked = start;
+      if (!play(&checked, arc_phases, true)) continue;
+      for (const Phase& p : arc_phases) Hold(p.command, p.duration_s, p.primitive, role, pass);
+      return true;
+    }
+    const State end0 = arc(start, t1, &arc_phases);
+    double d = (nx * (end0.x_m - spot.x_m) + ny * (end0.y_m - spot.y_m)) / std::sin(angle);
+    double e = 0.0;
+    std::vector<Phase> all;
+    for (int i = 0; i < 8; ++i) {
+      State s = start;
+      all = line(d);
+      play(&s, all, false);
+      s = arc(s, t1, &arc_phases);
+      all.insert(all.end(), arc_phases.begin(), arc_phases.end());
+      if (i == 0) e = -(cx * (s.x_m - spot.x_m) + cy * (s.y_m - spot.y_m));
+      const std::vector<Phase> last = line(e);
+      all.insert(all.end(), last.begin(), last.end());
+      play(&s, last, false);
+      const double heading_miss = WrapAngle(s.heading_rad - target) * (left ? 1.0 : -1.0);
+      // The lateral slip still left dies out under the next straight move, as the surge lag
+      // does (m/(D1 + D2)), carrying the centre w·τ_u further sideways.
+      const double offset =
+          nx * (s.x_m - spot.x_m) + ny * (s.y_m - spot.y_m) + s.w_mps * surge_tau_s_;
+      const double along = cx * (s.x_m - spot.x_m) + cy * (s.y_m - spot.y_m);
+      if (std::fabs(heading_miss) < 1e-5 && std::fabs(offset) < 1e-3 && std::fabs(along) < 1e-3)
+        break;
+      if (dh_dt1 > 1e-9) t1 = std::max(0.0, t1 - heading_miss / dh_dt1);
+      d += offset / std::sin(angle);
+      e -= along;
+    }
+    State checked = start;
+    if (!play(&checked, all, true)) continue;
+    for (const Phase& p : all) Hold(p.command, p.duration_s, p.primitive, role, pass);
+    return true;
+  }
+  // Neither arc fits whole: two smaller turns keep closer to the spot.
+  if (std::fabs(angle) > dynamics::kPi / 6.0) return halves();
+  return false;
 }
 
 double Executor::UTurnBrakeDistance(double speed_mps) const {

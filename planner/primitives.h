@@ -20,6 +20,7 @@
 #pragma once
 
 #include <functional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,12 @@ struct Point {
   double y_m = 0.0;
 };
 
+// Thrown when turns in place are forbidden and no three-point turn fits where one is needed.
+class NoTurnHere : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Lays rest-to-rest moves from the current simulated state and records their commands.
 class Executor {
  public:
@@ -61,7 +68,8 @@ class Executor {
   double step_s() const { return step_s_; }
 
   // Rotates in place, rest to rest, to an absolute heading the shorter way round. Angles below
-  // 1e-9 rad are not worth a command and add nothing.
+  // 1e-9 rad are not worth a command and add nothing. With turns in place forbidden, a
+  // three-point turn instead (ForbidTurnsInPlace).
   void RotateTo(double heading_rad, SegmentRole role, int pass);
 
   // Rotates in place, rest to rest, by angle_rad (either sign, any size: 2π is a full turn,
@@ -72,8 +80,27 @@ class Executor {
   // speed_mps when the distance allows (0 < speed_mps ≤ v_max).
   void Advance(double distance_m, double speed_mps, SegmentRole role, int pass);
 
-  // RotateTo the bearing of the target, then Advance to it. Ends at rest on the target.
+  // Drives straight backward by distance_m (≥ 0) along the current heading, rest to rest, at
+  // full command (a reversing move is short: no cruise).
+  void Back(double distance_m, SegmentRole role, int pass);
+
+  // RotateTo the bearing of the target, then Advance to it. Ends at rest on the target. With
+  // turns in place forbidden, a target behind the machine is reached backing up (the smaller
+  // three-point turn).
   void MoveTo(Point target, double speed_mps, SegmentRole role, int pass);
+
+  // Forbids turning in place from now on: no command drives the discs' centres opposite ways,
+  // so every command's steady turn radius (dynamics::SteadyStateOf) is at least L, and the
+  // tightest turn pivots about the inner disc (its tilt zero). RotateTo and RotateBy then lay a
+  // three-point turn that ends on the spot it started from: a straight move along the heading
+  // (either way), a pivot arc, forward or backward, through the angle, and a straight move
+  // back to the spot (turns of more than 120° are two such turns). The straight move's length
+  // and the arc's switch time are found on the simulator so that the heading is the target's
+  // and the spot is on the last straight move's line. Each of the two arcs (forward, backward)
+  // is tried, every simulated state must satisfy `allowed`, and NoTurnHere is thrown when
+  // neither does. UTurn pivots instead of yawing.
+  void ForbidTurnsInPlace(std::function<bool(const dynamics::State&)> allowed);
+  bool turns_in_place() const { return !allowed_; }
 
   // Drives straight on by distance_m (≥ 0, measured along along_heading_rad: the lane's, which
   // out of a U-turn the machine is still settling onto) from whatever speed the machine has,
@@ -132,6 +159,10 @@ class Executor {
   // Holds a command for duration_s from the current state and records it.
   void Hold(const dynamics::DiscCommand& command, double duration_s, dynamics::Primitive primitive,
             SegmentRole role, int pass);
+  // The three-point turn of ForbidTurnsInPlace (|angle_rad| ≤ 120°, or split in two), back to
+  // the line through `spot` (where the turn began: a turn in parts keeps to the first part's
+  // spot). Returns false, laying nothing, when no version of it stays allowed.
+  bool ThreePointTurn(double angle_rad, Point spot, SegmentRole role, int pass);
 
   dynamics::Machine machine_;
   double step_s_;
@@ -143,6 +174,11 @@ class Executor {
   std::vector<dynamics::Sample> samples_;
   // Bang-bang commands and their lags, computed once from the machine.
   dynamics::DiscCommand forward_, backward_, turn_left_, turn_right_, counter_left_, counter_right_;
+  // Pivots about a disc at the diamond's edge: forward turning left (about the left disc) or
+  // right, and their reverses (the same arcs driven backward).
+  dynamics::DiscCommand pivot_forward_left_, pivot_forward_right_, pivot_back_left_,
+      pivot_back_right_;
+  std::function<bool(const dynamics::State&)> allowed_;  // set: turns in place forbidden
   double v_max_mps_ = 0.0, yaw_max_radps_ = 0.0, surge_tau_s_ = 0.0, yaw_tau_s_ = 0.0;
 };
 

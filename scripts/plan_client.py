@@ -31,6 +31,8 @@ def parse_args():
     p.add_argument("--overlap", type=float, help="lane overlap, fraction of the swath (default 0.5)")
     p.add_argument("--angle-deg", type=float, help="lane direction of the first pass (default: best)")
     p.add_argument("--lane-speed-mps", type=float, help="cruise speed on lanes (default: v_max)")
+    p.add_argument("--no-rotation-in-place", action="store_true",
+                   help="never turn on the spot: three-point turns and U-turns only")
     p.add_argument("--seed", type=int, help="seed (default 1): same request and seed, same plan")
     p.add_argument("--timeout-s", type=float, default=600.0, help="deadline of the call")
     p.add_argument("--stubs", default=os.environ.get("TROWEL_PY_STUBS",
@@ -71,6 +73,8 @@ def main():
         options.sweep_angle_rad.value = args.angle_deg * math.pi / 180.0  # as `trowel plan` does
     if args.lane_speed_mps is not None:
         options.lane_speed_mps.value = args.lane_speed_mps
+    if args.no_rotation_in_place:
+        options.rotation_in_place.value = False
     if args.seed is not None:
         options.seed.value = args.seed
 

@@ -22,6 +22,7 @@ struct PlanArgs {
   double overlap = 0.5;
   std::optional<double> angle_deg;
   std::optional<double> lane_speed_mps;
+  bool no_rotation_in_place = false;
   unsigned long long seed = 1;
   std::string out_json, out_svg, out_geojson;
 };
@@ -57,6 +58,7 @@ void RunPlan(const PlanArgs& a) {
   options.overlap = a.overlap;
   if (a.angle_deg) options.sweep_angle_rad = *a.angle_deg * dynamics::kPi / 180.0;
   options.lane_speed_mps = a.lane_speed_mps;
+  options.rotation_in_place = !a.no_rotation_in_place;
   options.seed = a.seed;
   CheckPlanOptions(options, machine);
   planner::Plan plan;
@@ -106,6 +108,12 @@ int RunCheck(const CheckArgs& a) {
               r.contact_violations,
               // Within the check's 1 µm tolerance a disc touching an edge is shown as touching.
               std::fabs(r.min_clearance_m) < 1e-6 ? 0.0 : r.min_clearance_m);
+  if (plan.rotation_in_place)
+    std::printf("ok   turning: turns in place allowed (%d segments turn tighter than radius L)\n",
+                r.turns_in_place);
+  else
+    std::printf("%s turning: %d segments turn tighter than radius L (%g m), none allowed\n",
+                verdict(r.turning_ok), r.turns_in_place, plan.machine.disc_half_spacing_m);
   std::printf("%s coverage: %.2f %% overall", verdict(r.coverage_ok), 100.0 * r.coverage_ratio);
   for (size_t k = 0; k < r.pass_coverage_ratio.size(); ++k)
     std::printf(", pass %zu %.2f %%", k + 1, 100.0 * r.pass_coverage_ratio[k]);
@@ -131,6 +139,9 @@ void AddPlanCommand(CLI::App& app) {
                   "Lane direction of the first pass (default: best)");
   cmd->add_option("--lane-speed-mps", args->lane_speed_mps,
                   "Cruise speed on lanes (default: v_max)");
+  cmd->add_flag("--no-rotation-in-place", args->no_rotation_in_place,
+                "Never turn on the spot: three-point turns and U-turns only (needs a slab whose "
+                "admissible centres are one piece without holes)");
   cmd->add_option("--seed", args->seed, "Seed (default 1): same inputs and seed, same plan");
   cmd->add_option("-o,--output", args->out_json, "Output plan JSON")->required();
   cmd->add_option("--svg", args->out_svg, "Output picture");

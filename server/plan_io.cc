@@ -102,6 +102,9 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
   };
   record.step_s = finite(plan.options().step_s().value(), "step_s", "options: ");
   record.passes = plan.options().passes().value();
+  // Plans written before the option existed turned in place as they pleased.
+  record.rotation_in_place =
+      !plan.options().has_rotation_in_place() || plan.options().rotation_in_place().value();
   if (!(record.step_s > 0.0) || record.passes < 1 || record.passes > 32)
     throw CommandError(source + ": options: step_s must be positive and passes between 1 and 32");
   double replay_steps = 0.0;

@@ -33,6 +33,21 @@ TEST_F(CheckTest, AGoodPlanPasses) {
   EXPECT_EQ(r.max_replay_error_m, 0.0);
 }
 
+// A plan that turns in place, judged as one made without turns in place, fails on turning.
+TEST_F(CheckTest, TurnsInPlaceFailAPlanMadeWithoutThem) {
+  PlanRecord record = RecordOf(*plan_);
+  const CheckReport allowed = CheckPlan(*site_, record);
+  EXPECT_TRUE(allowed.turning_ok);
+  EXPECT_GT(allowed.turns_in_place, 0);
+  EXPECT_EQ(allowed.min_turn_radius_m, 0.0);
+  record.rotation_in_place = false;
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.turning_ok);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.turns_in_place, allowed.turns_in_place);
+  EXPECT_NE(r.first_violation.find("below L = 0.45 m"), std::string::npos) << r.first_violation;
+}
+
 TEST_F(CheckTest, ATamperedCommandFailsReplay) {
   PlanRecord record = RecordOf(*plan_);
   // The longest segment (a lane's cruise), with the left disc tilted 10 % less: it drifts.

@@ -49,6 +49,19 @@ TEST(PlanCli, PlansChecksAndWritesTheContractFields) {
   EXPECT_NE(check.out.find("plan OK"), std::string::npos) << check.out;
 }
 
+TEST(PlanCli, WithoutRotationInPlaceTheCheckJudgesTurning) {
+  TempDir dir;
+  const std::string site = SourcePath("maps/rectangle.geojson");
+  const auto r = RunTrowel(
+      {"plan", site, "--passes", "1", "--no-rotation-in-place", "-o", dir.File("plan.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json plan = json::parse(ReadFile(dir.File("plan.json")));
+  EXPECT_EQ(plan["options"]["rotation_in_place"], false);
+  const auto check = RunTrowel({"check", site, dir.File("plan.json")});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  EXPECT_NE(check.out.find("ok   turning: 0 segments"), std::string::npos) << check.out;
+}
+
 TEST(PlanCli, SameInputsAndSeedGiveTheSamePlanFile) {
   TempDir dir;
   const std::string site = SourcePath("maps/l_shape.geojson");

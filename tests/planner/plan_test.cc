@@ -74,6 +74,70 @@ TEST(Plan, TheRectangleTakesAtMostATenthMoreThanItsLowerBound) {
   for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995);
 }
 
+// Without rotation in place: on the rectangle and on the L-shaped slab with its column (an
+// edging run round the column too), the plan passes the check and no command turns tighter
+// than radius L.
+TEST(Plan, WithoutRotationInPlaceNoCommandTurnsOnTheSpotAndTheCheckPasses) {
+  for (const char* map : {"rectangle", "l_shape"}) {
+    const coverage::Site site = LoadMap(map);
+    PlanOptions options;
+    options.rotation_in_place = false;
+    const Plan plan = PlanSite(site, dynamics::Machine{}, options);
+    EXPECT_TRUE(plan.issues.empty()) << map << ": " << plan.issues.front().message;
+    const PlanRecord record = RecordOf(plan);
+    EXPECT_FALSE(record.rotation_in_place);
+    const CheckReport r = CheckPlan(site, record);
+    EXPECT_TRUE(r.ok()) << map << ": " << r.first_violation;
+    EXPECT_EQ(r.turns_in_place, 0) << map;
+    EXPECT_GE(r.min_turn_radius_m, dynamics::Machine{}.disc_half_spacing_m * (1.0 - 1e-6));
+    for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995) << map;
+    RecordProperty(std::string(map) + "_duration_over_lower_bound",
+                   std::to_string(plan.metrics.duration_s / plan.metrics.lower_bound_duration_s));
+  }
+}
+
+// Without rotation in place, a corridor too narrow for a three-point turn (the narrow strip's
+// admissible centres are 0.8 m wide) is a result that says which pass and why, not a crash.
+TEST(Plan, WithoutRotationInPlaceAPassWithNoRoomToTurnIsReported) {
+  const coverage::Site site = LoadMap("narrow_strip");
+  PlanOptions options;
+  options.rotation_in_place = false;
+  const Plan plan = PlanSite(site, dynamics::Machine{}, options);
+  ASSERT_EQ(plan.issues.size(), 2u);
+  EXPECT_NE(plan.issues[0].message.find("pass 0 is not planned"), std::string::npos)
+      << plan.issues[0].message;
+  EXPECT_NE(plan.issues[0].message.find("no three-point turn"), std::string::npos)
+      << plan.issues[0].message;
+  EXPECT_EQ(plan.issues[1].pass, 1);
+}
+
+// Without rotation in place the machine cannot cross into a part of the slab joined to the rest
+// by a neck narrower than itself, and there is no layout for two pieces: refused, naming the
+// slab. Turning in place, the same slab is planned, with the part it cannot reach as an issue.
+TEST(Plan, WithoutRotationInPlaceASlabInTwoPiecesIsRefused) {
+  std::string error;
+  const auto site = coverage::ReadSite(R"({"type": "FeatureCollection", "features": [
+      {"type": "Feature", "properties": {"role": "pour", "name": "dumbbell"},
+       "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [8, 0], [8, 3.5], [12, 3.5],
+         [12, 0], [20, 0], [20, 8], [12, 8], [12, 4.5], [8, 4.5], [8, 8], [0, 8], [0, 0]]]}}]})",
+                                       &error);
+  ASSERT_TRUE(site) << error;
+  PlanOptions options;
+  options.passes = 1;
+  EXPECT_NO_THROW(PlanSite(*site, dynamics::Machine{}, options));
+  options.rotation_in_place = false;
+  try {
+    PlanSite(*site, dynamics::Machine{}, options);
+    FAIL() << "planned a slab in two pieces without turns in place";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("feature 0 (\"dumbbell\"): rotation in place is not "
+                                         "allowed"),
+              std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("they are 2 pieces"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Plan, SegmentsTileTimeAndTheTrajectoryIsTheirReplay) {
   const coverage::Site site = LoadMap("rectangle");
   PlanOptions options;

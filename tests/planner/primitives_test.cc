@@ -140,6 +140,71 @@ TEST(Executor, AUTurnAtSpeedLandsOnTheNextLaneFasterThanAPivotTurn) {
   EXPECT_EQ(ex.state().x_m, lane_end.state.x_m);
 }
 
+// With turns in place forbidden, a turn is a three-point turn: the machine ends facing the new
+// way and, once the lateral slip it leaves has died out, on the line through the spot it turned
+// at; no command drives the discs' centres opposite ways (steady turn radius at least L).
+TEST(Executor, WithoutTurnsInPlaceATurnIsAThreePointTurnOnTheSpot) {
+  const dynamics::Machine m;
+  const double v = dynamics::MaxSpeed(m), L = m.disc_half_spacing_m;
+  auto anywhere = [](const dynamics::State&) { return true; };
+  for (const double angle : {0.5 * kPi, -0.5 * kPi, 0.75 * kPi, kPi, 0.01}) {
+    Executor ex(m, dynamics::State{});
+    ex.ForbidTurnsInPlace(anywhere);
+    EXPECT_FALSE(ex.turns_in_place());
+    ex.RotateBy(angle, SegmentRole::kTurn, 0);
+    EXPECT_NEAR(WrapAngle(ex.state().heading_rad - angle), 0.0, 1e-4) << angle;
+    EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-6);
+    ex.Advance(5.0, v, SegmentRole::kLane, 0);
+    const double c = std::cos(angle), sn = std::sin(angle);
+    const double x = ex.state().x_m, y = ex.state().y_m;
+    EXPECT_NEAR(-sn * x + c * y, 0.0, 0.01) << angle;  // on the line through the spot
+    // Along it, where a turn below 2° is the arc alone, which moves the centre on a little.
+    EXPECT_NEAR(c * x + sn * y, 5.0, std::fabs(angle) < 0.035 ? 0.03 : 0.01) << angle;
+    for (const PlanSegment& s : ex.segments())
+      EXPECT_GE(std::fabs(dynamics::SteadyStateOf(m, s.command).radius_m), L * (1.0 - 1e-6));
+  }
+  // Turning in place, the same turn has radius 0.
+  Executor free(m, dynamics::State{});
+  free.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0);
+  EXPECT_EQ(dynamics::SteadyStateOf(m, free.segments().front().command).radius_m, 0.0);
+
+  // In a corner: the machine faces the wall x = 0, with the wall y = 0 on its right, and turns
+  // left along it without a state past either wall.
+  Executor corner(m, dynamics::State{});
+  corner.ForbidTurnsInPlace(
+      [](const dynamics::State& s) { return s.x_m <= 1e-3 && s.y_m >= -1e-3; });
+  corner.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0);
+  EXPECT_NEAR(corner.state().heading_rad, 0.5 * kPi, 1e-4);
+  EXPECT_LE(corner.state().x_m, 1e-3);
+  EXPECT_GE(corner.state().y_m, -1e-3);
+
+  // No room: within 3 cm of the spot no three-point turn fits, and nothing is laid.
+  Executor cramped(m, dynamics::State{});
+  cramped.ForbidTurnsInPlace(
+      [](const dynamics::State& s) { return std::hypot(s.x_m, s.y_m) < 0.03; });
+  EXPECT_THROW(cramped.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0), NoTurnHere);
+  EXPECT_TRUE(cramped.segments().empty());
+  EXPECT_THROW(cramped.ForbidTurnsInPlace({}), std::invalid_argument);
+}
+
+// Without turns in place the U-turn pivots about the inner disc instead of yawing on the spot;
+// it still lands on the next lane.
+TEST(Executor, WithoutTurnsInPlaceAUTurnPivotsOntoTheNextLane) {
+  const dynamics::Machine m;
+  const double v = dynamics::MaxSpeed(m), L = m.disc_half_spacing_m;
+  auto anywhere = [](const dynamics::State&) { return true; };
+  Executor ex(m, dynamics::State{});
+  ex.ForbidTurnsInPlace(anywhere);
+  ex.Cruise(20.0 - ex.UTurnBrakeDistance(v), 0.0, v, SegmentRole::kLane, 0);
+  ASSERT_TRUE(ex.UTurn({20.0, 0.9}, kPi, v, anywhere, SegmentRole::kTurn, 0));
+  ex.CruiseToStop(ex.state().x_m, kPi, v, SegmentRole::kLane, 0);
+  EXPECT_NEAR(ex.state().x_m, 0.0, 0.01);
+  EXPECT_NEAR(ex.state().y_m, 0.9, 0.03);
+  EXPECT_NEAR(WrapAngle(ex.state().heading_rad - kPi), 0.0, 3e-3);
+  for (const PlanSegment& s : ex.segments())
+    EXPECT_GE(std::fabs(dynamics::SteadyStateOf(m, s.command).radius_m), L * (1.0 - 1e-6));
+}
+
 TEST(Executor, CruisesCoverTheirDistanceFromAnySpeed) {
   const dynamics::Machine m;
   const double v = dynamics::MaxSpeed(m);

@@ -110,6 +110,23 @@ TEST_F(Service, PlanCoverageStreamsProgressThenTheCliPlan) {
   EXPECT_GT(call.plan->trajectory_size(), 1000);
 }
 
+TEST_F(Service, PlanCoverageWithoutRotationInPlaceIsTheCliPlan) {
+  TempDir dir;
+  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1",
+                       "--no-rotation-in-place", "-o", dir.File("cli.json")})
+                .exit_code,
+            0);
+  v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
+  request.mutable_options()->mutable_passes()->set_value(1);
+  request.mutable_options()->mutable_rotation_in_place()->set_value(false);
+  const auto stub = Stub();
+  const testing::PlanCall call = testing::PlanCoverage(*stub, request);
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  ASSERT_TRUE(call.plan.has_value());
+  EXPECT_FALSE(call.plan->options().rotation_in_place().value());
+  const v1::Plan cli = MessageFromJsonFile<v1::Plan>(dir.File("cli.json"));
+  EXPECT_EQ(PlanDifferences(*call.plan, cli), "");
+}
 TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
   TempDir dir;
   dynamics::Machine heavy;
