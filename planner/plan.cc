@@ -33,6 +33,14 @@ struct CellWay {
 // Measured on the rectangle: per-pass coverage stays 99.99–100 % (0.45 m starts to leave patches).
 constexpr double kUTurnEarly_m = 0.3;
 
+// Turning in place, the headland layout is tried only where the admissible centres have at most
+// this many holes, each with an edging run of its own. Measured with 2 passes, duration over the
+// lower bound, standard layout alone and with the headland layout tried too: l_shape (1 column)
+// 1.753 and 1.232, curved_edge (1 column) 1.490 and 1.307, deck_with_holes (6 holes) 1.932 and
+// 1.690. The warehouse bay (15 columns) kept the standard layout in both passes, and trying the
+// headland layout there tripled the planning time.
+constexpr size_t kMaxHeadlandHoles = 8;
+
 // Largest distance a lane end is pulled back so that the straight link to the next lane clears
 // the region's boundary (see LinkBetween).
 constexpr double kMaxPullBack_m = 0.45;
@@ -356,22 +364,24 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   if (site.entry && !coverage::Contains(admissible, {site.entry->x_m, site.entry->y_m}))
     throw std::invalid_argument(EntryNotAdmissible(site, footprint));
 
-  // The headland layout, for a slab whose admissible centres are one piece without holes: each
-  // pass drives once round the edge of the admissible centres (the edging run: its swath
-  // finishes the slab's edge and the reach inside it), and its lanes are those coverage lays on
-  // the admissible centres as if they were the slab, so they stop a reach short of the edge and
-  // leave room to U-turn at speed between them. Planned alongside the layout above, pass by
-  // pass, and kept where it is faster and finishes the pass.
+  // The headland layout, for a slab whose admissible centres are one piece (with at most
+  // kMaxHeadlandHoles holes, or any number without turns in place): each pass drives once round
+  // the edge of the admissible centres and round each of their holes (the edging runs: their
+  // swath finishes the slab's edge, or an obstacle's, and the reach beside it), and its lanes
+  // are those coverage lays on the admissible centres as if they were the slab, so they stop a
+  // reach short of every edge and leave room to U-turn at speed between them. Planned alongside
+  // the layout above, pass by pass, and kept where it is faster and finishes the pass.
   std::optional<coverage::CoveragePlan> inner;
-  if (admissible.size() == 1 && (admissible.front().holes.empty() || !options.rotation_in_place) &&
+  if (admissible.size() == 1 &&
+      (admissible.front().holes.size() <= kMaxHeadlandHoles || !options.rotation_in_place) &&
       !plan.coverage.passes.empty()) {
-    // The admissible centres' outline already keeps a reach from every blockout and obstacle
-    // (none lies inside it), so the slab's holes are left out; obstacles stay, harmlessly.
-    // Without turns in place the admissible centres' holes are kept as the virtual slab's
-    // blockouts: each gets an edging run of its own, and the lanes stop a reach short of it.
+    // The admissible centres' outline and holes already keep a reach from every blockout and
+    // obstacle, so the slab's own holes are left out, and the admissible centres' holes are the
+    // virtual slab's blockouts: each gets an edging run of its own, and the lanes stop a reach
+    // short of it. The obstacles stay, harmlessly (they lie inside those holes).
     coverage::Site headland_site = site;
     headland_site.pour = {admissible.front().outer, {}};
-    if (!options.rotation_in_place) headland_site.pour = admissible.front();
+    if (!admissible.front().holes.empty()) headland_site.pour = admissible.front();
     coverage::CoverageOptions ico = co;
     ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
     try {
@@ -901,13 +911,12 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         try {
           follow(to_ring, SegmentRole::kTransit, k, v_max);
           edging_run(ring, first);
-          // The holes' edging runs (without turns in place only), nearest first.
+          // The holes' edging runs, nearest first.
           std::vector<std::vector<coverage::Point2>> hole_rings;
-          if (!options.rotation_in_place)
-            for (const coverage::Ring& hole : admissible.front().holes) {
-              std::vector<coverage::Point2> r = inset(hole);
-              if (r.size() >= 3) hole_rings.push_back(std::move(r));
-            }
+          for (const coverage::Ring& hole : admissible.front().holes) {
+            std::vector<coverage::Point2> r = inset(hole);
+            if (r.size() >= 3) hole_rings.push_back(std::move(r));
+          }
           while (!hole_rings.empty()) {
             size_t best_ring = 0, best_vertex = 0;
             double best_d = kInf;
@@ -927,8 +936,15 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                 router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                             {r[best_vertex].x_m, r[best_vertex].y_m, 0.0}, false);
             if (!to_hole.found) continue;
-            follow(to_hole, SegmentRole::kTransit, k, v_max);
-            edging_run(r, best_vertex);
+            // A hole with no room to turn round it is left to the lanes and the mop-up (the
+            // pass's coverage is verified either way).
+            const Executor::Mark before_hole = ex.mark();
+            try {
+              follow(to_hole, SegmentRole::kTransit, k, v_max);
+              edging_run(r, best_vertex);
+            } catch (const NoTurnHere&) {
+              ex.Rollback(before_hole);
+            }
           }
           const TourPose at{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
           Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),

@@ -14,12 +14,12 @@
 // (a full turn in place sweeps the disc of radius L + R2 about the centre, which finishes the
 // lane's end: coverage/verification.h), drives the link along the cell's end and turns in place
 // again. Each of the three moves is rest to rest and bang-bang (primitives.h). Where the
-// admissible centres are one piece without holes, each pass is also planned in the headland
-// layout: an edging run round the admissible centres finishes the edge, and the lanes, laid a
-// reach short of it, are joined by U-turns at speed (Executor::UTurn); the faster layout that
-// finishes the pass is kept, pass by pass. See the README for the measured comparison. Without
-// rotation in place (PlanOptions::rotation_in_place false) only the headland layout is planned,
-// with an edging run round each hole of the admissible centres as well, and every turn in place
+// admissible centres are one piece with few holes, each pass is also planned in the headland
+// layout: edging runs round the admissible centres and round each of their holes finish the
+// edges, and the lanes, laid a reach short of them, are joined by U-turns at speed
+// (Executor::UTurn); the faster layout that finishes the pass is kept, pass by pass. See the
+// README for the measured comparison. Without rotation in place (PlanOptions::rotation_in_place
+// false) only the headland layout is planned, whatever the holes, and every turn in place
 // becomes a three-point turn (Executor::ForbidTurnsInPlace).
 #pragma once
 

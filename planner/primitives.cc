@@ -534,7 +534,8 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
     double d = (nx * (end0.x_m - spot.x_m) + ny * (end0.y_m - spot.y_m)) / std::sin(angle);
     double e = 0.0;
     std::vector<Phase> all;
-    for (int i = 0; i < 8; ++i) {
+    bool converged = false;
+    for (int i = 0; i < 8 && !converged; ++i) {
       State s = start;
       all = line(d);
       play(&s, all, false);
@@ -550,12 +551,14 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
       const double offset =
           nx * (s.x_m - spot.x_m) + ny * (s.y_m - spot.y_m) + s.w_mps * surge_tau_s_;
       const double along = cx * (s.x_m - spot.x_m) + cy * (s.y_m - spot.y_m);
-      if (std::fabs(heading_miss) < 1e-5 && std::fabs(offset) < 1e-3 && std::fabs(along) < 1e-3)
-        break;
+      converged =
+          std::fabs(heading_miss) < 1e-5 && std::fabs(offset) < 1e-3 && std::fabs(along) < 1e-3;
+      if (converged) break;
       if (dh_dt1 > 1e-9) t1 = std::max(0.0, t1 - heading_miss / dh_dt1);
       d += offset / std::sin(angle);
       e -= along;
     }
+    if (!converged) continue;
     State checked = start;
     if (!play(&checked, all, true)) continue;
     for (const Phase& p : all) Hold(p.command, p.duration_s, p.primitive, role, pass);

@@ -5,9 +5,11 @@
 // dozen vertices, are skipped too: a plan of such a site takes seconds, and a fuzzer needs
 // thousands of cheap runs. Every small valid site must then plan without an exception (a site
 // that cannot be covered is a plan with issues, not a failure; only an entry where the machine
-// does not fit is refused), and the plan must keep the
+// does not fit, a slab it fits nowhere on, and, without rotation in place (half the inputs),
+// a slab with no headland layout are refused), and the plan must keep the
 // README's promise as `trowel check` judges it: its commands replay to its trajectory, samples
-// are dense enough, and no disc leaves the slab or touches an obstacle. A broken promise aborts.
+// are dense enough, no disc leaves the slab or touches an obstacle, and a plan made without
+// rotation in place has none. A broken promise aborts.
 //
 // Planning is not given a time budget here on purpose: a site that makes it loop or crawl must
 // show up as a libFuzzer timeout (-timeout), not be cut short and pass.
@@ -86,15 +88,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // angles), and halving each run's cost doubles what the fuzzer gets to try.
   trowel::planner::PlanOptions options;
   options.passes = 1;
+  // Half the inputs (by the parity of their length) are planned without rotation in place.
+  options.rotation_in_place = size % 2 == 0;
   trowel::planner::Plan plan;
   try {
     plan = trowel::planner::PlanSite(*site, machine, options);
   } catch (const std::invalid_argument& e) {
-    // The refusals a valid site can still get: an entry where this machine does not fit, or a
-    // slab where it fits nowhere.
+    // The refusals a valid site can still get: an entry where this machine does not fit, a
+    // slab where it fits nowhere, or (without rotation in place) one with no headland layout.
     const std::string why = e.what();
-    Require(why.find("entry") != std::string::npos || why.find("fits nowhere") != std::string::npos,
-            "a valid site is refused only for its entry or for having no room for the machine");
+    Require(why.find("entry") != std::string::npos ||
+                why.find("fits nowhere") != std::string::npos ||
+                (!options.rotation_in_place &&
+                 why.find("rotation in place is not allowed") != std::string::npos),
+            "a valid site is refused only for its entry, for having no room for the machine, or "
+            "for having no headland layout when it may not turn in place");
     return 0;
   }
 
@@ -113,5 +121,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Require(report.replay_ok, "the commands replay to the trajectory");
   Require(report.sampling_ok, "samples at most 0.1 s apart and at every boundary");
   Require(report.contact_ok, "no disc leaves the slab or touches an obstacle");
+  Require(report.turning_ok, "no turn in place in a plan made without them");
   return 0;
 }

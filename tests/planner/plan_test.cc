@@ -138,6 +138,16 @@ TEST(Plan, WithoutRotationInPlaceASlabInTwoPiecesIsRefused) {
   }
 }
 
+// The headland layout with an edging run round a column: on the L-shaped slab (one column) it
+// measured 1.232 times the lower bound, against 1.753 for the standard layout alone.
+TEST(Plan, AnEdgingRunRoundAColumnMakesTheLShapedSlabFaster) {
+  const coverage::Site site = LoadMap("l_shape");
+  const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
+  EXPECT_LE(plan.metrics.duration_s, 1.30 * plan.metrics.lower_bound_duration_s);
+  const CheckReport r = CheckPlan(site, RecordOf(plan));
+  EXPECT_TRUE(r.ok()) << r.first_violation;
+}
+
 TEST(Plan, SegmentsTileTimeAndTheTrajectoryIsTheirReplay) {
   const coverage::Site site = LoadMap("rectangle");
   PlanOptions options;
