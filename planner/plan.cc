@@ -230,6 +230,9 @@ coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Poi
 constexpr double kMopUpPatch_m2 = 0.25;
 constexpr double kMopUpNoise_m2 = 0.02;
 constexpr double kMopUpTargetRatio = 0.997;
+// A pass covering less than this of the reachable region is not finished (`trowel check`'s
+// default judge, CheckOptions::min_coverage_ratio).
+constexpr double kFinishedPass = 0.995;
 
 // Whether a way of driving a pass (its coverage ratio and the time it ends) beats another: one
 // that finishes the pass (kMopUpTargetRatio) beats one that does not; of two that do, the faster;
@@ -821,6 +824,96 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       }
     }
 
+    // Why a pass without turns in place has no headland layout, for its issue.
+    std::string no_headland =
+        "without turns in place it needs the headland layout, and this pass has none (no lanes "
+        "inside the edging run, or a strip that cannot be reached)";
+    // Shuttling along a corridor: where the admissible centres are too narrow for a three-point
+    // turn (at most 1.5 m across its longest edge) and the machine faces along it, the pass
+    // drives two lines 2 cm inside its long sides from end to end, forward one way and backing
+    // the other, and steps sideways (Executor::Sidestep) from one line to the other.
+    auto shuttle = [&]() {
+      if (admissible.size() != 1 || !admissible.front().holes.empty()) return false;
+      const auto& r = admissible.front().outer.points;
+      size_t longest = 0;
+      for (size_t i = 1; i < r.size(); ++i) {
+        auto len = [&](size_t j) {
+          const coverage::Point2 a = r[j], b = r[(j + 1) % r.size()];
+          return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+        };
+        if (len(i) > len(longest)) longest = i;
+      }
+      const coverage::Point2 o = r[longest], b = r[(longest + 1) % r.size()];
+      const double length = std::hypot(b.x_m - o.x_m, b.y_m - o.y_m);
+      if (!(length > 0.0)) return false;
+      const double ux = (b.x_m - o.x_m) / length, uy = (b.y_m - o.y_m) / length;
+      const double nx = -uy, ny = ux;
+      auto s_of = [&](double x, double y) { return (x - o.x_m) * ux + (y - o.y_m) * uy; };
+      auto t_of = [&](double x, double y) { return (x - o.x_m) * nx + (y - o.y_m) * ny; };
+      double t_min = kInf, t_max = -kInf;
+      for (const auto& q : r) {
+        t_min = std::min(t_min, t_of(q.x_m, q.y_m));
+        t_max = std::max(t_max, t_of(q.x_m, q.y_m));
+      }
+      if (!(t_max - t_min <= 1.5) || t_max - t_min < 0.04) return false;
+      const double facing = WrapAngle(ex.state().heading_rad - std::atan2(uy, ux));
+      if (!(std::fabs(facing) < 1e-3 || std::fabs(std::fabs(facing) - dynamics::kPi) < 1e-3))
+        return false;
+      const double dir = std::fabs(facing) < 0.5 * dynamics::kPi ? 1.0 : -1.0;
+      // The stretch of the line at offset t inside the admissible centres, 2 cm in from its ends.
+      auto stretch = [&](double t, double* lo, double* hi) {
+        std::vector<double> cuts;
+        for (size_t i = 0; i < r.size(); ++i) {
+          const coverage::Point2 a = r[i], c = r[(i + 1) % r.size()];
+          const double ta = t_of(a.x_m, a.y_m) - t, tc = t_of(c.x_m, c.y_m) - t;
+          if ((ta > 0) == (tc > 0)) continue;
+          const double f = ta / (ta - tc);
+          cuts.push_back(s_of(a.x_m + f * (c.x_m - a.x_m), a.y_m + f * (c.y_m - a.y_m)));
+        }
+        std::sort(cuts.begin(), cuts.end());
+        *lo = kInf;
+        *hi = -kInf;
+        for (size_t i = 0; i + 1 < cuts.size(); i += 2)
+          if (cuts[i + 1] - cuts[i] > *hi - *lo) {
+            *lo = cuts[i] + 0.02;
+            *hi = cuts[i + 1] - 0.02;
+          }
+        return *hi - *lo > 2.0;
+      };
+      const double t0 = t_of(ex.state().x_m, ex.state().y_m);
+      const double t_first =
+          std::fabs(t_max - 0.02 - t0) < std::fabs(t_min + 0.02 - t0) ? t_max - 0.02 : t_min + 0.02;
+      const double t_second = t_first == t_max - 0.02 ? t_min + 0.02 : t_max - 0.02;
+      double lo1, hi1, lo2, hi2;
+      if (!stretch(t_first, &lo1, &hi1) || !stretch(t_second, &lo2, &hi2)) return false;
+      const double step_room = 1.6;  // a sidestep across the corridor runs about 1.4 m on
+      auto here_s = [&]() { return s_of(ex.state().x_m, ex.state().y_m); };
+      auto here_t = [&]() { return t_of(ex.state().x_m, ex.state().y_m); };
+      // Straight along the line to s (ahead: forward, behind: backing up).
+      auto drive_to = [&](double s_target, SegmentRole role) {
+        const double ahead = dir * (s_target - here_s());
+        if (ahead > 0)
+          ex.Advance(ahead, lane_speed, role, k);
+        else
+          ex.Back(-ahead, role, k);
+      };
+      const double ahead_end1 = dir > 0 ? hi1 : lo1, behind_end1 = dir > 0 ? lo1 : hi1;
+      const double ahead_end2 = dir > 0 ? hi2 : lo2, behind_end2 = dir > 0 ? lo2 : hi2;
+      // Onto the first line, with room ahead for the sidestep.
+      if (dir * (ahead_end1 - here_s()) < step_room)
+        drive_to(ahead_end1 - dir * step_room, SegmentRole::kTransit);
+      if (!ex.Sidestep(dir * (t_first - here_t()), false, inside, SegmentRole::kTransit, k))
+        return false;
+      drive_to(behind_end1, SegmentRole::kLane);
+      drive_to(ahead_end1, SegmentRole::kLane);
+      drive_to(ahead_end1 - dir * step_room, SegmentRole::kTurn);
+      if (!ex.Sidestep(dir * (t_second - here_t()), false, inside, SegmentRole::kTurn, k))
+        return false;
+      drive_to(ahead_end2, SegmentRole::kLane);
+      drive_to(behind_end2, SegmentRole::kLane);
+      return true;
+    };
+
     // The headland layout, where the site has one:
     if (inner) {
       const Executor standard = ex;
@@ -952,28 +1045,43 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           const double headland_ratio = mop_up();
           if (Better(headland_ratio, ex.time_s(), ratio, standard.time_s())) {
             driven = std::move(headland);
+            ratio = headland_ratio;
           } else {
             ex = standard;
           }
         } catch (const NoTurnHere& e) {
           ex = standard;
-          if (!options.rotation_in_place)
-            plan.issues.push_back({k, -1,
-                                   "pass " + std::to_string(k) +
-                                       " is not planned: the headland layout needs a "
-                                       "turn where none fits: " +
-                                       e.what()});
+          no_headland =
+              std::string("the headland layout needs a turn where none fits: ") + e.what();
         }
       } else {
         ex = standard;
-        if (!options.rotation_in_place)
-          plan.issues.push_back(
-              {k, -1,
-               "pass " + std::to_string(k) +
-                   " is not planned: without turns in place it needs the headland "
-                   "layout, and this pass has none (no lanes inside the edging run, or "
-                   "a strip that cannot be reached)"});
       }
+    }
+    // Without turns in place and with no headland pass, a corridor can still be shuttled.
+    if (!options.rotation_in_place && driven.lanes == 0) {
+      start_over(before_pass);
+      if (shuttle()) {
+        driven.lanes = 2;
+        driven.turns = 2;
+        ratio = mop_up();
+      } else {
+        ex = before_pass;
+        plan.issues.push_back({k, -1,
+                               "pass " + std::to_string(k) + " is not planned: " + no_headland +
+                                   "; nor is the slab a corridor to shuttle along"});
+      }
+    }
+    // What a pass without turns in place cannot finish (a corridor's ends, where finishing
+    // needs the machine square to the end), said rather than left for the check to find.
+    if (!options.rotation_in_place && ratio >= 0.0 && ratio < kFinishedPass) {
+      char message[200];
+      std::snprintf(message, sizeof message,
+                    "pass %d finishes %.2f %% of the reachable slab: the rest (a corridor's ends, "
+                    "which need the machine square to them) cannot be reached without turning "
+                    "in place, and is left for the edger",
+                    k, 100.0 * ratio);
+      plan.issues.push_back({k, -1, message});
     }
     // (The executor may have gone back to an earlier candidate's end: pass_coverage is not used
     // again.)

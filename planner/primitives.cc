@@ -43,6 +43,45 @@ State PlayPhases(const dynamics::Machine& m, State s, const std::vector<Phase>& 
   return s;
 }
 
+// A pivot arc from rest: `go` for t1, `stop` (its reverse) until the yaw rate is zero (found to
+// the step by stepping, then by bisection within it), and a straight brake (`forward` or
+// `backward`, full command: the surge lag in closed form) until the surge is. `sign` is that of
+// the yaw rate under `go`. Returns the state at the end and the phases in *phases.
+struct ArcCommands {
+  DiscCommand go, stop, forward, backward;
+  double sign;
+};
+State PivotArc(const dynamics::Machine& m, const State& from, double t1, const ArcCommands& c,
+               double v_max, double surge_tau_s, double step_s, std::vector<Phase>* phases) {
+  phases->clear();
+  phases->push_back({c.go, t1, Primitive::kArc});
+  State s = dynamics::Propagate(m, from, c.go, t1, step_s);
+  double t2 = 0.0;
+  State before_step = s;
+  for (int i = 0; i < 2000 && s.omega_radps * c.sign > 0.0; ++i) {
+    before_step = s;
+    s = dynamics::Propagate(m, s, c.stop, step_s, step_s);
+    t2 += step_s;
+  }
+  if (t2 > 0.0) {
+    double lo = 0.0, hi = step_s;
+    for (int i = 0; i < 30; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      const State q = dynamics::Propagate(m, before_step, c.stop, mid, step_s);
+      (q.omega_radps * c.sign > 0.0 ? lo : hi) = mid;
+    }
+    t2 += hi - step_s;
+    s = dynamics::Propagate(m, before_step, c.stop, hi, step_s);
+    phases->push_back({c.stop, t2, Primitive::kArc});
+  }
+  if (std::fabs(s.u_mps) > 1e-9) {
+    const double brake = surge_tau_s * std::log((std::fabs(s.u_mps) + v_max) / v_max);
+    phases->push_back({s.u_mps > 0 ? c.backward : c.forward, brake, Primitive::kLine});
+    s = dynamics::Propagate(m, s, phases->back().command, brake, step_s);
+  }
+  return s;
+}
+
 }  // namespace
 
 const char* SegmentRoleName(SegmentRole role) {
@@ -464,38 +503,9 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
                                         : (left ? pivot_back_left_ : pivot_back_right_);
     const DiscCommand& stop = forward_arc ? (left ? pivot_back_right_ : pivot_back_left_)
                                           : (left ? pivot_forward_right_ : pivot_forward_left_);
-    // The arc from rest at `from`: the pivot for t1, its reverse until the yaw rate is zero, a
-    // straight brake until the surge is.
+    const ArcCommands commands{go, stop, forward_, backward_, left ? 1.0 : -1.0};
     auto arc = [&](const State& from, double t1, std::vector<Phase>* phases) {
-      phases->clear();
-      phases->push_back({go, t1, Primitive::kArc});
-      State s = dynamics::Propagate(machine_, from, go, t1, step_s_);
-      const double sign = left ? 1.0 : -1.0;
-      double t2 = 0.0;
-      State before_step = s;
-      for (int i = 0; i < 2000 && s.omega_radps * sign > 0.0; ++i) {
-        before_step = s;
-        s = dynamics::Propagate(machine_, s, stop, step_s_, step_s_);
-        t2 += step_s_;
-      }
-      if (t2 > 0.0) {
-        // The zero of the yaw rate within the last step, by bisection.
-        double lo = 0.0, hi = step_s_;
-        for (int i = 0; i < 30; ++i) {
-          const double mid = 0.5 * (lo + hi);
-          const State q = dynamics::Propagate(machine_, before_step, stop, mid, step_s_);
-          (q.omega_radps * sign > 0.0 ? lo : hi) = mid;
-        }
-        t2 += hi - step_s_;
-        s = dynamics::Propagate(machine_, before_step, stop, hi, step_s_);
-        phases->push_back({stop, t2, Primitive::kArc});
-      }
-      if (std::fabs(s.u_mps) > 1e-9) {
-        const double brake = tau * std::log((std::fabs(s.u_mps) + v) / v);
-        phases->push_back({s.u_mps > 0 ? backward_ : forward_, brake, Primitive::kLine});
-        s = dynamics::Propagate(machine_, s, phases->back().command, brake, step_s_);
-      }
-      return s;
+      return PivotArc(machine_, from, t1, commands, v, tau, step_s_, phases);
     };
     // The switch time for the angle: the arc's heading change rises with t1 (secant).
     std::vector<Phase> arc_phases;
@@ -567,6 +577,84 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
   // Neither arc fits whole: two smaller turns keep closer to the spot.
   if (std::fabs(angle) > dynamics::kPi / 6.0) return halves();
   return false;
+}
+
+bool Executor::Sidestep(double offset_m, bool backward,
+                        const std::function<bool(const State&)>& allowed, SegmentRole role,
+                        int pass) {
+  if (!std::isfinite(offset_m)) throw std::invalid_argument("Sidestep: offset_m must be finite");
+  if (std::fabs(offset_m) < 1e-6) return true;
+  const bool left = offset_m > 0.0;
+  // Backing up, the rear swings to the side when the heading turns away from it.
+  const bool first_turns_left = backward ? !left : left;
+  auto commands_for = [&](bool turn_left) {
+    const DiscCommand& go = backward ? (turn_left ? pivot_back_left_ : pivot_back_right_)
+                                     : (turn_left ? pivot_forward_left_ : pivot_forward_right_);
+    const DiscCommand& stop = backward ? (turn_left ? pivot_forward_right_ : pivot_forward_left_)
+                                       : (turn_left ? pivot_back_right_ : pivot_back_left_);
+    return ArcCommands{go, stop, forward_, backward_, turn_left ? 1.0 : -1.0};
+  };
+  const ArcCommands out = commands_for(first_turns_left), back = commands_for(!first_turns_left);
+  const State start = state_;
+  const double h0 = start.heading_rad, nx = -std::sin(h0), ny = std::cos(h0);
+  const double v = v_max_mps_, tau = surge_tau_s_;
+  std::vector<Phase> first, second;
+  // The second arc, for t_out of the first: its switch time brings the heading back (secant).
+  auto pair = [&](double t_out, State* end) {
+    const State mid = PivotArc(machine_, start, t_out, out, v, tau, step_s_, &first);
+    const double turned = std::fabs(WrapAngle(mid.heading_rad - h0));
+    auto back_by = [&](double t) {
+      return std::fabs(
+                 WrapAngle(PivotArc(machine_, mid, t, back, v, tau, step_s_, &second).heading_rad -
+                           mid.heading_rad)) -
+             turned;
+    };
+    double t_a = BangBangSwitchTime(turned, 0.5 * yaw_max_radps_, yaw_tau_s_), t_b = 1.1 * t_a;
+    double f_a = back_by(t_a), f_b = back_by(t_b);
+    for (int i = 0; i < 20 && std::fabs(f_b) > 1e-7; ++i) {
+      if (!(std::fabs(f_b - f_a) > 1e-15)) break;
+      const double t_c = std::max(0.2 * t_b, t_b - f_b * (t_b - t_a) / (f_b - f_a));
+      t_a = t_b;
+      f_a = f_b;
+      t_b = t_c;
+      f_b = back_by(t_b);
+    }
+    *end = PivotArc(machine_, mid, t_b, back, v, tau, step_s_, &second);
+    return std::fabs(WrapAngle(end->heading_rad - h0)) < 1e-5;
+  };
+  auto moved = [&](const State& end) {
+    return nx * (end.x_m - start.x_m) + ny * (end.y_m - start.y_m) + end.w_mps * tau;
+  };
+  // The first arc's angle for the offset, were both arcs of radius 0.55 m (slip widens L).
+  const double cos_angle = 1.0 - std::fabs(offset_m) / (2.0 * 0.55);
+  if (!(cos_angle > -0.5)) return false;  // more than two 120° arcs: not a sidestep
+  double t_a = BangBangSwitchTime(std::acos(cos_angle), 0.5 * yaw_max_radps_, yaw_tau_s_);
+  double t_b = 1.1 * t_a;
+  State end;
+  if (!pair(t_a, &end)) return false;
+  double f_a = moved(end) - offset_m;
+  if (!pair(t_b, &end)) return false;
+  double f_b = moved(end) - offset_m;
+  for (int i = 0; i < 20 && std::fabs(f_b) > 1e-3; ++i) {
+    if (!(std::fabs(f_b - f_a) > 1e-12)) return false;
+    const double t_c = std::max(0.2 * t_b, t_b - f_b * (t_b - t_a) / (f_b - f_a));
+    t_a = t_b;
+    f_a = f_b;
+    t_b = t_c;
+    if (t_b > 10.0 || !pair(t_b, &end)) return false;
+    f_b = moved(end) - offset_m;
+  }
+  if (!(std::fabs(f_b) <= 1e-3)) return false;
+  std::vector<Phase> all = first;
+  all.insert(all.end(), second.begin(), second.end());
+  State s = start;
+  for (const Phase& p : all)
+    for (double t = 0.0; t < p.duration_s - 1e-12; t += step_s_) {
+      s = dynamics::Propagate(machine_, s, p.command, std::min(step_s_, p.duration_s - t), step_s_);
+      if (!allowed(s)) return false;
+    }
+  for (const Phase& p : all) Hold(p.command, p.duration_s, p.primitive, role, pass);
+  return true;
 }
 
 double Executor::UTurnBrakeDistance(double speed_mps) const {

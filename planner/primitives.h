@@ -131,6 +131,16 @@ class Executor {
              const std::function<bool(const dynamics::State&)>& allowed, SegmentRole role,
              int pass);
 
+  // Moves sideways from rest by offset_m (left positive) to the same heading, at rest again: a
+  // pivot arc towards the side, then one back, driven backward or forward. The first arc's
+  // switch time is found on the simulator for the offset (the lateral slip left at the end
+  // included: it dies out under the next straight move), the second's for the heading. Every
+  // state must satisfy `allowed`. Commits the arcs and returns true, or lays nothing and returns
+  // false. Needs no turn in place, whether those are forbidden or not.
+  bool Sidestep(double offset_m, bool backward,
+                const std::function<bool(const dynamics::State&)>& allowed, SegmentRole role,
+                int pass);
+
   // How far the U-turn's braking phase carries a machine cruising at speed_mps.
   double UTurnBrakeDistance(double speed_mps) const;
 

@@ -97,18 +97,29 @@ TEST(Plan, WithoutRotationInPlaceNoCommandTurnsOnTheSpotAndTheCheckPasses) {
 }
 
 // Without rotation in place, a corridor too narrow for a three-point turn (the narrow strip's
-// admissible centres are 0.8 m wide) is a result that says which pass and why, not a crash.
-TEST(Plan, WithoutRotationInPlaceAPassWithNoRoomToTurnIsReported) {
+// admissible centres are 0.8 m wide) is shuttled: two lines along its sides, forward one way,
+// backing the other, with a sidestep between them. Its ends need the machine square to them,
+// so each pass finishes about 96 % (measured 96.17 and 96.18 %), and the plan says so.
+TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
   const coverage::Site site = LoadMap("narrow_strip");
   PlanOptions options;
   options.rotation_in_place = false;
   const Plan plan = PlanSite(site, dynamics::Machine{}, options);
   ASSERT_EQ(plan.issues.size(), 2u);
-  EXPECT_NE(plan.issues[0].message.find("pass 0 is not planned"), std::string::npos)
-      << plan.issues[0].message;
-  EXPECT_NE(plan.issues[0].message.find("no three-point turn"), std::string::npos)
-      << plan.issues[0].message;
-  EXPECT_EQ(plan.issues[1].pass, 1);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(plan.issues[k].pass, k);
+    EXPECT_NE(plan.issues[k].message.find("cannot be reached without turning in place"),
+              std::string::npos)
+        << plan.issues[k].message;
+  }
+  const CheckReport r = CheckPlan(site, RecordOf(plan));
+  EXPECT_TRUE(r.replay_ok);
+  EXPECT_TRUE(r.contact_ok) << r.first_violation;
+  EXPECT_TRUE(r.turning_ok);
+  for (double ratio : r.pass_coverage_ratio) {
+    EXPECT_GT(ratio, 0.95);
+    EXPECT_LT(ratio, 0.995);  // what the issues say
+  }
 }
 
 // Without rotation in place the machine cannot cross into a part of the slab joined to the rest

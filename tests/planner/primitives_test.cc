@@ -205,6 +205,37 @@ TEST(Executor, WithoutTurnsInPlaceAUTurnPivotsOntoTheNextLane) {
     EXPECT_GE(std::fabs(dynamics::SteadyStateOf(m, s.command).radius_m), L * (1.0 - 1e-6));
 }
 
+// A sidestep moves the machine onto a parallel line without turning in place: two pivot arcs,
+// the heading the same again, and the centre on the new line once the slip has died out.
+TEST(Executor, ASidestepEndsOnAParallelLine) {
+  const dynamics::Machine m;
+  const double v = dynamics::MaxSpeed(m), L = m.disc_half_spacing_m;
+  for (const double offset : {0.76, -0.76, 0.3}) {
+    Executor ex(m, dynamics::State{});
+    double lowest = 0.0, highest = 0.0;
+    ASSERT_TRUE(ex.Sidestep(
+        offset, false,
+        [&](const dynamics::State& s) {
+          lowest = std::min(lowest, s.y_m);
+          highest = std::max(highest, s.y_m);
+          return true;
+        },
+        SegmentRole::kTurn, 0));
+    EXPECT_NEAR(WrapAngle(ex.state().heading_rad), 0.0, 1e-5);
+    EXPECT_LE(highest, std::max(0.0, offset) + 1e-3);  // never past the new line
+    EXPECT_GE(lowest, std::min(0.0, offset) - 1e-3);
+    ex.Advance(5.0, v, SegmentRole::kLane, 0);
+    EXPECT_NEAR(ex.state().y_m, offset, 2e-3) << offset;
+    for (const PlanSegment& s : ex.segments())
+      EXPECT_GE(std::fabs(dynamics::SteadyStateOf(m, s.command).radius_m), L * (1.0 - 1e-6));
+  }
+  // Refused where the machine may not go: nothing laid.
+  Executor ex(m, dynamics::State{});
+  EXPECT_FALSE(ex.Sidestep(
+      0.76, false, [](const dynamics::State& s) { return s.x_m < 0.5; }, SegmentRole::kTurn, 0));
+  EXPECT_TRUE(ex.segments().empty());
+}
+
 TEST(Executor, CruisesCoverTheirDistanceFromAnySpeed) {
   const dynamics::Machine m;
   const double v = dynamics::MaxSpeed(m);
