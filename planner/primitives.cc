@@ -43,6 +43,39 @@ State PlayPhases(const dynamics::Machine& m, State s, const std::vector<Phase>& 
   return s;
 }
 
+// Secant iteration for f(t) = 0 from t_a and t_b, each step kept above a fifth of the last t, for
+// at most 20 steps or until |f| ≤ tol; f returns NaN where it cannot be evaluated, which ends the
+// iteration. Returns the last t, with f there in *f_t and the secant slope to the one before in
+// *slope (0 if none): f was last evaluated at the returned t.
+double Secant(const std::function<double(double)>& f, double t_a, double t_b, double tol,
+              double* f_t, double* slope) {
+  double f_a = f(t_a), f_b = std::isfinite(f_a) ? f(t_b) : f_a;
+  *slope = 0.0;
+  for (int i = 0; i < 20 && std::isfinite(f_b) && std::fabs(f_b) > tol; ++i) {
+    if (!(std::fabs(f_b - f_a) > 1e-15)) break;
+    const double t_c = std::max(0.2 * t_b, t_b - f_b * (t_b - t_a) / (f_b - f_a));
+    t_a = t_b;
+    f_a = f_b;
+    t_b = t_c;
+    f_b = f(t_b);
+  }
+  if (std::fabs(t_b - t_a) > 1e-12 && std::isfinite(f_a) && std::isfinite(f_b))
+    *slope = (f_b - f_a) / (t_b - t_a);
+  *f_t = f_b;
+  return t_b;
+}
+
+// Plays phases from s at the simulator's step, and says whether every state is allowed.
+bool StaysAllowed(const dynamics::Machine& m, State s, const std::vector<Phase>& phases,
+                  double step_s, const std::function<bool(const State&)>& allowed) {
+  for (const Phase& p : phases)
+    for (double t = 0.0; t < p.duration_s - 1e-12; t += step_s) {
+      s = dynamics::Propagate(m, s, p.command, std::min(step_s, p.duration_s - t), step_s);
+      if (!allowed(s)) return false;
+    }
+  return true;
+}
+
 // A pivot arc from rest: `go` for t1, `stop` (its reverse) until the yaw rate is zero (found to
 // the step by stepping, then by bisection within it), and a straight brake (`forward` or
 // `backward`, full command: the surge lag in closed form) until the surge is. `sign` is that of
@@ -483,21 +516,6 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
     return std::vector<Phase>{{go, t1, Primitive::kLine},
                               {stop, BangBangBrakeTime(t1, tau), Primitive::kLine}};
   };
-  // Plays phases from s, checking every step against allowed_ when `check`; false if refused.
-  auto play = [&](State* s, const std::vector<Phase>& phases, bool check) {
-    for (const Phase& p : phases) {
-      if (!check) {
-        *s = dynamics::Propagate(machine_, *s, p.command, p.duration_s, step_s_);
-        continue;
-      }
-      for (double t = 0.0; t < p.duration_s - 1e-12; t += step_s_) {
-        *s = dynamics::Propagate(machine_, *s, p.command, std::min(step_s_, p.duration_s - t),
-                                 step_s_);
-        if (!allowed_(*s)) return false;
-      }
-    }
-    return true;
-  };
   for (const bool forward_arc : {true, false}) {
     const DiscCommand& go = forward_arc ? (left ? pivot_forward_left_ : pivot_forward_right_)
                                         : (left ? pivot_back_left_ : pivot_back_right_);
@@ -512,20 +530,11 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
     auto turned = [&](double t1) {
       return (arc(start, t1, &arc_phases).heading_rad - start.heading_rad) * (left ? 1.0 : -1.0);
     };
-    double t_a = BangBangSwitchTime(std::fabs(angle), 0.5 * yaw_max_radps_, yaw_tau_s_);
-    double t_b = 1.2 * t_a;
-    double f_a = turned(t_a) - std::fabs(angle), f_b = turned(t_b) - std::fabs(angle);
-    for (int i = 0; i < 20 && std::fabs(f_b) > 1e-7; ++i) {
-      if (!(std::fabs(f_b - f_a) > 1e-15)) break;
-      const double t_c = std::max(0.2 * t_b, t_b - f_b * (t_b - t_a) / (f_b - f_a));
-      t_a = t_b;
-      f_a = f_b;
-      t_b = t_c;
-      f_b = turned(t_b) - std::fabs(angle);
-    }
-    if (!(std::fabs(f_b) < 1e-5)) continue;
-    double t1 = t_b;
-    const double dh_dt1 = std::fabs(t_b - t_a) > 1e-12 ? (f_b - f_a) / (t_b - t_a) : 0.0;
+    const double t_guess = BangBangSwitchTime(std::fabs(angle), 0.5 * yaw_max_radps_, yaw_tau_s_);
+    double miss = 0.0, dh_dt1 = 0.0;
+    double t1 = Secant([&](double t) { return turned(t) - std::fabs(angle); }, t_guess,
+                       1.2 * t_guess, 1e-7, &miss, &dh_dt1);
+    if (!(std::fabs(miss) < 1e-5)) continue;
     // The straight move first puts the arc where it ends on the line through the spot with the
     // target heading: moving the start by d along the heading moves the arc's end by as much,
     // so its offset from that line changes by −d·sin(angle). The last straight move, by e, comes
@@ -535,8 +544,7 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
     if (std::fabs(angle) < kArcAlone_rad) {
       // Too small a turn to aim with straight moves (they would grow as 1/sin(angle)): the arc
       // alone, which moves the centre by millimetres.
-      State checked = start;
-      if (!play(&checked, arc_phases, true)) continue;
+      if (!StaysAllowed(machine_, start, arc_phases, step_s_, allowed_)) continue;
       for (const Phase& p : arc_phases) Hold(p.command, p.duration_s, p.primitive, role, pass);
       return true;
     }
@@ -546,15 +554,14 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
     std::vector<Phase> all;
     bool converged = false;
     for (int i = 0; i < 8 && !converged; ++i) {
-      State s = start;
       all = line(d);
-      play(&s, all, false);
+      State s = PlayPhases(machine_, start, all, step_s_);
       s = arc(s, t1, &arc_phases);
       all.insert(all.end(), arc_phases.begin(), arc_phases.end());
       if (i == 0) e = -(cx * (s.x_m - spot.x_m) + cy * (s.y_m - spot.y_m));
       const std::vector<Phase> last = line(e);
       all.insert(all.end(), last.begin(), last.end());
-      play(&s, last, false);
+      s = PlayPhases(machine_, s, last, step_s_);
       const double heading_miss = WrapAngle(s.heading_rad - target) * (left ? 1.0 : -1.0);
       // The lateral slip still left dies out under the next straight move, as the surge lag
       // does (m/(D1 + D2)), carrying the centre w·τ_u further sideways.
@@ -568,9 +575,7 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
       d += offset / std::sin(angle);
       e -= along;
     }
-    if (!converged) continue;
-    State checked = start;
-    if (!play(&checked, all, true)) continue;
+    if (!converged || !StaysAllowed(machine_, start, all, step_s_, allowed_)) continue;
     for (const Phase& p : all) Hold(p.command, p.duration_s, p.primitive, role, pass);
     return true;
   }
@@ -609,17 +614,10 @@ bool Executor::Sidestep(double offset_m, bool backward,
                            mid.heading_rad)) -
              turned;
     };
-    double t_a = BangBangSwitchTime(turned, 0.5 * yaw_max_radps_, yaw_tau_s_), t_b = 1.1 * t_a;
-    double f_a = back_by(t_a), f_b = back_by(t_b);
-    for (int i = 0; i < 20 && std::fabs(f_b) > 1e-7; ++i) {
-      if (!(std::fabs(f_b - f_a) > 1e-15)) break;
-      const double t_c = std::max(0.2 * t_b, t_b - f_b * (t_b - t_a) / (f_b - f_a));
-      t_a = t_b;
-      f_a = f_b;
-      t_b = t_c;
-      f_b = back_by(t_b);
-    }
-    *end = PivotArc(machine_, mid, t_b, back, v, tau, step_s_, &second);
+    const double t_guess = BangBangSwitchTime(turned, 0.5 * yaw_max_radps_, yaw_tau_s_);
+    double miss = 0.0, slope = 0.0;
+    const double t_back = Secant(back_by, t_guess, 1.1 * t_guess, 1e-7, &miss, &slope);
+    *end = PivotArc(machine_, mid, t_back, back, v, tau, step_s_, &second);
     return std::fabs(WrapAngle(end->heading_rad - h0)) < 1e-5;
   };
   auto moved = [&](const State& end) {
@@ -628,31 +626,18 @@ bool Executor::Sidestep(double offset_m, bool backward,
   // The first arc's angle for the offset, were both arcs of radius 0.55 m (slip widens L).
   const double cos_angle = 1.0 - std::fabs(offset_m) / (2.0 * 0.55);
   if (!(cos_angle > -0.5)) return false;  // more than two 120° arcs: not a sidestep
-  double t_a = BangBangSwitchTime(std::acos(cos_angle), 0.5 * yaw_max_radps_, yaw_tau_s_);
-  double t_b = 1.1 * t_a;
-  State end;
-  if (!pair(t_a, &end)) return false;
-  double f_a = moved(end) - offset_m;
-  if (!pair(t_b, &end)) return false;
-  double f_b = moved(end) - offset_m;
-  for (int i = 0; i < 20 && std::fabs(f_b) > 1e-3; ++i) {
-    if (!(std::fabs(f_b - f_a) > 1e-12)) return false;
-    const double t_c = std::max(0.2 * t_b, t_b - f_b * (t_b - t_a) / (f_b - f_a));
-    t_a = t_b;
-    f_a = f_b;
-    t_b = t_c;
-    if (t_b > 10.0 || !pair(t_b, &end)) return false;
-    f_b = moved(end) - offset_m;
-  }
-  if (!(std::fabs(f_b) <= 1e-3)) return false;
+  const double t_guess = BangBangSwitchTime(std::acos(cos_angle), 0.5 * yaw_max_radps_, yaw_tau_s_);
+  auto miss_by = [&](double t_out) {
+    State end;
+    if (t_out > 10.0 || !pair(t_out, &end)) return std::nan("");
+    return moved(end) - offset_m;
+  };
+  double miss = 0.0, slope = 0.0;
+  Secant(miss_by, t_guess, 1.1 * t_guess, 1e-3, &miss, &slope);
+  if (!(std::fabs(miss) <= 1e-3)) return false;
   std::vector<Phase> all = first;
   all.insert(all.end(), second.begin(), second.end());
-  State s = start;
-  for (const Phase& p : all)
-    for (double t = 0.0; t < p.duration_s - 1e-12; t += step_s_) {
-      s = dynamics::Propagate(machine_, s, p.command, std::min(step_s_, p.duration_s - t), step_s_);
-      if (!allowed(s)) return false;
-    }
+  if (!StaysAllowed(machine_, start, all, step_s_, allowed)) return false;
   for (const Phase& p : all) Hold(p.command, p.duration_s, p.primitive, role, pass);
   return true;
 }
