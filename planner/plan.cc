@@ -256,15 +256,14 @@ std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footp
   return where + message;
 }
 
-// Why a slab has no headland layout, for the refusal of a plan without turns in place.
-std::string NoHeadlandReason(const coverage::Site& site, const coverage::Region& admissible) {
-  std::string why = coverage::DescribeFeature(site.pour_feature_index, site.pour_name, "pour") +
-                    ": rotation in place is not allowed, and then only the headland layout is "
-                    "planned, which needs the machine's admissible centres to be one piece";
-  if (admissible.size() > 1)
-    return why + "; on this slab they are " + std::to_string(admissible.size()) +
-           " pieces, apart where the slab is narrower than the machine";
-  return why + ", with lanes inside its edging runs; on this slab they could not be laid";
+// The refusal of a plan without turns in place for a slab whose admissible centres are several
+// pieces: a machine that may not turn in place has no layout for them.
+std::string SeveralPiecesRefusal(const coverage::Site& site, const coverage::Region& admissible) {
+  return coverage::DescribeFeature(site.pour_feature_index, site.pour_name, "pour") +
+         ": rotation in place is not allowed, and then only the headland layout is planned, "
+         "which needs the machine's admissible centres to be one piece; on this slab they are " +
+         std::to_string(admissible.size()) +
+         " pieces, apart where the slab is narrower than the machine";
 }
 
 }  // namespace
@@ -383,8 +382,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // virtual slab's blockouts: each gets an edging run of its own, and the lanes stop a reach
     // short of it. The obstacles stay, harmlessly (they lie inside those holes).
     coverage::Site headland_site = site;
-    headland_site.pour = {admissible.front().outer, {}};
-    if (!admissible.front().holes.empty()) headland_site.pour = admissible.front();
+    headland_site.pour = admissible.front();
     coverage::CoverageOptions ico = co;
     ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
     try {
@@ -397,8 +395,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
   }
 
-  if (!options.rotation_in_place && !inner)
-    throw std::invalid_argument(NoHeadlandReason(site, admissible));
+  if (!options.rotation_in_place && admissible.size() > 1)
+    throw std::invalid_argument(SeveralPiecesRefusal(site, admissible));
 
   report(0.15, "routes");
   RouteOptions ro;
@@ -778,6 +776,16 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     const Executor before_pass = ex;
     Drive driven;
     double ratio = -1.0;  // nothing driven yet
+    // The way of driving the pass just driven (ending where the executor is now), kept if it is
+    // Better than the one kept so far, which ended at `other`; else back to that.
+    auto keep_better = [&](Drive&& candidate, double candidate_ratio, const Executor& other) {
+      if (Better(candidate_ratio, ex.time_s(), ratio, other.time_s())) {
+        driven = std::move(candidate);
+        ratio = candidate_ratio;
+      } else {
+        ex = other;
+      }
+    };
     // Without turns in place only the headland layout is planned: the standard layout's lanes end
     // on the boundary of the admissible centres, with no room for a three-point turn.
     if (options.rotation_in_place) {
@@ -815,12 +823,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         start_over(before_pass);
         Drive again = drive(with_spins, strips, false);
         const double again_ratio = mop_up();
-        if (Better(again_ratio, ex.time_s(), ratio, after_mop_up.time_s())) {
-          driven = std::move(again);
-          ratio = again_ratio;
-        } else {
-          ex = after_mop_up;
-        }
+        keep_better(std::move(again), again_ratio, after_mop_up);
       }
     }
 
@@ -902,13 +905,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       // Onto the first line, with room ahead for the sidestep.
       if (dir * (ahead_end1 - here_s()) < step_room)
         drive_to(ahead_end1 - dir * step_room, SegmentRole::kTransit);
-      if (!ex.Sidestep(dir * (t_first - here_t()), false, inside, SegmentRole::kTransit, k))
-        return false;
+      if (!ex.Sidestep(dir * (t_first - here_t()), inside, SegmentRole::kTransit, k)) return false;
       drive_to(behind_end1, SegmentRole::kLane);
       drive_to(ahead_end1, SegmentRole::kLane);
       drive_to(ahead_end1 - dir * step_room, SegmentRole::kTurn);
-      if (!ex.Sidestep(dir * (t_second - here_t()), false, inside, SegmentRole::kTurn, k))
-        return false;
+      if (!ex.Sidestep(dir * (t_second - here_t()), inside, SegmentRole::kTurn, k)) return false;
       drive_to(ahead_end2, SegmentRole::kLane);
       drive_to(behind_end2, SegmentRole::kLane);
       return true;
@@ -1043,12 +1044,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),
                                  inner_strips, true);
           const double headland_ratio = mop_up();
-          if (Better(headland_ratio, ex.time_s(), ratio, standard.time_s())) {
-            driven = std::move(headland);
-            ratio = headland_ratio;
-          } else {
-            ex = standard;
-          }
+          keep_better(std::move(headland), headland_ratio, standard);
         } catch (const NoTurnHere& e) {
           ex = standard;
           no_headland =

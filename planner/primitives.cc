@@ -502,7 +502,6 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
     Rollback(before);
     return false;
   };
-  if (std::fabs(angle) > 2.0 * dynamics::kPi / 3.0 + 1e-9) return halves();
   const State start = state_;
   const double target = start.heading_rad + angle;
   const bool left = angle > 0;
@@ -584,22 +583,17 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
   return false;
 }
 
-bool Executor::Sidestep(double offset_m, bool backward,
-                        const std::function<bool(const State&)>& allowed, SegmentRole role,
-                        int pass) {
+bool Executor::Sidestep(double offset_m, const std::function<bool(const State&)>& allowed,
+                        SegmentRole role, int pass) {
   if (!std::isfinite(offset_m)) throw std::invalid_argument("Sidestep: offset_m must be finite");
   if (std::fabs(offset_m) < 1e-6) return true;
   const bool left = offset_m > 0.0;
-  // Backing up, the rear swings to the side when the heading turns away from it.
-  const bool first_turns_left = backward ? !left : left;
   auto commands_for = [&](bool turn_left) {
-    const DiscCommand& go = backward ? (turn_left ? pivot_back_left_ : pivot_back_right_)
-                                     : (turn_left ? pivot_forward_left_ : pivot_forward_right_);
-    const DiscCommand& stop = backward ? (turn_left ? pivot_forward_right_ : pivot_forward_left_)
-                                       : (turn_left ? pivot_back_right_ : pivot_back_left_);
-    return ArcCommands{go, stop, forward_, backward_, turn_left ? 1.0 : -1.0};
+    return turn_left
+               ? ArcCommands{pivot_forward_left_, pivot_back_right_, forward_, backward_, 1.0}
+               : ArcCommands{pivot_forward_right_, pivot_back_left_, forward_, backward_, -1.0};
   };
-  const ArcCommands out = commands_for(first_turns_left), back = commands_for(!first_turns_left);
+  const ArcCommands out = commands_for(left), back = commands_for(!left);
   const State start = state_;
   const double h0 = start.heading_rad, nx = -std::sin(h0), ny = std::cos(h0);
   const double v = v_max_mps_, tau = surge_tau_s_;

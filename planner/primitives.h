@@ -132,14 +132,14 @@ class Executor {
              int pass);
 
   // Moves sideways from rest by offset_m (left positive) to the same heading, at rest again: a
-  // pivot arc towards the side, then one back, driven backward or forward. The first arc's
+  // forward pivot arc towards the side, then one back (backing up, the pivots measured wider
+  // than the corridors this is for, and the search for them failed at 0.76 m). The first arc's
   // switch time is found on the simulator for the offset (the lateral slip left at the end
   // included: it dies out under the next straight move), the second's for the heading. Every
   // state must satisfy `allowed`. Commits the arcs and returns true, or lays nothing and returns
   // false. Needs no turn in place, whether those are forbidden or not.
-  bool Sidestep(double offset_m, bool backward,
-                const std::function<bool(const dynamics::State&)>& allowed, SegmentRole role,
-                int pass);
+  bool Sidestep(double offset_m, const std::function<bool(const dynamics::State&)>& allowed,
+                SegmentRole role, int pass);
 
   // How far the U-turn's braking phase carries a machine cruising at speed_mps.
   double UTurnBrakeDistance(double speed_mps) const;
@@ -169,7 +169,8 @@ class Executor {
   // Holds a command for duration_s from the current state and records it.
   void Hold(const dynamics::DiscCommand& command, double duration_s, dynamics::Primitive primitive,
             SegmentRole role, int pass);
-  // The three-point turn of ForbidTurnsInPlace (|angle_rad| ≤ 120°, or split in two), back to
+  // The three-point turn of ForbidTurnsInPlace (|angle_rad| ≤ 120°: RotateBy splits larger
+  // turns; where neither arc fits, it is tried in two halves), back to
   // the line through `spot` (where the turn began: a turn in parts keeps to the first part's
   // spot). Returns false, laying nothing, when no version of it stays allowed.
   bool ThreePointTurn(double angle_rad, Point spot, SegmentRole role, int pass);

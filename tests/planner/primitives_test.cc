@@ -214,7 +214,7 @@ TEST(Executor, ASidestepEndsOnAParallelLine) {
     Executor ex(m, dynamics::State{});
     double lowest = 0.0, highest = 0.0;
     ASSERT_TRUE(ex.Sidestep(
-        offset, false,
+        offset,
         [&](const dynamics::State& s) {
           lowest = std::min(lowest, s.y_m);
           highest = std::max(highest, s.y_m);
@@ -232,7 +232,7 @@ TEST(Executor, ASidestepEndsOnAParallelLine) {
   // Refused where the machine may not go: nothing laid.
   Executor ex(m, dynamics::State{});
   EXPECT_FALSE(ex.Sidestep(
-      0.76, false, [](const dynamics::State& s) { return s.x_m < 0.5; }, SegmentRole::kTurn, 0));
+      0.76, [](const dynamics::State& s) { return s.x_m < 0.5; }, SegmentRole::kTurn, 0));
   EXPECT_TRUE(ex.segments().empty());
 }
 
