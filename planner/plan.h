@@ -50,8 +50,9 @@ struct PlanOptions {
   // may not, every command's steady turn radius is at least L (the tightest pivots about the
   // inner disc): turns are three-point turns and U-turns (Executor::ForbidTurnsInPlace), and
   // only the headland layout is planned, so the slab's admissible centres must be one piece
-  // (holes are fine: each gets an edging run). A pass with no room for the turns it needs is
-  // not planned, and says so in `issues`.
+  // (holes are fine: each gets an edging run; a slab in pieces is refused). A pass with no room
+  // for the turns it needs is shuttled where the admissible centres are a corridor, and is
+  // otherwise not planned; `issues` says so, and names any pass left short of 99.5 %.
   bool rotation_in_place = true;
   unsigned long long seed = 1;   // for any randomised step (OMPL); same seed, same plan
   double step_s = 0.01;          // simulator step

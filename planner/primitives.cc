@@ -225,6 +225,7 @@ void Executor::RotateBy(double angle, SegmentRole role, int pass) {
     // A full turn (and more) in parts of at most 120°, each a three-point turn (or two), all
     // about the spot the machine is on now.
     const Point spot{state_.x_m, state_.y_m};
+    const Mark before = mark();
     const int parts =
         static_cast<int>(std::ceil(std::fabs(angle) / (2.0 * dynamics::kPi / 3.0) - 1e-9));
     for (int i = 0; i < parts; ++i) {
@@ -234,6 +235,7 @@ void Executor::RotateBy(double angle, SegmentRole role, int pass) {
                       "no three-point turn by %.1f° fits at (%.2f, %.2f) heading %.1f°",
                       angle / parts * 180.0 / dynamics::kPi, state_.x_m, state_.y_m,
                       state_.heading_rad * 180.0 / dynamics::kPi);
+        Rollback(before);  // nothing of the turn is left laid
         throw NoTurnHere(where);
       }
     }

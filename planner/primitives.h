@@ -97,8 +97,8 @@ class Executor {
   // back to the spot (turns of more than 120° are two such turns). The straight move's length
   // and the arc's switch time are found on the simulator so that the heading is the target's
   // and the spot is on the last straight move's line. Each of the two arcs (forward, backward)
-  // is tried, every simulated state must satisfy `allowed`, and NoTurnHere is thrown when
-  // neither does. UTurn pivots instead of yawing.
+  // is tried, every simulated state must satisfy `allowed`, and NoTurnHere is thrown, with
+  // nothing of the turn laid, when neither does. UTurn pivots instead of yawing.
   void ForbidTurnsInPlace(std::function<bool(const dynamics::State&)> allowed);
   bool turns_in_place() const { return !allowed_; }
 
