@@ -230,9 +230,6 @@ coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Poi
 constexpr double kMopUpPatch_m2 = 0.25;
 constexpr double kMopUpNoise_m2 = 0.02;
 constexpr double kMopUpTargetRatio = 0.997;
-// A pass covering less than this of the reachable region is not finished (`trowel check`'s
-// default judge, CheckOptions::min_coverage_ratio).
-constexpr double kFinishedPass = 0.995;
 
 // Whether a way of driving a pass (its coverage ratio and the time it ends) beats another: one
 // that finishes the pass (kMopUpTargetRatio) beats one that does not; of two that do, the faster;
@@ -254,6 +251,74 @@ std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footp
                 "over the obstacle",
                 site.entry->x_m, site.entry->y_m, footprint.reach_m());
   return where + message;
+}
+
+// A corridor for shuttling (see `shuttle` in PlanSite): admissible centres of one piece without
+// holes, at most 1.5 m across their longest edge (whose start is `o` and direction (ux, uy)),
+// with a line 2 cm inside each long side: sides[0] lowest offset t along the left normal,
+// sides[1] highest, each with the stretch [lo, hi] along the edge that lies inside the
+// admissible centres, 2 cm in from its ends, and at least 2 m long.
+struct Corridor {
+  coverage::Point2 o;
+  double ux = 1.0, uy = 0.0;
+  struct Side {
+    double t = 0.0, lo = 0.0, hi = 0.0;
+  };
+  Side sides[2];
+};
+std::optional<Corridor> CorridorOf(const coverage::Region& admissible) {
+  if (admissible.size() != 1 || !admissible.front().holes.empty()) return std::nullopt;
+  const auto& r = admissible.front().outer.points;
+  auto length_of = [&](size_t j) {
+    const coverage::Point2 a = r[j], b = r[(j + 1) % r.size()];
+    return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+  };
+  size_t longest = 0;
+  for (size_t i = 1; i < r.size(); ++i)
+    if (length_of(i) > length_of(longest)) longest = i;
+  const double length = length_of(longest);
+  if (!(length > 0.0)) return std::nullopt;
+  Corridor c;
+  c.o = r[longest];
+  const coverage::Point2 b = r[(longest + 1) % r.size()];
+  c.ux = (b.x_m - c.o.x_m) / length;
+  c.uy = (b.y_m - c.o.y_m) / length;
+  auto s_of = [&](coverage::Point2 p) {
+    return (p.x_m - c.o.x_m) * c.ux + (p.y_m - c.o.y_m) * c.uy;
+  };
+  auto t_of = [&](coverage::Point2 p) {
+    return (p.x_m - c.o.x_m) * -c.uy + (p.y_m - c.o.y_m) * c.ux;
+  };
+  double t_min = kInf, t_max = -kInf;
+  for (const auto& q : r) {
+    t_min = std::min(t_min, t_of(q));
+    t_max = std::max(t_max, t_of(q));
+  }
+  if (!(t_max - t_min <= 1.5) || t_max - t_min < 0.04) return std::nullopt;
+  // The stretch of the line at offset t inside the ring: the longest run between crossings.
+  auto stretch = [&](double t, Corridor::Side* side) {
+    std::vector<double> cuts;
+    for (size_t i = 0; i < r.size(); ++i) {
+      const coverage::Point2 a = r[i], e = r[(i + 1) % r.size()];
+      const double ta = t_of(a) - t, te = t_of(e) - t;
+      if ((ta > 0) == (te > 0)) continue;
+      const double f = ta / (ta - te);
+      cuts.push_back(s_of({a.x_m + f * (e.x_m - a.x_m), a.y_m + f * (e.y_m - a.y_m)}));
+    }
+    std::sort(cuts.begin(), cuts.end());
+    side->t = t;
+    side->lo = kInf;
+    side->hi = -kInf;
+    for (size_t i = 0; i + 1 < cuts.size(); i += 2)
+      if (cuts[i + 1] - cuts[i] > side->hi - side->lo) {
+        side->lo = cuts[i] + 0.02;
+        side->hi = cuts[i + 1] - 0.02;
+      }
+    return side->hi - side->lo > 2.0;
+  };
+  if (!stretch(t_min + 0.02, &c.sides[0]) || !stretch(t_max - 0.02, &c.sides[1]))
+    return std::nullopt;
+  return c;
 }
 
 // The refusal of a plan without turns in place for a slab whose admissible centres are several
@@ -836,59 +901,22 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // drives two lines 2 cm inside its long sides from end to end, forward one way and backing
     // the other, and steps sideways (Executor::Sidestep) from one line to the other.
     auto shuttle = [&]() {
-      if (admissible.size() != 1 || !admissible.front().holes.empty()) return false;
-      const auto& r = admissible.front().outer.points;
-      size_t longest = 0;
-      for (size_t i = 1; i < r.size(); ++i) {
-        auto len = [&](size_t j) {
-          const coverage::Point2 a = r[j], b = r[(j + 1) % r.size()];
-          return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
-        };
-        if (len(i) > len(longest)) longest = i;
-      }
-      const coverage::Point2 o = r[longest], b = r[(longest + 1) % r.size()];
-      const double length = std::hypot(b.x_m - o.x_m, b.y_m - o.y_m);
-      if (!(length > 0.0)) return false;
-      const double ux = (b.x_m - o.x_m) / length, uy = (b.y_m - o.y_m) / length;
-      const double nx = -uy, ny = ux;
-      auto s_of = [&](double x, double y) { return (x - o.x_m) * ux + (y - o.y_m) * uy; };
-      auto t_of = [&](double x, double y) { return (x - o.x_m) * nx + (y - o.y_m) * ny; };
-      double t_min = kInf, t_max = -kInf;
-      for (const auto& q : r) {
-        t_min = std::min(t_min, t_of(q.x_m, q.y_m));
-        t_max = std::max(t_max, t_of(q.x_m, q.y_m));
-      }
-      if (!(t_max - t_min <= 1.5) || t_max - t_min < 0.04) return false;
-      const double facing = WrapAngle(ex.state().heading_rad - std::atan2(uy, ux));
+      const std::optional<Corridor> corridor = CorridorOf(admissible);
+      if (!corridor) return false;
+      const Corridor& c = *corridor;
+      const double facing = WrapAngle(ex.state().heading_rad - std::atan2(c.uy, c.ux));
       if (!(std::fabs(facing) < 1e-3 || std::fabs(std::fabs(facing) - dynamics::kPi) < 1e-3))
         return false;
       const double dir = std::fabs(facing) < 0.5 * dynamics::kPi ? 1.0 : -1.0;
-      // The stretch of the line at offset t inside the admissible centres, 2 cm in from its ends.
-      auto stretch = [&](double t, double* lo, double* hi) {
-        std::vector<double> cuts;
-        for (size_t i = 0; i < r.size(); ++i) {
-          const coverage::Point2 a = r[i], c = r[(i + 1) % r.size()];
-          const double ta = t_of(a.x_m, a.y_m) - t, tc = t_of(c.x_m, c.y_m) - t;
-          if ((ta > 0) == (tc > 0)) continue;
-          const double f = ta / (ta - tc);
-          cuts.push_back(s_of(a.x_m + f * (c.x_m - a.x_m), a.y_m + f * (c.y_m - a.y_m)));
-        }
-        std::sort(cuts.begin(), cuts.end());
-        *lo = kInf;
-        *hi = -kInf;
-        for (size_t i = 0; i + 1 < cuts.size(); i += 2)
-          if (cuts[i + 1] - cuts[i] > *hi - *lo) {
-            *lo = cuts[i] + 0.02;
-            *hi = cuts[i + 1] - 0.02;
-          }
-        return *hi - *lo > 2.0;
-      };
+      auto s_of = [&](double x, double y) { return (x - c.o.x_m) * c.ux + (y - c.o.y_m) * c.uy; };
+      auto t_of = [&](double x, double y) { return (x - c.o.x_m) * -c.uy + (y - c.o.y_m) * c.ux; };
+      // The nearer side first.
       const double t0 = t_of(ex.state().x_m, ex.state().y_m);
-      const double t_first =
-          std::fabs(t_max - 0.02 - t0) < std::fabs(t_min + 0.02 - t0) ? t_max - 0.02 : t_min + 0.02;
-      const double t_second = t_first == t_max - 0.02 ? t_min + 0.02 : t_max - 0.02;
-      double lo1, hi1, lo2, hi2;
-      if (!stretch(t_first, &lo1, &hi1) || !stretch(t_second, &lo2, &hi2)) return false;
+      const bool high_first = std::fabs(c.sides[1].t - t0) < std::fabs(c.sides[0].t - t0);
+      const Corridor::Side& first = c.sides[high_first ? 1 : 0];
+      const Corridor::Side& second = c.sides[high_first ? 0 : 1];
+      const double t_first = first.t, t_second = second.t;
+      const double lo1 = first.lo, hi1 = first.hi, lo2 = second.lo, hi2 = second.hi;
       const double step_room = 1.6;  // a sidestep across the corridor runs about 1.4 m on
       auto here_s = [&]() { return s_of(ex.state().x_m, ex.state().y_m); };
       auto here_t = [&]() { return t_of(ex.state().x_m, ex.state().y_m); };
@@ -1070,7 +1098,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
     // What a pass without turns in place cannot finish (a corridor's ends, where finishing
     // needs the machine square to the end), said rather than left for the check to find.
-    if (!options.rotation_in_place && ratio >= 0.0 && ratio < kFinishedPass) {
+    if (!options.rotation_in_place && ratio >= 0.0 && ratio < CheckOptions{}.min_coverage_ratio) {
       char message[200];
       std::snprintf(message, sizeof message,
                     "pass %d finishes %.2f %% of the reachable slab: the rest (a corridor's ends, "

@@ -140,8 +140,8 @@ void AddPlanCommand(CLI::App& app) {
   cmd->add_option("--lane-speed-mps", args->lane_speed_mps,
                   "Cruise speed on lanes (default: v_max)");
   cmd->add_flag("--no-rotation-in-place", args->no_rotation_in_place,
-                "Never turn on the spot: three-point turns and U-turns only (needs a slab whose "
-                "admissible centres are one piece without holes)");
+                "Never turn on the spot: three-point turns, pivot U-turns and sidesteps only (a "
+                "slab the machine can reach only in separate pieces is refused)");
   cmd->add_option("--seed", args->seed, "Seed (default 1): same inputs and seed, same plan");
   cmd->add_option("-o,--output", args->out_json, "Output plan JSON")->required();
   cmd->add_option("--svg", args->out_svg, "Output picture");
