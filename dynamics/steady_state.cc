@@ -86,6 +86,65 @@ double MaxSpeed(const Machine& m) {
 
 double MaxYawRate(const Machine& m) { return MaxSpeed(m) / m.disc_half_spacing_m; }
 
+double DiscSpeedSumBound(const Machine& m) {
+  // State in disc terms: U = u, W = L·Ω, lateral slip w; the disc centres move at (U ∓ W, w),
+  // so Ψ = |V1|² + |V2|² = 2(U² + W² + w²) and |V1| + |V2| ≤ √(2Ψ). From the rigid-body
+  // equations (the Coriolis terms cancel in U·U' + w·w'):
+  //   Ψ'/4 = a·(U·ΣF − D·w²) + b·W·(F2 − F1 + T/L),  a = 1/m, b = L²/I, D = D1 + D2,
+  // with F_i = P_i − D_i·(U ∓ W), P_i = D_i·v_s,i the drive, T = T1 + T2 the spin torques.
+  // Per unit D, with |v_s,i| ≤ v, |D1 − D2| ≤ ρ·D and |T/L| ≤ t·D, on the sphere
+  // U² + W² + w² = λ²v² (x = |U|, y = |W|):
+  //   Ψ'/(4D) ≤ v·(max(ax, by) + ρ·min(ax, by)) + b·t·y + (a + b)·ρ·x·y + (a − b)·y² − a·λ²v²,
+  // which grows with x, so its largest value lies on the arc x² + y² = λ²v².
+  const double l = m.disc_half_spacing_m;
+  const double a = 1.0 / m.mass_kg, b = l * l / m.YawInertia();
+  const double v = std::max(std::fabs(SaturationSpeed(m, m.tilt_limit_rad, m.disc_speed_radps[0])),
+                            std::fabs(SaturationSpeed(m, m.tilt_limit_rad, m.disc_speed_radps[1])));
+  const double w1 = std::fabs(m.disc_speed_radps[0]), w2 = std::fabs(m.disc_speed_radps[1]);
+  // Sinks between the tilt limit's and the untilted one; D_i = c·Δ_i/|ω_i|.
+  const double sink0 = UntiltedSink(m, m.mortar.stiffness_n_per_m3);
+  const double sink_lim = TiltedSink(m, sink0, m.tilt_limit_rad);
+  // Largest D1/D2 or D2/D1, and the imbalance it gives: |D1 − D2|/(D1 + D2) ≤ (r − 1)/(r + 1).
+  const double ratio = std::max(sink0 * w2 / (sink_lim * w1), sink0 * w1 / (sink_lim * w2));
+  const double rho = (ratio - 1.0) / (ratio + 1.0);
+  // T = −sgn(ω1)·2K·c·(Δ1 − Δ2) for counter-rotating discs (T_i = −2K·ω_i·D_i), and
+  // D ≥ c·(Δ1 + Δ2)/max|ω_i|, so |T/L|/D ≤ (2K·max|ω_i|/L)·(Δ0 − Δlim)/(Δ0 + Δlim).
+  const double k_ring = RingMoment(m);
+  const double t = 2.0 * k_ring * std::max(w1, w2) / l * (sink0 - sink_lim) / (sink0 + sink_lim);
+  // Certified largest value of the right-hand side (divided by v²) on the arc, at scale λ.
+  auto worst = [&](double lam) {
+    const int n = 4096;
+    const double step = 0.5 * kPi / n;
+    double best = -std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= n; ++i) {
+      const double c = std::cos(i * step), s = std::sin(i * step);
+      const double x = a * lam * c, y = b * lam * s;
+      const double h = std::max(x, y) + rho * std::min(x, y) + b * (t / v) * lam * s +
+                       (a + b) * rho * lam * lam * c * s + (a - b) * lam * lam * s * s -
+                       a * lam * lam;
+      best = std::max(best, h);
+    }
+    // |dh/dφ| is at most the sum of the terms' coefficients (each factor's derivative ≤ 1).
+    const double slope = (1.0 + rho) * (a + b) * lam + b * (t / v) * lam +
+                         (a + b) * rho * lam * lam + std::fabs(a - b) * lam * lam;
+    return best + 0.5 * step * slope;
+  };
+  double hi = 1.0;
+  while (!(worst(hi) < 0.0)) {
+    hi *= 2.0;
+    if (hi > 1000.0) return std::numeric_limits<double>::infinity();
+  }
+  double lo = hi > 1.0 ? 0.5 * hi : 0.0;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (worst(mid) < 0.0)
+      hi = mid;
+    else
+      lo = mid;
+  }
+  return 2.0 * hi * v;
+}
+
 bool InsideDiamond(const Machine& m, double u_mps, double omega_radps) {
   return std::fabs(u_mps) + m.disc_half_spacing_m * std::fabs(omega_radps) <=
          MaxSpeed(m) * (1.0 + 1e-12);

@@ -43,6 +43,17 @@ TimeConstants TimeConstantsOf(const Machine& m, const DiscCommand& command);
 // profile's disc speeds. The reachable steady set is the diamond |u| + L·|Ω| ≤ v_max.
 double MaxSpeed(const Machine& m);
 double MaxYawRate(const Machine& m);  // v_max / L, rotating in place
+
+// An upper bound on the sum of the two disc centres' speeds, |V1| + |V2|, in any state the model
+// reaches from rest under any commands within the tilt limit and the profile's disc speeds,
+// lateral slip and transients included (not only at steady state). It bounds the area the discs
+// sweep per second (each at most 2·R2·|V_i|), and so the duration of a plan from below. Derived
+// in the README ("A lower bound on duration"): the ball |V1|² + |V2|² ≤ 2·(λ·v)² is invariant,
+// v the larger disc saturation speed at the tilt limit, λ ≥ 1 the smallest factor for which the
+// model's worst drive, damping imbalance and spin torque leave the ball's surface inward
+// (found by bisection, each trial certified with a Lipschitz margin); the bound is 2·λ·v.
+// Infinite if no λ up to 1000 is certified.
+double DiscSpeedSumBound(const Machine& m);
 bool InsideDiamond(const Machine& m, double u_mps, double omega_radps);
 
 // Control allocation: the command (profile disc speeds) whose steady state is (u, Ω), from the

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "dynamics/simulator.h"
+
 namespace trowel::dynamics {
 namespace {
 
@@ -16,6 +18,63 @@ TEST(SteadyState, MaxSpeedIsSaturationAtTheTiltLimit) {
   EXPECT_TRUE(InsideDiamond(m, MaxSpeed(m), 0.0));
   EXPECT_FALSE(InsideDiamond(m, MaxSpeed(m) * 1.001, 0.0));
   EXPECT_FALSE(InsideDiamond(m, 0.5 * MaxSpeed(m), 0.51 * MaxYawRate(m)));
+}
+
+// |V1| + |V2|: the speeds of the two disc centres, body velocities (u ∓ Ω·L, w).
+double DiscSpeedSum(const Machine& m, const State& s) {
+  const double l = m.disc_half_spacing_m;
+  return std::hypot(s.u_mps - s.omega_radps * l, s.w_mps) +
+         std::hypot(s.u_mps + s.omega_radps * l, s.w_mps);
+}
+
+// The bound against a direct search: the simulated steady state (30 s from rest, lateral slip
+// kept) of every command on a grid of tilts. The line and the rotation at the tilt limit reach
+// 2·v_max, and nothing exceeds the bound; also with other yaw inertias (0: the default).
+TEST(DiscSpeedSumBound, NoSteadyStateExceedsIt) {
+  for (const double inertia_factor : {0.0, 1.0, 2.5}) {
+    Machine m;
+    if (inertia_factor > 0.0)
+      m.yaw_inertia_kg_m2 = inertia_factor * m.mass_kg * std::pow(m.disc_half_spacing_m, 2);
+    const double bound = DiscSpeedSumBound(m);
+    ASSERT_TRUE(std::isfinite(bound));
+    EXPECT_GE(bound, 2.0 * MaxSpeed(m));
+    double highest = 0.0;
+    const int n = 15;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const double t1 = m.tilt_limit_rad * (2.0 * i / (n - 1) - 1.0);
+        const double t2 = m.tilt_limit_rad * (2.0 * j / (n - 1) - 1.0);
+        const DiscCommand c{t1, t2, m.disc_speed_radps[0], m.disc_speed_radps[1]};
+        const double sum = DiscSpeedSum(m, Propagate(m, State{}, c, 30.0));
+        EXPECT_LE(sum, bound) << "tilts " << t1 << ", " << t2;
+        highest = std::max(highest, sum);
+      }
+    EXPECT_NEAR(highest, 2.0 * MaxSpeed(m), 1e-6 * MaxSpeed(m));
+    // Not a loose bound either: within 30 % for the reference profile, 50 % for the others.
+    EXPECT_LT(bound, (inertia_factor == 0.0 ? 1.3 : 1.5) * highest)
+        << "yaw inertia factor " << inertia_factor;
+  }
+}
+
+// Transients too: from the steady state of one extreme command, the next one held for 6 s
+// (rotation to line, line to the other disc's rotation, ...) never takes the sum past the bound.
+TEST(DiscSpeedSumBound, NoSwitchBetweenExtremeCommandsExceedsIt) {
+  const Machine m;
+  const double bound = DiscSpeedSumBound(m), tl = m.tilt_limit_rad;
+  const double tilts[] = {-tl, -0.5 * tl, 0.0, 0.5 * tl, tl};
+  double highest = 0.0;
+  for (double a1 : tilts)
+    for (double a2 : tilts)
+      for (double b1 : {-tl, tl})
+        for (double b2 : {-tl, 0.0, tl}) {
+          State s = Propagate(m, State{}, {a1, a2, kPi, -kPi}, 20.0);
+          for (int k = 0; k < 300; ++k) {
+            s = Propagate(m, s, {b1, b2, kPi, -kPi}, 0.02);
+            highest = std::max(highest, DiscSpeedSum(m, s));
+          }
+        }
+  EXPECT_LE(highest, bound);
+  EXPECT_GT(highest, 0.99 * 2.0 * MaxSpeed(m));
 }
 
 TEST(SteadyState, TimeConstantsFollowDamping) {
