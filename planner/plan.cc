@@ -331,6 +331,107 @@ std::string SeveralPiecesRefusal(const coverage::Site& site, const coverage::Reg
          " pieces, apart where the slab is narrower than the machine";
 }
 
+// Sets the plan's status (plan.h, PlanStatus) at the very end: one issue per pass short of
+// options.min_coverage (how much, where, why; folded into the pass's "not planned" issue where
+// there is one), and the check's first failure if it fails.
+void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose>& poses,
+               const coverage::Footprint& footprint, const std::vector<std::string>& short_why,
+               const std::vector<int>& not_planned_issue, Plan* plan) {
+  const PlanMetrics& m = plan->metrics;
+  const double need = plan->options.min_coverage;
+  std::vector<std::string> shortfalls;
+  for (const PassMetrics& p : m.passes) {
+    if (p.coverage_ratio >= need) continue;
+    const int k = p.pass;
+    // What the pass leaves, from its own trajectory on its own.
+    std::vector<coverage::TimedPose> own;
+    for (const coverage::TimedPose& q : poses)
+      if (q.pass == k) own.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, 0});
+    // Patches above raster noise (kMopUpNoise_m2), the largest three named by their centre.
+    const coverage::Region left =
+        own.empty()
+            ? plan->coverage.region.reachable
+            : coverage::VerifyCoverage(plan->coverage.region.reachable, own, footprint).uncovered;
+    std::vector<std::pair<double, coverage::Point2>> patches;
+    for (const coverage::PolygonWithHoles& patch : left) {
+      const double area = coverage::Area(patch);
+      if (area < kMopUpNoise_m2) continue;
+      coverage::Point2 centre{0, 0};
+      for (const coverage::Point2& q : patch.outer.points)
+        centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
+      const double n = static_cast<double>(std::max<size_t>(1, patch.outer.points.size()));
+      patches.push_back({area, {centre.x_m / n, centre.y_m / n}});
+    }
+    std::stable_sort(patches.begin(), patches.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::string where;
+    if (!patches.empty()) {
+      where = ", " + std::to_string(patches.size()) + " patch" + (patches.size() == 1 ? "" : "es") +
+              " of at least 0.02 m2 (";
+      for (size_t i = 0; i < patches.size() && i < 3; ++i) {
+        char one[100];
+        std::snprintf(one, sizeof one, "%s%.2f m2 about (%.1f, %.1f)", i == 0 ? "" : ", ",
+                      patches[i].first, patches[i].second.x_m, patches[i].second.y_m);
+        where += one;
+      }
+      where += patches.size() > 3 ? ", ...)" : ")";
+    }
+    char message[400];
+    std::snprintf(message, sizeof message,
+                  "pass %d covers %.2f %% of the reachable slab, short of the %.2f %% asked: "
+                  "%.2f m2 not covered%s",
+                  k, 100.0 * p.coverage_ratio, 100.0 * need,
+                  std::max(0.0, m.reachable_area_m2 - p.covered_area_m2), where.c_str());
+    std::string text = message;
+    bool others = false;
+    for (const PlanIssue& issue : plan->issues) others |= issue.pass == k;
+    if (k < static_cast<int>(not_planned_issue.size()) && not_planned_issue[k] >= 0) {
+      PlanIssue& issue = plan->issues[not_planned_issue[k]];
+      issue.message += "; " + text.substr(text.find(':') + 2);
+      shortfalls.push_back(issue.message);
+      continue;
+    }
+    if (k < static_cast<int>(short_why.size()) && !short_why[k].empty())
+      text += ": " + short_why[k];
+    else if (others)
+      text += " (the issues above for this pass say why)";
+    else
+      text += ": the lanes, turns and mop-up left it unfinished";
+    plan->issues.push_back({k, -1, text});
+    shortfalls.push_back(text);
+  }
+  if (plan->segments.empty()) shortfalls.insert(shortfalls.begin(), "the plan has no segment");
+  CheckOptions check_options;
+  check_options.min_coverage_ratio = need;
+  const CheckReport report = CheckPlan(site, RecordOf(*plan), check_options);
+  if (!report.ok()) {
+    std::string failed = "the check fails it";
+    if (!report.first_violation.empty())
+      failed += ": " + report.first_violation;
+    else if (!report.coverage_ok)
+      failed += ": a pass covers less than asked";
+    // The coverage shortfalls are already issues; anything else the check finds is one more.
+    if (!report.first_violation.empty() || shortfalls.empty()) {
+      plan->issues.push_back({-1, -1, failed});
+      shortfalls.push_back(failed);
+    }
+  }
+  if (shortfalls.empty()) {
+    plan->status = PlanStatus::kComplete;
+    char message[200];
+    std::snprintf(message, sizeof message,
+                  "complete: every pass covers at least %.2f %% of the reachable slab and the "
+                  "check passes",
+                  100.0 * need);
+    plan->status_message = message;
+  } else {
+    plan->status = PlanStatus::kIncomplete;
+    plan->status_message = "incomplete: " + shortfalls.front();
+    if (shortfalls.size() > 1)
+      plan->status_message += " (and " + std::to_string(shortfalls.size() - 1) + " more)";
+  }
+}
+
 }  // namespace
 
 bool PlanOptions::IsValid(std::string* error) const {
@@ -345,6 +446,8 @@ bool PlanOptions::IsValid(std::string* error) const {
     return fail("sweep angle must be finite");
   if (lane_speed_mps && (!std::isfinite(*lane_speed_mps) || !(*lane_speed_mps > 0.0)))
     return fail("lane speed must be a positive number");
+  if (!std::isfinite(min_coverage) || !(min_coverage > 0.0) || min_coverage > 1.0)
+    return fail("min_coverage must be in (0, 1]");
   dynamics::SimulationOptions sim{step_s, sample_period_s};
   std::string why;
   if (!sim.IsValid(&why)) return fail(why);
@@ -577,6 +680,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   };
 
   const int pass_count = static_cast<int>(plan.coverage.passes.size());
+  // For each pass, why it may fall short of options.min_coverage, where the planner knows
+  // (empty: it does not), and the issue already saying the pass is not planned, if any; the
+  // shortfall itself is judged once, at the end, on the plan's own trajectory.
+  std::vector<std::string> short_why(pass_count);
+  std::vector<int> not_planned_issue(pass_count, -1);
   // An empty raster of the reachable region, copied for each pass verified as it is driven.
   const coverage::TrajectoryCoverage blank(plan.coverage.region.reachable, footprint);
   for (int k = 0; k < pass_count; ++k) {
@@ -1091,22 +1199,18 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         ratio = mop_up();
       } else {
         ex = before_pass;
+        not_planned_issue[k] = static_cast<int>(plan.issues.size());
         plan.issues.push_back({k, -1,
                                "pass " + std::to_string(k) + " is not planned: " + no_headland +
                                    "; nor is the slab a corridor to shuttle along"});
       }
     }
     // What a pass without turns in place cannot finish (a corridor's ends, where finishing
-    // needs the machine square to the end), said rather than left for the check to find.
-    if (!options.rotation_in_place && ratio >= 0.0 && ratio < CheckOptions{}.min_coverage_ratio) {
-      char message[200];
-      std::snprintf(message, sizeof message,
-                    "pass %d finishes %.2f %% of the reachable slab: the rest (a corridor's ends, "
-                    "which need the machine square to them) cannot be reached without turning "
-                    "in place, and is left for the edger",
-                    k, 100.0 * ratio);
-      plan.issues.push_back({k, -1, message});
-    }
+    // needs the machine square to the end); the shortfall is reported at the end.
+    if (!options.rotation_in_place && ratio >= 0.0 && ratio < options.min_coverage)
+      short_why[k] =
+          "the rest (a corridor's ends, which need the machine square to them) cannot be reached "
+          "without turning in place, and is left for the edger";
     // (The executor may have gone back to an earlier candidate's end: pass_coverage is not used
     // again.)
     plan.issues.insert(plan.issues.end(), driven.issues.begin(), driven.issues.end());
@@ -1167,11 +1271,35 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     m.path_length_m += std::hypot(plan.trajectory[i].state.x_m - plan.trajectory[i - 1].state.x_m,
                                   plan.trajectory[i].state.y_m - plan.trajectory[i - 1].state.y_m);
   m.duration_s = plan.trajectory.empty() ? 0.0 : plan.trajectory.back().t_s;
-  m.lower_bound_duration_s = pass_count * m.reachable_area_m2 / (lane_spacing * v_max);
+  m.ideal_duration_s = pass_count * m.reachable_area_m2 / (lane_spacing * v_max);
+  m.lower_bound_duration_s = LowerBoundDuration_s(machine, m.reachable_area_m2, pass_count);
+
+  report(0.95, "check");
+  SetStatus(site, poses, footprint, short_why, not_planned_issue, &plan);
   m.planning_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   report(1.0, "done");
   return plan;
+}
+
+const char* PlanStatusName(PlanStatus s) {
+  return s == PlanStatus::kComplete ? "complete" : "incomplete";
+}
+
+double LowerBoundDuration_s(const dynamics::Machine& machine, double reachable_area_m2,
+                            int passes) {
+  const double r2 = machine.ring_outer_radius_m, l = machine.disc_half_spacing_m;
+  // What the two discs cover standing still: two circles of radius R2, 2L apart (less their
+  // lens where they overlap).
+  double standing_m2 = 2.0 * dynamics::kPi * r2 * r2;
+  if (l < r2) {
+    const double d = 2.0 * l;
+    standing_m2 -=
+        2.0 * r2 * r2 * std::acos(d / (2.0 * r2)) - 0.5 * d * std::sqrt(4.0 * r2 * r2 - d * d);
+  }
+  const double rate_m2ps = 2.0 * r2 * dynamics::DiscSpeedSumBound(machine);
+  if (!(rate_m2ps > 0.0) || !std::isfinite(rate_m2ps)) return 0.0;
+  return passes * std::max(0.0, reachable_area_m2 - standing_m2) / rate_m2ps;
 }
 
 PlanRecord RecordOf(const Plan& plan) {

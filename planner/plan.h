@@ -52,8 +52,11 @@ struct PlanOptions {
   // only the headland layout is planned, so the slab's admissible centres must be one piece
   // (holes are fine: each gets an edging run; a slab in pieces is refused). A pass with no room
   // for the turns it needs is shuttled where the admissible centres are a corridor, and is
-  // otherwise not planned; `issues` says so, and names any pass left short of 99.5 %.
+  // otherwise not planned; `issues` says so.
   bool rotation_in_place = true;
+  // Each pass must cover at least this fraction of the reachable region, in (0, 1]; a plan that
+  // does not, or that `CheckPlan` (with this as its min_coverage_ratio) fails, is incomplete.
+  double min_coverage = 0.995;
   unsigned long long seed = 1;   // for any randomised step (OMPL); same seed, same plan
   double step_s = 0.01;          // simulator step
   double sample_period_s = 0.1;  // trajectory sample spacing (contracts.md: ≤ 0.1 s)
@@ -78,19 +81,36 @@ struct PlanMetrics {
   double duration_s = 0.0;
   int lane_count = 0;
   int turn_count = 0;
+  // A true lower bound on the duration of any plan that sweeps the reachable region in every
+  // pass: per pass, (reachable area − the discs' standing footprint) / (2·R2·S), S the bound on
+  // the disc centres' speed sum (dynamics::DiscSpeedSumBound); summed over passes. README, "A
+  // lower bound on duration".
   double lower_bound_duration_s = 0.0;
+  // Overlap-aware ideal: reachable area / (lane spacing × v_max) per pass, summed; an estimate
+  // of a good plan's duration, not a bound (a plan may beat it: an edging run sweeps a full
+  // swath, not a half-overlapped one).
+  double ideal_duration_s = 0.0;
   double planning_time_s = 0.0;
 };
 
 // A part of the site the plan leaves out, and why.
 struct PlanIssue {
-  int pass = 0;
+  int pass = 0;   // −1: about the whole plan (the check's verdict)
   int cell = -1;  // −1: not about one cell
   std::string message;
 };
 
+// Whether a plan does what it was asked: complete iff it has at least one segment, every pass
+// covers at least PlanOptions::min_coverage of the reachable region, and CheckPlan with that
+// threshold passes it. An incomplete plan is still a plan (written, returned); its `issues` say
+// what falls short.
+enum class PlanStatus { kComplete, kIncomplete };
+const char* PlanStatusName(PlanStatus s);  // "complete", "incomplete"
+
 struct Plan {
   std::string site_name;
+  PlanStatus status = PlanStatus::kIncomplete;
+  std::string status_message;  // one line: why complete, or the first shortfall and their count
   dynamics::Machine machine;
   PlanOptions options;
   double lane_speed_mps = 0.0;  // in force
@@ -120,6 +140,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
 
 // What `CheckPlan` (check.h) needs of a plan, taken from the plan itself.
 PlanRecord RecordOf(const Plan& plan);
+
+// PlanMetrics::lower_bound_duration_s for a reachable area and a number of passes: no plan of
+// this machine sweeps that area `passes` times in less (0 if the speed bound is not finite).
+double LowerBoundDuration_s(const dynamics::Machine& machine, double reachable_area_m2, int passes);
 
 // Coverage footprint of a machine.
 coverage::Footprint CoverageFootprintOf(const dynamics::Machine& machine);

@@ -7,7 +7,8 @@
 Progress goes to stdout while the server plans; the plan is written as the CLI writes it
 (`trowel plan -o`): the Plan message as JSON with proto field names and zeros printed, so
 `trowel check SITE plan.json` accepts it. A call the server refuses prints `error: CODE: message`
-on stderr, exits 1 and writes nothing.
+on stderr, exits 1 and writes nothing; a plan that comes back incomplete (Plan.status) is written,
+its issues printed, and the exit status is 4, as for `trowel plan`.
 
 The stubs are generated at build time from proto/trowel/v1/trowel.proto into build/python;
 point --stubs (or TROWEL_PY_STUBS) elsewhere for another build tree. Needs Debian's
@@ -33,6 +34,9 @@ def parse_args():
     p.add_argument("--lane-speed-mps", type=float, help="cruise speed on lanes (default: v_max)")
     p.add_argument("--no-rotation-in-place", action="store_true",
                    help="never turn on the spot: three-point turns and U-turns only")
+    p.add_argument("--min-coverage", type=float,
+                   help="fraction of the reachable region each pass must cover, in (0, 1] "
+                        "(default 0.995); short of it the plan is incomplete (exit status 4)")
     p.add_argument("--seed", type=int, help="seed (default 1): same request and seed, same plan")
     p.add_argument("--timeout-s", type=float, default=600.0, help="deadline of the call")
     p.add_argument("--stubs", default=os.environ.get("TROWEL_PY_STUBS",
@@ -75,6 +79,8 @@ def main():
         options.lane_speed_mps.value = args.lane_speed_mps
     if args.no_rotation_in_place:
         options.rotation_in_place.value = False
+    if args.min_coverage is not None:
+        options.min_coverage.value = args.min_coverage
     if args.seed is not None:
         options.seed.value = args.seed
 
@@ -105,9 +111,14 @@ def main():
     os.replace(temporary, args.output)
     m = plan.metrics
     print(f"planned {plan.site or args.site}: {m.lane_count} lanes, {len(plan.segments)} segments, "
-          f"{m.duration_s:.1f} s (lower bound {m.lower_bound_duration_s:.1f} s), "
+          f"{m.duration_s:.1f} s (ideal {m.ideal_duration_s:.1f} s, "
+          f"lower bound {m.lower_bound_duration_s:.1f} s), "
           f"coverage {100 * m.coverage_ratio:.2f} %; wrote {args.output}")
-    return 0
+    for issue in plan.issues:
+        print(f"not covered: {issue.message}")
+    print(f"plan {plan.status_message}")
+    # As `trowel plan`: an incomplete plan is written, and said so by the exit status.
+    return 0 if plan.status == trowel_pb2.Plan.complete else 4
 
 
 if __name__ == "__main__":

@@ -92,6 +92,7 @@ planner::PlanOptions PlanOptionsFromMessage(const v1::PlanOptions& m) {
   if (m.has_sweep_angle_rad()) o.sweep_angle_rad = m.sweep_angle_rad().value();
   if (m.has_lane_speed_mps()) o.lane_speed_mps = m.lane_speed_mps().value();
   if (m.has_rotation_in_place()) o.rotation_in_place = m.rotation_in_place().value();
+  if (m.has_min_coverage()) o.min_coverage = m.min_coverage().value();
   if (m.has_seed()) o.seed = m.seed().value();
   if (m.has_step_s()) o.step_s = m.step_s().value();
   if (m.has_sample_period_s()) o.sample_period_s = m.sample_period_s().value();
@@ -112,6 +113,7 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
     options->mutable_sweep_angle_rad()->set_value(Canonical(*o.sweep_angle_rad));
   options->mutable_lane_speed_mps()->set_value(Canonical(plan.lane_speed_mps));
   options->mutable_rotation_in_place()->set_value(o.rotation_in_place);
+  options->mutable_min_coverage()->set_value(Canonical(o.min_coverage));
   options->mutable_seed()->set_value(o.seed);
   options->mutable_step_s()->set_value(Canonical(o.step_s));
   options->mutable_sample_period_s()->set_value(Canonical(o.sample_period_s));
@@ -135,6 +137,7 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
   metrics->set_turn_count(m.turn_count);
   metrics->set_lower_bound_duration_s(Canonical(m.lower_bound_duration_s));
   metrics->set_planning_time_s(Canonical(m.planning_time_s));
+  metrics->set_ideal_duration_s(Canonical(m.ideal_duration_s));
 
   out.mutable_segments()->Reserve(static_cast<int>(plan.segments.size()));
   for (const planner::PlanSegment& s : plan.segments) {
@@ -171,6 +174,9 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
     q->set_cell(i.cell);
     q->set_message(i.message);
   }
+  out.set_status(plan.status == planner::PlanStatus::kComplete ? v1::Plan::complete
+                                                               : v1::Plan::incomplete);
+  out.set_status_message(plan.status_message);
   return out;
 }
 

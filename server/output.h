@@ -17,8 +17,13 @@ class CommandError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A check that ran and found the input wanting: the summary is already printed, main only exits
-// with this status.
+// Exit statuses of `trowel`: 0 done (a complete plan, a check passed); 1 bad input (CommandError);
+// 3 `trowel check` found the plan wanting; 4 `trowel plan` wrote a plan that is incomplete.
+inline constexpr int kCheckFailed = 3;
+inline constexpr int kPlanIncomplete = 4;
+
+// A check that ran and found the input wanting, or a plan written but incomplete: the summary is
+// already printed, main only exits with this status.
 class CheckFailed : public std::exception {
  public:
   explicit CheckFailed(int status) : status_(status) {}

@@ -23,6 +23,7 @@ struct PlanArgs {
   std::optional<double> angle_deg;
   std::optional<double> lane_speed_mps;
   bool no_rotation_in_place = false;
+  double min_coverage = 0.995;
   unsigned long long seed = 1;
   std::string out_json, out_svg, out_geojson;
 };
@@ -50,7 +51,18 @@ class ProgressBar {
   bool drawn_ = false;
 };
 
-void RunPlan(const PlanArgs& a) {
+// Plans and writes every requested file; returns 0 for a complete plan, kPlanIncomplete for an
+// incomplete one (planner/plan.h, PlanStatus).
+int RunPlan(const PlanArgs& a) {
+  // Named here, before any input is read, so the message names the flag.
+  if (!std::isfinite(a.min_coverage) || !(a.min_coverage > 0.0) || a.min_coverage > 1.0) {
+    char message[200];
+    std::snprintf(message, sizeof message,
+                  "--min-coverage %g: must be in (0, 1], the fraction of the reachable region "
+                  "each pass must cover",
+                  a.min_coverage);
+    throw CommandError(message);
+  }
   const coverage::Site site = LoadSite(a.site_path);
   const dynamics::Machine machine = LoadMachine(a.machine_path);
   planner::PlanOptions options;
@@ -59,6 +71,7 @@ void RunPlan(const PlanArgs& a) {
   if (a.angle_deg) options.sweep_angle_rad = *a.angle_deg * dynamics::kPi / 180.0;
   options.lane_speed_mps = a.lane_speed_mps;
   options.rotation_in_place = !a.no_rotation_in_place;
+  options.min_coverage = a.min_coverage;
   options.seed = a.seed;
   CheckPlanOptions(options, machine);
   planner::Plan plan;
@@ -77,15 +90,17 @@ void RunPlan(const PlanArgs& a) {
   std::printf("planned %s: %d passes, %d lanes, %d turns, %zu segments\n",
               site.name.empty() ? a.site_path.c_str() : site.name.c_str(), options.passes,
               m.lane_count, m.turn_count, plan.segments.size());
-  std::printf("duration %.1f s = %.3f x lower bound %.1f s; path %.1f m\n", m.duration_s,
-              m.lower_bound_duration_s > 0 ? m.duration_s / m.lower_bound_duration_s : 0.0,
-              m.lower_bound_duration_s, m.path_length_m);
+  std::printf("duration %.1f s = %.3f x ideal %.1f s (lower bound %.1f s); path %.1f m\n",
+              m.duration_s, m.ideal_duration_s > 0 ? m.duration_s / m.ideal_duration_s : 0.0,
+              m.ideal_duration_s, m.lower_bound_duration_s, m.path_length_m);
   std::printf("reachable %.1f of %.1f m2 (edge bands %.1f m2); coverage %.2f %%",
               m.reachable_area_m2, m.pour_area_m2, m.edge_band_area_m2, 100.0 * m.coverage_ratio);
   for (const auto& p : m.passes)
     std::printf(", pass %d %.2f %%", p.pass + 1, 100.0 * p.coverage_ratio);
   std::printf("\nplanning took %.3f s\n", m.planning_time_s);
   for (const auto& issue : plan.issues) std::printf("not covered: %s\n", issue.message.c_str());
+  std::printf("plan %s\n", plan.status_message.c_str());
+  return plan.status == planner::PlanStatus::kComplete ? 0 : kPlanIncomplete;
 }
 
 struct CheckArgs {
@@ -120,7 +135,7 @@ int RunCheck(const CheckArgs& a) {
   std::printf(" (need %.2f %% per pass)\n", 100.0 * a.min_coverage);
   if (!r.first_violation.empty()) std::printf("first problem: %s\n", r.first_violation.c_str());
   std::printf("%s\n", r.ok() ? "plan OK" : "plan FAILED");
-  return r.ok() ? 0 : 3;
+  return r.ok() ? 0 : kCheckFailed;
 }
 
 }  // namespace
@@ -142,11 +157,18 @@ void AddPlanCommand(CLI::App& app) {
   cmd->add_flag("--no-rotation-in-place", args->no_rotation_in_place,
                 "Never turn on the spot: three-point turns, pivot U-turns and sidesteps only (a "
                 "slab the machine can reach only in separate pieces is refused)");
+  cmd->add_option("--min-coverage", args->min_coverage,
+                  "Fraction of the reachable region each pass must cover, in (0, 1] (default "
+                  "0.995); short of it, or failing the check, the plan is written but incomplete "
+                  "(exit status 4)");
   cmd->add_option("--seed", args->seed, "Seed (default 1): same inputs and seed, same plan");
   cmd->add_option("-o,--output", args->out_json, "Output plan JSON")->required();
   cmd->add_option("--svg", args->out_svg, "Output picture");
   cmd->add_option("--geojson", args->out_geojson, "Output path as GeoJSON");
-  cmd->callback([args] { RunPlan(*args); });
+  cmd->callback([args] {
+    const int status = RunPlan(*args);
+    if (status != 0) throw CheckFailed(status);
+  });
 }
 
 void AddCheckCommand(CLI::App& app) {

@@ -202,10 +202,13 @@ std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
   canvas.Legend("transits (dashed)", "#111");
   canvas.Legend("edge bands: left for the edger", "#f6c28b");
   canvas.Legend("obstacles", "#444");
-  char title[256];
-  std::snprintf(title, sizeof title, "trowel plan: %s, %d passes, %.0f s (lower bound %.0f s), coverage %.2f %%",
-                plan.site_name.empty() ? "site" : plan.site_name.c_str(), plan.options.passes, plan.metrics.duration_s,
-                plan.metrics.lower_bound_duration_s, 100.0 * plan.metrics.coverage_ratio);
+  char title[320];
+  std::snprintf(
+      title, sizeof title,
+      "trowel plan: %s, %d passes, %.0f s (ideal %.0f s, lower bound %.0f s), coverage %.2f %%, %s",
+      plan.site_name.empty() ? "site" : plan.site_name.c_str(), plan.options.passes,
+      plan.metrics.duration_s, plan.metrics.ideal_duration_s, plan.metrics.lower_bound_duration_s,
+      100.0 * plan.metrics.coverage_ratio, planner::PlanStatusName(plan.status));
   return canvas.Render(title);
 }
 
