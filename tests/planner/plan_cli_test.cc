@@ -27,10 +27,13 @@ TEST(PlanCli, PlansChecksAndWritesTheContractFields) {
   for (const char* key :
        {"site", "machine", "options", "metrics", "segments", "trajectory", "edge_bands"})
     EXPECT_TRUE(plan.contains(key)) << key;
-  for (const char* key : {"pour_area_m2", "reachable_area_m2", "edge_band_area_m2",
-                          "covered_area_m2", "coverage_ratio", "path_length_m", "duration_s",
-                          "lane_count", "turn_count", "lower_bound_duration_s", "planning_time_s"})
+  for (const char* key :
+       {"pour_area_m2", "reachable_area_m2", "edge_band_area_m2", "covered_area_m2",
+        "coverage_ratio", "path_length_m", "duration_s", "lane_count", "turn_count",
+        "lower_bound_duration_s", "planning_time_s", "ideal_duration_s"})
     EXPECT_TRUE(plan["metrics"].contains(key)) << key;
+  EXPECT_EQ(plan["status"], "complete");
+  EXPECT_EQ(plan["options"]["min_coverage"], 0.995);
   const json& segment = plan["segments"][0];
   for (const char* key : {"primitive", "role", "pass", "start_s", "duration_s", "theta1_rad",
                           "theta2_rad", "omega1_radps", "omega2_radps"})
@@ -60,6 +63,80 @@ TEST(PlanCli, WithoutRotationInPlaceTheCheckJudgesTurning) {
   const auto check = RunTrowel({"check", site, dir.File("plan.json")});
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_NE(check.out.find("ok   turning: 0 segments"), std::string::npos) << check.out;
+}
+
+// A plan that cannot finish its passes is still written, every file of it, with its issues on
+// stdout, one line each, "incomplete" in the file, and exit status 4 (not 0, and not 1: nothing
+// was wrong with the input). Without rotation in place the narrow strip is shuttled and its two
+// ends are left (about 96 % per pass, measured 96.17 and 96.18 %); `trowel check` fails it too.
+TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
+  TempDir dir;
+  const std::string site = SourcePath("maps/narrow_strip.geojson");
+  const auto r = RunTrowel({"plan", site, "--no-rotation-in-place", "-o", dir.File("plan.json"),
+                            "--svg", dir.File("plan.svg"), "--geojson", dir.File("path.geojson")});
+  EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  for (int k = 0; k < 2; ++k) {
+    const std::string line = "\nnot covered: pass " + std::to_string(k) + " covers 96.";
+    const auto at = r.out.find(line);
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const std::string rest = r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);
+    EXPECT_NE(rest.find("short of the 99.50 % asked"), std::string::npos) << rest;
+    EXPECT_NE(rest.find("m2 not covered, 2 patches"), std::string::npos) << rest;
+    EXPECT_NE(rest.find("without turning in place"), std::string::npos) << rest;
+  }
+  // One line per issue and no more: the two passes' shortfalls.
+  size_t issue_lines = 0;
+  for (size_t at = r.out.find("not covered: "); at != std::string::npos;
+       at = r.out.find("not covered: ", at + 1))
+    ++issue_lines;
+  EXPECT_EQ(issue_lines, 2u) << r.out;
+  EXPECT_NE(r.out.find("\nplan incomplete: pass 0 covers"), std::string::npos) << r.out;
+  const json plan = json::parse(ReadFile(dir.File("plan.json")));
+  EXPECT_EQ(plan["status"], "incomplete");
+  EXPECT_EQ(plan["status_message"].get<std::string>().rfind("incomplete: pass 0 covers 96.", 0), 0u)
+      << plan["status_message"];
+  ASSERT_EQ(plan["issues"].size(), 2u);
+  EXPECT_GT(plan["segments"].size(), 10u);
+  EXPECT_NE(ReadFile(dir.File("plan.svg")).find("incomplete"), std::string::npos);
+  EXPECT_EQ(json::parse(ReadFile(dir.File("path.geojson")))["type"], "FeatureCollection");
+  const auto check = RunTrowel({"check", site, dir.File("plan.json")});
+  EXPECT_EQ(check.exit_code, 3) << check.out;
+
+  // Asking for less than the plan covers makes the same plan complete, and `trowel check` with
+  // the same threshold passes it.
+  const auto lenient = RunTrowel({"plan", site, "--no-rotation-in-place", "--min-coverage", "0.95",
+                                  "-o", dir.File("lenient.json")});
+  EXPECT_EQ(lenient.exit_code, 0) << lenient.out << lenient.err;
+  EXPECT_EQ(lenient.out.find("not covered: "), std::string::npos) << lenient.out;
+  const json complete = json::parse(ReadFile(dir.File("lenient.json")));
+  EXPECT_EQ(complete["status"], "complete");
+  EXPECT_EQ(complete["options"]["min_coverage"], 0.95);
+  EXPECT_EQ(complete["segments"], plan["segments"]);
+  EXPECT_EQ(
+      RunTrowel({"check", site, dir.File("lenient.json"), "--min-coverage", "0.95"}).exit_code, 0);
+}
+
+// The plain rectangle is finished: exit status 0, "complete", and the summary names the ideal
+// and the lower bound.
+TEST(PlanCli, ACompletePlanExitsZero) {
+  TempDir dir;
+  const auto r =
+      RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "-o", dir.File("p.json")});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out.find("not covered: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" x ideal "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(lower bound "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nplan complete: "), std::string::npos) << r.out;
+  const json plan = json::parse(ReadFile(dir.File("p.json")));
+  EXPECT_EQ(plan["status"], "complete");
+  EXPECT_TRUE(plan["issues"].empty());
+  const double duration = plan["metrics"]["duration_s"];
+  const double bound = plan["metrics"]["lower_bound_duration_s"];
+  const double ideal = plan["metrics"]["ideal_duration_s"];
+  EXPECT_GT(bound, 0.0);
+  EXPECT_LT(bound, ideal);
+  EXPECT_GE(duration, bound);
 }
 
 TEST(PlanCli, SameInputsAndSeedGiveTheSamePlanFile) {
@@ -139,6 +216,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"BadOverlap",
                 {"plan", "{src}/maps/rectangle.geojson", "--overlap", "1.2", "-o", "{dir}/p.json"},
                 "overlap must be in [0, 1)"},
+        BadCase{
+            "MinCoverageAboveOne",
+            {"plan", "{src}/maps/rectangle.geojson", "--min-coverage", "1.5", "-o", "{dir}/p.json"},
+            "--min-coverage 1.5: must be in (0, 1]"},
+        BadCase{
+            "MinCoverageZero",
+            {"plan", "{src}/maps/rectangle.geojson", "--min-coverage", "0", "-o", "{dir}/p.json"},
+            "--min-coverage 0: must be in (0, 1]"},
         BadCase{"NotAPlan",
                 {"check", "{src}/maps/rectangle.geojson", "{dir}/not_a_plan.json"},
                 "{dir}/not_a_plan.json: missing \"machine\""}),
