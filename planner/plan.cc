@@ -35,10 +35,10 @@ constexpr double kUTurnEarly_m = 0.3;
 
 // Turning in place, the headland layout is tried only where the admissible centres have at most
 // this many holes, each with an edging run of its own. Measured with 2 passes, duration over the
-// lower bound, standard layout alone and with the headland layout tried too: l_shape (1 column)
-// 1.753 and 1.232, curved_edge (1 column) 1.490 and 1.307, deck_with_holes (6 holes) 1.932 and
-// 1.690. The warehouse bay (15 columns) kept the standard layout in both passes, and trying the
-// headland layout there tripled the planning time.
+// ideal (PlanMetrics::ideal_duration_s), standard layout alone and with the headland layout tried
+// too: l_shape (1 column) 1.753 and 1.232, curved_edge (1 column) 1.490 and 1.307, deck_with_holes
+// (6 holes) 1.932 and 1.690. The warehouse bay (15 columns) kept the standard layout in both
+// passes, and trying the headland layout there tripled the planning time.
 constexpr size_t kMaxHeadlandHoles = 8;
 
 // Largest distance a lane end is pulled back so that the straight link to the next lane clears

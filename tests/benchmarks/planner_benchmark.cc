@@ -20,13 +20,15 @@ coverage::Site Bay() {
 
 void BM_PlanWarehouseBayTwoPasses(benchmark::State& state) {
   const coverage::Site site = Bay();
-  double duration = 0.0;
+  double over_ideal = 0.0, over_bound = 0.0;
   for (auto _ : state) {
     const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
-    duration = plan.metrics.duration_s / plan.metrics.lower_bound_duration_s;
+    over_ideal = plan.metrics.duration_s / plan.metrics.ideal_duration_s;
+    over_bound = plan.metrics.duration_s / plan.metrics.lower_bound_duration_s;
     benchmark::DoNotOptimize(plan.segments.data());
   }
-  state.counters["duration_over_lower_bound"] = duration;
+  state.counters["duration_over_ideal"] = over_ideal;
+  state.counters["duration_over_lower_bound"] = over_bound;
 }
 BENCHMARK(BM_PlanWarehouseBayTwoPasses)->Unit(benchmark::kMillisecond)->Iterations(3);
 

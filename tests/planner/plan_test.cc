@@ -4,8 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <tuple>
 
+#include "dynamics/steady_state.h"
 #include "planner/check.h"
 #include "tests/coverage/test_sites.h"
 #include "tests/support/run_trowel.h"
@@ -24,6 +28,7 @@ TEST_P(PlanOnMap, PassesTheIndependentCheck) {
   const coverage::Site site = LoadMap(GetParam());
   const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
   EXPECT_TRUE(plan.issues.empty()) << plan.issues.front().message;
+  EXPECT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
   const CheckReport r = CheckPlan(site, RecordOf(plan));
   EXPECT_TRUE(r.replay_ok);
   EXPECT_LE(r.max_replay_error_m, 0.01);
@@ -34,9 +39,8 @@ TEST_P(PlanOnMap, PassesTheIndependentCheck) {
   for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995);
   // The plan's own metrics agree with the check.
   EXPECT_NEAR(plan.metrics.coverage_ratio, r.coverage_ratio, 1e-9);
-  EXPECT_GT(plan.metrics.duration_s, plan.metrics.lower_bound_duration_s * 0.5);
-  RecordProperty("duration_over_lower_bound",
-                 std::to_string(plan.metrics.duration_s / plan.metrics.lower_bound_duration_s));
+  RecordProperty("duration_over_ideal",
+                 std::to_string(plan.metrics.duration_s / plan.metrics.ideal_duration_s));
 }
 
 INSTANTIATE_TEST_SUITE_P(Maps, PlanOnMap, ::testing::ValuesIn(MapNames()),
@@ -44,26 +48,78 @@ INSTANTIATE_TEST_SUITE_P(Maps, PlanOnMap, ::testing::ValuesIn(MapNames()),
                            return info.param;
                          });
 
-// Must show: the warehouse bay (72 x 48 m, 15 columns) in at most 1.25 times the lower bound.
+// Every bundled map (maps/*.geojson, listed from the directory so that a new map is included),
+// each in both modes.
+std::vector<std::tuple<std::string, bool>> EveryMapInBothModes() {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(trowel::testing::SourcePath("maps")))
+    if (entry.path().extension() == ".geojson") names.push_back(entry.path().stem().string());
+  std::sort(names.begin(), names.end());
+  std::vector<std::tuple<std::string, bool>> cases;
+  for (const std::string& name : names)
+    for (const bool rotation_in_place : {true, false}) cases.emplace_back(name, rotation_in_place);
+  return cases;
+}
+
+class PlanBound : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
+
+// The lower bound is one: no plan, complete or not, takes less (planned in 0.6–2.5 s a map, so
+// one test per map and mode). It is positive on every (non-empty) site, and below the ideal,
+// which a plan may beat (the narrow strip without rotation in place, in 0.81 of it).
+TEST_P(PlanBound, NoPlanTakesLessThanTheLowerBound) {
+  const auto& [map, rotation_in_place] = GetParam();
+  const coverage::Site site = LoadMap(map);
+  PlanOptions options;
+  options.rotation_in_place = rotation_in_place;
+  const Plan plan = PlanSite(site, dynamics::Machine{}, options);
+  const PlanMetrics& m = plan.metrics;
+  EXPECT_GT(m.lower_bound_duration_s, 0.0);
+  EXPECT_GE(m.duration_s, m.lower_bound_duration_s);
+  EXPECT_LT(m.lower_bound_duration_s, m.ideal_duration_s);
+  EXPECT_DOUBLE_EQ(m.lower_bound_duration_s,
+                   LowerBoundDuration_s(plan.machine, m.reachable_area_m2, options.passes));
+  RecordProperty("duration_over_lower_bound",
+                 std::to_string(m.duration_s / m.lower_bound_duration_s));
+  RecordProperty("plan_status", PlanStatusName(plan.status));
+}
+
+INSTANTIATE_TEST_SUITE_P(Maps, PlanBound, ::testing::ValuesIn(EveryMapInBothModes()),
+                         [](const ::testing::TestParamInfo<std::tuple<std::string, bool>>& info) {
+                           return std::get<0>(info.param) +
+                                  (std::get<1>(info.param) ? "" : "_without_rotation_in_place");
+                         });
+
+// The bound's arithmetic: per pass the area less the discs' standing footprint, over 2·R2 times
+// the speed-sum bound; positive for any area larger than the footprint, zero for a smaller one.
+TEST(Plan, TheLowerBoundIsTheSweepRateBound) {
+  const dynamics::Machine m;
+  const double rate = 2.0 * m.ring_outer_radius_m * dynamics::DiscSpeedSumBound(m);
+  const double footprint = 2.0 * dynamics::kPi * m.ring_outer_radius_m * m.ring_outer_radius_m;
+  EXPECT_NEAR(LowerBoundDuration_s(m, 100.0, 3), 3.0 * (100.0 - footprint) / rate, 1e-9);
+  EXPECT_GT(LowerBoundDuration_s(m, footprint + 0.01, 1), 0.0);
+  EXPECT_EQ(LowerBoundDuration_s(m, 0.5 * footprint, 2), 0.0);
+}
+
+// Must show: the warehouse bay (72 x 48 m, 15 columns) in at most 1.25 times the ideal.
 // Measured 1.202: strips run past the columns across cells, lane ends pulled back from a column
 // to a straight link, patches finished on the way, and routes round a column driven with fewer
 // stops; each of those went in because the bay was 1.31 without them.
-TEST(Plan, TheWarehouseBayTakesAtMostAQuarterMoreThanItsLowerBound) {
+TEST(Plan, TheWarehouseBayTakesAtMostAQuarterMoreThanItsIdeal) {
   const coverage::Site site = LoadMap("warehouse_bay");
   const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
-  EXPECT_LE(plan.metrics.duration_s, 1.25 * plan.metrics.lower_bound_duration_s);
+  EXPECT_LE(plan.metrics.duration_s, 1.25 * plan.metrics.ideal_duration_s);
   const CheckReport r = CheckPlan(site, RecordOf(plan));
   EXPECT_TRUE(r.contact_ok) << r.first_violation;
   for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995);
 }
 
-// Must show: the plain rectangle in at most 1.10 times the lower bound. Measured 1.091: each
+// Must show: the plain rectangle in at most 1.10 times the ideal. Measured 1.091: each
 // pass drives once round the edge, then lanes that stop a reach short of it with U-turns at
 // speed between them (1.246 with turns in place at the edge).
-TEST(Plan, TheRectangleTakesAtMostATenthMoreThanItsLowerBound) {
+TEST(Plan, TheRectangleTakesAtMostATenthMoreThanItsIdeal) {
   const coverage::Site site = LoadMap("rectangle");
   const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
-  EXPECT_LE(plan.metrics.duration_s, 1.10 * plan.metrics.lower_bound_duration_s);
+  EXPECT_LE(plan.metrics.duration_s, 1.10 * plan.metrics.ideal_duration_s);
   int arcs = 0;  // the U-turns' counter-yaw phases
   for (const PlanSegment& s : plan.segments)
     arcs += s.role == SegmentRole::kTurn && s.primitive == dynamics::Primitive::kArc;
@@ -84,6 +140,7 @@ TEST(Plan, WithoutRotationInPlaceNoCommandTurnsOnTheSpotAndTheCheckPasses) {
     options.rotation_in_place = false;
     const Plan plan = PlanSite(site, dynamics::Machine{}, options);
     EXPECT_TRUE(plan.issues.empty()) << map << ": " << plan.issues.front().message;
+    EXPECT_EQ(plan.status, PlanStatus::kComplete) << map << ": " << plan.status_message;
     const PlanRecord record = RecordOf(plan);
     EXPECT_FALSE(record.rotation_in_place);
     const CheckReport r = CheckPlan(site, record);
@@ -91,15 +148,16 @@ TEST(Plan, WithoutRotationInPlaceNoCommandTurnsOnTheSpotAndTheCheckPasses) {
     EXPECT_EQ(r.turns_in_place, 0) << map;
     EXPECT_GE(r.min_turn_radius_m, dynamics::Machine{}.disc_half_spacing_m * (1.0 - 1e-6));
     for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995) << map;
-    RecordProperty(std::string(map) + "_duration_over_lower_bound",
-                   std::to_string(plan.metrics.duration_s / plan.metrics.lower_bound_duration_s));
+    RecordProperty(std::string(map) + "_duration_over_ideal",
+                   std::to_string(plan.metrics.duration_s / plan.metrics.ideal_duration_s));
   }
 }
 
 // Without rotation in place, a corridor too narrow for a three-point turn (the narrow strip's
 // admissible centres are 0.8 m wide) is shuttled: two lines along its sides, forward one way,
 // backing the other, with a sidestep between them. Its ends need the machine square to them,
-// so each pass finishes about 96 % (measured 96.17 and 96.18 %), and the plan says so.
+// so each pass finishes about 96 % (measured 96.17 and 96.18 %), and the plan says so: one issue
+// per pass (how much, where: the two ends, why), and the plan is incomplete.
 TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
   const coverage::Site site = LoadMap("narrow_strip");
   PlanOptions options;
@@ -108,10 +166,16 @@ TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
   ASSERT_EQ(plan.issues.size(), 2u);
   for (int k = 0; k < 2; ++k) {
     EXPECT_EQ(plan.issues[k].pass, k);
-    EXPECT_NE(plan.issues[k].message.find("cannot be reached without turning in place"),
-              std::string::npos)
-        << plan.issues[k].message;
+    const std::string& message = plan.issues[k].message;
+    EXPECT_NE(message.find("cannot be reached without turning in place"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("short of the 99.50 % asked"), std::string::npos) << message;
+    // The corridor's two ends, 36 m apart along the strip.
+    EXPECT_NE(message.find("2 patches of at least 0.02 m2"), std::string::npos) << message;
   }
+  EXPECT_EQ(plan.status, PlanStatus::kIncomplete);
+  EXPECT_EQ(plan.status_message.rfind("incomplete: pass 0 covers 96.", 0), 0u)
+      << plan.status_message;
   const CheckReport r = CheckPlan(site, RecordOf(plan));
   EXPECT_TRUE(r.replay_ok);
   EXPECT_TRUE(r.contact_ok) << r.first_violation;
@@ -150,11 +214,11 @@ TEST(Plan, WithoutRotationInPlaceASlabInTwoPiecesIsRefused) {
 }
 
 // The headland layout with an edging run round a column: on the L-shaped slab (one column) it
-// measured 1.232 times the lower bound, against 1.753 for the standard layout alone.
+// measured 1.232 times the ideal, against 1.753 for the standard layout alone.
 TEST(Plan, AnEdgingRunRoundAColumnMakesTheLShapedSlabFaster) {
   const coverage::Site site = LoadMap("l_shape");
   const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
-  EXPECT_LE(plan.metrics.duration_s, 1.30 * plan.metrics.lower_bound_duration_s);
+  EXPECT_LE(plan.metrics.duration_s, 1.30 * plan.metrics.ideal_duration_s);
   const CheckReport r = CheckPlan(site, RecordOf(plan));
   EXPECT_TRUE(r.ok()) << r.first_violation;
 }
@@ -216,13 +280,22 @@ TEST(Plan, UnreachableCellsAreReportedAndTheRestIsPlanned) {
   PlanOptions options;
   options.passes = 1;
   const Plan plan = PlanSite(site, dynamics::Machine{}, options);
-  ASSERT_FALSE(plan.issues.empty());
-  for (const PlanIssue& issue : plan.issues) {
+  // Each cell it cannot reach, and then the pass's shortfall, pointing at them.
+  ASSERT_GE(plan.issues.size(), 2u);
+  for (size_t i = 0; i + 1 < plan.issues.size(); ++i) {
+    const PlanIssue& issue = plan.issues[i];
     EXPECT_GE(issue.cell, 0);
     EXPECT_NE(issue.message.find("cell " + std::to_string(issue.cell)), std::string::npos)
         << issue.message;
     EXPECT_NE(issue.message.find("cannot be reached"), std::string::npos) << issue.message;
   }
+  const PlanIssue& shortfall = plan.issues.back();
+  EXPECT_EQ(shortfall.pass, 0);
+  EXPECT_EQ(shortfall.cell, -1);
+  EXPECT_EQ(shortfall.message.rfind("pass 0 covers ", 0), 0u) << shortfall.message;
+  EXPECT_NE(shortfall.message.find("the issues above for this pass say why"), std::string::npos)
+      << shortfall.message;
+  EXPECT_EQ(plan.status, PlanStatus::kIncomplete);
   EXPECT_GT(plan.metrics.lane_count, 0);
   // The near room (x < 10) is covered: about half the reachable area.
   EXPECT_GT(plan.metrics.coverage_ratio, 0.4);
@@ -247,6 +320,16 @@ TEST(Plan, RejectsBadOptions) {
   options = PlanOptions{};
   options.sample_period_s = 0.2;
   EXPECT_THROW(PlanSite(site, dynamics::Machine{}, options), std::invalid_argument);
+  for (const double bad : {0.0, -0.1, 1.5, std::nan("")}) {
+    options = PlanOptions{};
+    options.min_coverage = bad;
+    try {
+      PlanSite(site, dynamics::Machine{}, options);
+      FAIL() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_STREQ(e.what(), "plan options: min_coverage must be in (0, 1]");
+    }
+  }
 }
 
 // Found by tests/fuzz/pipeline_fuzz: with the entry on the slab's edge the plan started with a
