@@ -124,9 +124,50 @@ TEST_F(Service, PlanCoverageWithoutRotationInPlaceIsTheCliPlan) {
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
   ASSERT_TRUE(call.plan.has_value());
   EXPECT_FALSE(call.plan->options().rotation_in_place().value());
+  EXPECT_EQ(call.plan->status(), v1::Plan::complete) << call.plan->status_message();
   const v1::Plan cli = MessageFromJsonFile<v1::Plan>(dir.File("cli.json"));
   EXPECT_EQ(PlanDifferences(*call.plan, cli), "");
 }
+
+// An incomplete plan is a result, not an error: the call succeeds and the plan says
+// "incomplete", with its shortfalls among the issues, as the CLI's file does (which exits 4).
+// Without rotation in place the narrow strip's two ends are left, about 96 % per pass; asking
+// for 95 % per pass (min_coverage) the same plan is complete.
+TEST_F(Service, AnIncompletePlanIsReturnedWithItsStatus) {
+  TempDir dir;
+  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/narrow_strip.geojson"), "--no-rotation-in-place",
+                       "-o", dir.File("cli.json")})
+                .exit_code,
+            4);
+  v1::PlanCoverageRequest request = CoverageRequest("maps/narrow_strip.geojson");
+  request.mutable_options()->mutable_rotation_in_place()->set_value(false);
+  const auto stub = Stub();
+  const testing::PlanCall call = testing::PlanCoverage(*stub, request);
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  ASSERT_TRUE(call.plan.has_value());
+  EXPECT_EQ(call.plan->status(), v1::Plan::incomplete);
+  EXPECT_EQ(call.plan->status_message().rfind("incomplete: pass 0 covers 96.", 0), 0u)
+      << call.plan->status_message();
+  ASSERT_EQ(call.plan->issues_size(), 2);
+  EXPECT_NE(call.plan->issues(1).message().find("short of the 99.50 % asked"), std::string::npos)
+      << call.plan->issues(1).message();
+  EXPECT_DOUBLE_EQ(call.plan->options().min_coverage().value(), 0.995);
+  EXPECT_GT(call.plan->metrics().lower_bound_duration_s(), 0.0);
+  EXPECT_GT(call.plan->metrics().ideal_duration_s(), call.plan->metrics().duration_s());
+  EXPECT_EQ(PlanDifferences(*call.plan, MessageFromJsonFile<v1::Plan>(dir.File("cli.json"))), "");
+
+  request.mutable_options()->mutable_min_coverage()->set_value(0.95);
+  const testing::PlanCall lenient = testing::PlanCoverage(*stub, request);
+  ASSERT_TRUE(lenient.status.ok()) << lenient.status.error_message();
+  ASSERT_TRUE(lenient.plan.has_value());
+  EXPECT_EQ(lenient.plan->status(), v1::Plan::complete) << lenient.plan->status_message();
+  EXPECT_EQ(lenient.plan->issues_size(), 0);
+  EXPECT_EQ(lenient.plan->segments_size(), call.plan->segments_size());
+}
+
+// With lanes at 30° to the site's x axis (along the strip, which runs at 30°) the first pass of
+// the narrow strip covers only 90.16 % (measured; `trowel check` fails it too), so the CLI exits
+// 4, and the served plan is the same incomplete plan.
 TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
   TempDir dir;
   dynamics::Machine heavy;
@@ -136,7 +177,7 @@ TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
   ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/narrow_strip.geojson"), "--machine", profile,
                        "--angle-deg", "30", "-o", dir.File("cli.json")})
                 .exit_code,
-            0);
+            4);
   v1::PlanCoverageRequest request = CoverageRequest("maps/narrow_strip.geojson");
   *request.mutable_machine() = MessageFromJsonFile<v1::Machine>(profile);
   request.mutable_options()->mutable_sweep_angle_rad()->set_value(30 * kPi / 180.0);
@@ -145,6 +186,7 @@ TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
   ASSERT_TRUE(call.plan.has_value());
   EXPECT_EQ(call.plan->machine().name(), "heavier");
+  EXPECT_EQ(call.plan->status(), v1::Plan::incomplete);
   EXPECT_EQ(PlanDifferences(*call.plan, MessageFromJsonFile<v1::Plan>(dir.File("cli.json"))), "");
 }
 
@@ -398,6 +440,12 @@ TEST_F(Service, BadPlanOptionsGetTheClisMessage) {
   const grpc::Status status = CallPlanCoverage(*stub, request);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(status.error_message(), "sample_period_s must be at most 0.1 s (contracts.md)");
+  // The CLI names its flag (--min-coverage), the service the field.
+  v1::PlanCoverageRequest too_much = CoverageRequest("maps/rectangle.geojson");
+  too_much.mutable_options()->mutable_min_coverage()->set_value(1.5);
+  const grpc::Status refused = CallPlanCoverage(*stub, too_much);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(refused.error_message(), "min_coverage must be in (0, 1]");
 }
 
 // Every bad log of tests/data/logs (missing column, non-number, time going backwards, empty,
