@@ -1272,7 +1272,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                                   plan.trajectory[i].state.y_m - plan.trajectory[i - 1].state.y_m);
   m.duration_s = plan.trajectory.empty() ? 0.0 : plan.trajectory.back().t_s;
   m.ideal_duration_s = pass_count * m.reachable_area_m2 / (lane_spacing * v_max);
-  m.lower_bound_duration_s = LowerBoundDuration_s(machine, m.reachable_area_m2, pass_count);
+  m.lower_bound_duration_s =
+      LowerBoundDuration_s(machine, options.min_coverage * m.reachable_area_m2, pass_count);
 
   report(0.95, "check");
   SetStatus(site, poses, footprint, short_why, not_planned_issue, &plan);
@@ -1286,8 +1287,7 @@ const char* PlanStatusName(PlanStatus s) {
   return s == PlanStatus::kComplete ? "complete" : "incomplete";
 }
 
-double LowerBoundDuration_s(const dynamics::Machine& machine, double reachable_area_m2,
-                            int passes) {
+double LowerBoundDuration_s(const dynamics::Machine& machine, double area_m2, int passes) {
   const double r2 = machine.ring_outer_radius_m, l = machine.disc_half_spacing_m;
   // What the two discs cover standing still: two circles of radius R2, 2L apart (less their
   // lens where they overlap).
@@ -1299,7 +1299,7 @@ double LowerBoundDuration_s(const dynamics::Machine& machine, double reachable_a
   }
   const double rate_m2ps = 2.0 * r2 * dynamics::DiscSpeedSumBound(machine);
   if (!(rate_m2ps > 0.0) || !std::isfinite(rate_m2ps)) return 0.0;
-  return passes * std::max(0.0, reachable_area_m2 - standing_m2) / rate_m2ps;
+  return passes * std::max(0.0, area_m2 - standing_m2) / rate_m2ps;
 }
 
 PlanRecord RecordOf(const Plan& plan) {

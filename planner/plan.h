@@ -81,10 +81,10 @@ struct PlanMetrics {
   double duration_s = 0.0;
   int lane_count = 0;
   int turn_count = 0;
-  // A true lower bound on the duration of any plan that sweeps the reachable region in every
-  // pass: per pass, (reachable area − the discs' standing footprint) / (2·R2·S), S the bound on
-  // the disc centres' speed sum (dynamics::DiscSpeedSumBound); summed over passes. README, "A
-  // lower bound on duration".
+  // A true lower bound on the duration of any complete plan (each pass sweeping min_coverage of
+  // the reachable region): per pass, (min_coverage × reachable area − the discs' standing
+  // footprint) / (2·R2·S), S the bound on the disc centres' speed sum
+  // (dynamics::DiscSpeedSumBound); summed over passes. README, "Ideal and lower bound".
   double lower_bound_duration_s = 0.0;
   // Overlap-aware ideal: reachable area / (lane spacing × v_max) per pass, summed; an estimate
   // of a good plan's duration, not a bound (a plan may beat it: an edging run sweeps a full
@@ -141,9 +141,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
 // What `CheckPlan` (check.h) needs of a plan, taken from the plan itself.
 PlanRecord RecordOf(const Plan& plan);
 
-// PlanMetrics::lower_bound_duration_s for a reachable area and a number of passes: no plan of
-// this machine sweeps that area `passes` times in less (0 if the speed bound is not finite).
-double LowerBoundDuration_s(const dynamics::Machine& machine, double reachable_area_m2, int passes);
+// PlanMetrics::lower_bound_duration_s: no plan of this machine sweeps `area_m2` (the part of the
+// reachable region each pass must cover) `passes` times in less (0 if the speed bound is not
+// finite).
+double LowerBoundDuration_s(const dynamics::Machine& machine, double area_m2, int passes);
 
 // Coverage footprint of a machine.
 coverage::Footprint CoverageFootprintOf(const dynamics::Machine& machine);

@@ -122,5 +122,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Require(report.sampling_ok, "samples at most 0.1 s apart and at every boundary");
   Require(report.contact_ok, "no disc leaves the slab or touches an obstacle");
   Require(report.turning_ok, "no turn in place in a plan made without them");
+  // A complete plan is one the check passes (with the plan's own threshold, the default here).
+  Require(plan.status != trowel::planner::PlanStatus::kComplete || report.ok(),
+          "a plan said complete passes the check");
+  Require(plan.status != trowel::planner::PlanStatus::kComplete ||
+              m.duration_s >= m.lower_bound_duration_s,
+          "no complete plan takes less than the lower bound");
   return 0;
 }

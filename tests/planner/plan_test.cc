@@ -63,9 +63,10 @@ std::vector<std::tuple<std::string, bool>> EveryMapInBothModes() {
 
 class PlanBound : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 
-// The lower bound is one: no plan, complete or not, takes less (planned in 0.6–2.5 s a map, so
-// one test per map and mode). It is positive on every (non-empty) site, and below the ideal,
-// which a plan may beat (the narrow strip without rotation in place, in 0.81 of it).
+// The lower bound is one: no complete plan takes less, and on these maps no incomplete one
+// either (planned in 0.3–10 s a map and mode, 25 s in all, so one test per map and mode). It is
+// positive on every (non-empty) site, and below the ideal, which a plan may beat (the narrow
+// strip without rotation in place, in 0.81 of it).
 TEST_P(PlanBound, NoPlanTakesLessThanTheLowerBound) {
   const auto& [map, rotation_in_place] = GetParam();
   const coverage::Site site = LoadMap(map);
@@ -77,7 +78,8 @@ TEST_P(PlanBound, NoPlanTakesLessThanTheLowerBound) {
   EXPECT_GE(m.duration_s, m.lower_bound_duration_s);
   EXPECT_LT(m.lower_bound_duration_s, m.ideal_duration_s);
   EXPECT_DOUBLE_EQ(m.lower_bound_duration_s,
-                   LowerBoundDuration_s(plan.machine, m.reachable_area_m2, options.passes));
+                   LowerBoundDuration_s(plan.machine, options.min_coverage * m.reachable_area_m2,
+                                        options.passes));
   RecordProperty("duration_over_lower_bound",
                  std::to_string(m.duration_s / m.lower_bound_duration_s));
   RecordProperty("plan_status", PlanStatusName(plan.status));
