@@ -400,7 +400,11 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     plan->issues.push_back({k, -1, text});
     shortfalls.push_back(text);
   }
-  if (plan->segments.empty()) shortfalls.insert(shortfalls.begin(), "the plan has no segment");
+  if (plan->segments.empty()) {
+    const std::string none = "the plan has no segment: the machine is not driven at all";
+    plan->issues.push_back({-1, -1, none});
+    shortfalls.insert(shortfalls.begin(), none);
+  }
   CheckOptions check_options;
   check_options.min_coverage_ratio = need;
   const CheckReport report = CheckPlan(site, RecordOf(*plan), check_options);

@@ -117,6 +117,26 @@ TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
       RunTrowel({"check", site, dir.File("lenient.json"), "--min-coverage", "0.95"}).exit_code, 0);
 }
 
+// A 3 m square slab leaves no room for a three-point turn and is no corridor: without rotation
+// in place no pass is planned, and the plan has no segment at all. It used to be written with
+// exit status 0; now it is written, incomplete, with exit status 4.
+TEST(PlanCli, AnEmptyPlanIsIncomplete) {
+  TempDir dir;
+  const std::string site = dir.Write(
+      "square.geojson",
+      R"({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {"role":
+          "pour"}, "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [3, 0], [3, 3],
+          [0, 3], [0, 0]]]}}]})");
+  const auto r = RunTrowel({"plan", site, "--no-rotation-in-place", "-o", dir.File("p.json")});
+  EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
+  EXPECT_NE(r.out.find("\nnot covered: the plan has no segment"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nnot covered: pass 0 is not planned"), std::string::npos) << r.out;
+  const json plan = json::parse(ReadFile(dir.File("p.json")));
+  EXPECT_EQ(plan["status"], "incomplete");
+  EXPECT_TRUE(plan["segments"].empty());
+  EXPECT_EQ(plan["issues"].size(), 3u);
+}
+
 // The plain rectangle is finished: exit status 0, "complete", and the summary names the ideal
 // and the lower bound.
 TEST(PlanCli, ACompletePlanExitsZero) {
