@@ -772,6 +772,16 @@ TEST_F(Service, ThePythonClientSavesTheCliPlan) {
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_EQ(bad.err.rfind("error: INVALID_ARGUMENT: site: ", 0), 0u) << bad.err;
   EXPECT_FALSE(testing::FileExists(dir.File("bad.json")));
+  // An incomplete plan (the narrow strip without rotation in place): saved, its two issues
+  // printed, exit status 4.
+  const auto short_of =
+      testing::RunProgram({TROWEL_PYTHON3, SourcePath("scripts/plan_client.py"), "--socket",
+                           server_->socket(), SourcePath("maps/narrow_strip.geojson"),
+                           "--no-rotation-in-place", "-o", dir.File("short.json")},
+                          {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
+  EXPECT_EQ(short_of.exit_code, 4) << short_of.out << short_of.err;
+  EXPECT_NE(short_of.out.find("not covered: pass 1 covers 96."), std::string::npos) << short_of.out;
+  EXPECT_EQ(MessageFromJsonFile<v1::Plan>(dir.File("short.json")).status(), v1::Plan::incomplete);
 #endif
 }
 
