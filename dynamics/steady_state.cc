@@ -92,18 +92,33 @@ double DiscSpeedSumBound(const Machine& m) {
   // equations (the Coriolis terms cancel in U·U' + w·w'):
   //   Ψ'/4 = a·(U·ΣF − D·w²) + b·W·(F2 − F1 + T/L),  a = 1/m, b = L²/I, D = D1 + D2,
   // with F_i = P_i − D_i·(U ∓ W), P_i = D_i·v_s,i the drive, T = T1 + T2 the spin torques.
-  // Per unit D, with |v_s,i| ≤ v, |D1 − D2| ≤ ρ·D and |T/L| ≤ t·D, on the sphere
-  // U² + W² + w² = λ²v² (x = |U|, y = |W|):
-  //   Ψ'/(4D) ≤ v·(max(ax, by) + ρ·min(ax, by)) + b·t·y + (a + b)·ρ·x·y + (a − b)·y² − a·λ²v²,
+  // Every command within the tilt limit has |P_i| ≤ P̄ (the drive grows with the tilt), and
+  // D ≥ D̲1 + D̲2 (the dampings at the tilt limit, the smallest), so that
+  // |a·U·ΣP + b·W·(P2 − P1)| = |P1·(aU − bW) + P2·(aU + bW)| ≤ 2·P̄·max(a|U|, b|W|) ≤
+  // D·v·max(a|U|, b|W|) with v = 2·P̄/(D̲1 + D̲2), the saturation speed at the tilt limit for
+  // equal discs. With also |D1 − D2| ≤ ρ·D and |T/L| ≤ t·D, on the sphere U² + W² + w² = λ²v²
+  // (x = |U|, y = |W|, w² = λ²v² − x² − y²):
+  //   Ψ'/(4D) ≤ v·max(ax, by) + b·t·y + (a + b)·ρ·x·y + (a − b)·y² − a·λ²v²,
   // which grows with x, so its largest value lies on the arc x² + y² = λ²v².
   const double l = m.disc_half_spacing_m;
   const double a = 1.0 / m.mass_kg, b = l * l / m.YawInertia();
-  const double v = std::max(std::fabs(SaturationSpeed(m, m.tilt_limit_rad, m.disc_speed_radps[0])),
-                            std::fabs(SaturationSpeed(m, m.tilt_limit_rad, m.disc_speed_radps[1])));
-  const double w1 = std::fabs(m.disc_speed_radps[0]), w2 = std::fabs(m.disc_speed_radps[1]);
-  // Sinks between the tilt limit's and the untilted one; D_i = c·Δ_i/|ω_i|.
+  const MortarFit<double> fit = MortarFitOf(m);
   const double sink0 = UntiltedSink(m, m.mortar.stiffness_n_per_m3);
   const double sink_lim = TiltedSink(m, sink0, m.tilt_limit_rad);
+  // The drive is E + F_τ, both of the sign of θω: E grows with |θ|, F_τ (∝ Δ_t) shrinks, so
+  // |P| ≤ |P(θ_lim)| + μ·k·A·(1 − (c/a)³)·(Δ0 − Δ_lim); the margin is 0 without partial slip.
+  const double stick = m.mortar.stick_ratio;
+  const double slip_margin = m.mortar.friction * m.mortar.stiffness_n_per_m3 * RingArea(m) *
+                             (1.0 - stick * stick * stick) * (sink0 - sink_lim);
+  double drive_max = 0.0, damping_min = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const DiscContact<double> c = ContactOf(m, fit, m.tilt_limit_rad, m.disc_speed_radps[i]);
+    drive_max = std::max(drive_max, std::fabs(c.drive_n) + slip_margin);
+    damping_min += c.damping_n_s_per_m;
+  }
+  const double v = 2.0 * drive_max / damping_min;
+  const double w1 = std::fabs(m.disc_speed_radps[0]), w2 = std::fabs(m.disc_speed_radps[1]);
+  // Sinks lie between the tilt limit's and the untilted one; D_i = c·Δ_i/|ω_i|.
   // Largest D1/D2 or D2/D1, and the imbalance it gives: |D1 − D2|/(D1 + D2) ≤ (r − 1)/(r + 1).
   const double ratio = std::max(sink0 * w2 / (sink_lim * w1), sink0 * w1 / (sink_lim * w2));
   const double rho = (ratio - 1.0) / (ratio + 1.0);
@@ -119,14 +134,13 @@ double DiscSpeedSumBound(const Machine& m) {
     for (int i = 0; i <= n; ++i) {
       const double c = std::cos(i * step), s = std::sin(i * step);
       const double x = a * lam * c, y = b * lam * s;
-      const double h = std::max(x, y) + rho * std::min(x, y) + b * (t / v) * lam * s +
-                       (a + b) * rho * lam * lam * c * s + (a - b) * lam * lam * s * s -
-                       a * lam * lam;
+      const double h = std::max(x, y) + b * (t / v) * lam * s + (a + b) * rho * lam * lam * c * s +
+                       (a - b) * lam * lam * s * s - a * lam * lam;
       best = std::max(best, h);
     }
     // |dh/dφ| is at most the sum of the terms' coefficients (each factor's derivative ≤ 1).
-    const double slope = (1.0 + rho) * (a + b) * lam + b * (t / v) * lam +
-                         (a + b) * rho * lam * lam + std::fabs(a - b) * lam * lam;
+    const double slope = (a + b) * lam + b * (t / v) * lam + (a + b) * rho * lam * lam +
+                         std::fabs(a - b) * lam * lam;
     return best + 0.5 * step * slope;
   };
   double hi = 1.0;

@@ -29,15 +29,29 @@ double DiscSpeedSum(const Machine& m, const State& s) {
 
 // The bound against a direct search: the simulated steady state (30 s from rest, lateral slip
 // kept) of every command on a grid of tilts. The line and the rotation at the tilt limit reach
-// 2·v_max, and nothing exceeds the bound; also with other yaw inertias (0: the default).
+// 2·v_max, and nothing exceeds the bound; also with other yaw inertias, partial slip and
+// unequal disc speeds. For the reference profile the bound is within 25 % of what the search
+// finds (measured 1.223), for the others within 50 %.
 TEST(DiscSpeedSumBound, NoSteadyStateExceedsIt) {
-  for (const double inertia_factor : {0.0, 1.0, 2.5}) {
+  struct Variant {
+    const char* name;
+    double inertia_factor;  // of m·L²; 0: the default m·(L² + R2²/2)
+    double stick_ratio;
+    double right_disc_speed_radps;
+    double slack;
+  };
+  for (const Variant& variant : {Variant{"reference", 0.0, 1.0, -kPi, 1.25},
+                                 Variant{"yaw inertia m L^2", 1.0, 1.0, -kPi, 1.5},
+                                 Variant{"yaw inertia 2.5 m L^2", 2.5, 1.0, -kPi, 1.5},
+                                 Variant{"partial slip", 0.0, 0.9, -kPi, 1.5},
+                                 Variant{"unequal disc speeds", 0.0, 1.0, -0.8 * kPi, 1.5}}) {
     Machine m;
-    if (inertia_factor > 0.0)
-      m.yaw_inertia_kg_m2 = inertia_factor * m.mass_kg * std::pow(m.disc_half_spacing_m, 2);
+    if (variant.inertia_factor > 0.0)
+      m.yaw_inertia_kg_m2 = variant.inertia_factor * m.mass_kg * std::pow(m.disc_half_spacing_m, 2);
+    m.mortar.stick_ratio = variant.stick_ratio;
+    m.disc_speed_radps[1] = variant.right_disc_speed_radps;
     const double bound = DiscSpeedSumBound(m);
-    ASSERT_TRUE(std::isfinite(bound));
-    EXPECT_GE(bound, 2.0 * MaxSpeed(m));
+    ASSERT_TRUE(std::isfinite(bound)) << variant.name;
     double highest = 0.0;
     const int n = 15;
     for (int i = 0; i < n; ++i)
@@ -46,13 +60,11 @@ TEST(DiscSpeedSumBound, NoSteadyStateExceedsIt) {
         const double t2 = m.tilt_limit_rad * (2.0 * j / (n - 1) - 1.0);
         const DiscCommand c{t1, t2, m.disc_speed_radps[0], m.disc_speed_radps[1]};
         const double sum = DiscSpeedSum(m, Propagate(m, State{}, c, 30.0));
-        EXPECT_LE(sum, bound) << "tilts " << t1 << ", " << t2;
+        EXPECT_LE(sum, bound) << variant.name << ", tilts " << t1 << ", " << t2;
         highest = std::max(highest, sum);
       }
-    EXPECT_NEAR(highest, 2.0 * MaxSpeed(m), 1e-6 * MaxSpeed(m));
-    // Not a loose bound either: within 30 % for the reference profile, 50 % for the others.
-    EXPECT_LT(bound, (inertia_factor == 0.0 ? 1.3 : 1.5) * highest)
-        << "yaw inertia factor " << inertia_factor;
+    EXPECT_GE(highest, 2.0 * MaxSpeed(m) * (1.0 - 1e-6)) << variant.name;
+    EXPECT_LT(bound, variant.slack * highest) << variant.name << ": " << bound / highest;
   }
 }
 
