@@ -156,7 +156,9 @@ double DiscSpeedSumBound(const Machine& m) {
     else
       lo = mid;
   }
-  return 2.0 * hi * v;
+  // A part in a million for what the bisection's last digits and ValidateCommand's tolerance on
+  // the tilt limit (a part in 10⁹) could leave.
+  return 2.0 * hi * v * (1.0 + 1e-6);
 }
 
 bool InsideDiamond(const Machine& m, double u_mps, double omega_radps) {

@@ -6,6 +6,7 @@
 //     for each cell: transit (route) → lanes, with turns between them // primitives.h Executor
 //   trajectory = dynamics::Simulate(segments from the start pose)
 //   metrics    = coverage::VerifyCoverage(trajectory) ...
+//   status     = complete iff every pass covers options.min_coverage and CheckPlan passes
 //
 // The commands are the plan; the trajectory is their outcome under the model's simulator, so a
 // plan is checked by replaying it, not by trusting it (`trowel check`).
