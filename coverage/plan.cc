@@ -16,6 +16,8 @@ bool CoverageOptions::IsValid(std::string* error) const {
   if (!lane_options.IsValid(error)) return false;
   if (sweep_angle_rad && !std::isfinite(*sweep_angle_rad))
     return fail("sweep angle must be finite");
+  if (!std::isfinite(clearance_m) || clearance_m < 0.0 || clearance_m > 1.0)
+    return fail("clearance must be between 0 and 1 m");
   return true;
 }
 
@@ -40,7 +42,7 @@ CoveragePlan PlanCoverage(const Site& site, const Footprint& footprint,
   lane_options.overlap = options.overlap;
 
   CoveragePlan plan;
-  plan.region = ReachableRegion(site, footprint);
+  plan.region = ReachableRegion(site, footprint, options.clearance_m);
   double angle = options.sweep_angle_rad.value_or(0.0);
   if (!options.sweep_angle_rad) {
     plan.sweep_search = BestSweepAngle(plan.region.reachable, plan.region.admissible_centres,

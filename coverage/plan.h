@@ -44,11 +44,16 @@ struct CoverageOptions {
   // Default true: fill lane_coverage and lanes_only_coverage (two raster passes over the
   // region). The planner, which verifies the driven trajectory instead, turns this off.
   bool verify_lanes = true;
+  // Planned clearance (ReachableRegion's margin_m): every disc of a machine on the admissible
+  // centres stays at least this far from the slab's edges, blockouts and grown obstacles.
+  // Default 0: the region as the machine's geometry allows it.
+  double clearance_m = 0.0;
   // Called between stages (each direction tried, each pass); it may throw to abandon the run,
   // which is how a cancelled plan stops promptly. Unset: never called.
   std::function<void()> checkpoint;
 
-  bool IsValid(std::string* error) const;  // 1 <= passes <= 32, overlap in [0, 1), finite angle
+  bool IsValid(std::string* error) const;  // 1 <= passes <= 32, overlap in [0, 1), finite angle,
+                                           // clearance in [0, 1] m
 };
 
 struct PassPlan {

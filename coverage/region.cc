@@ -1,6 +1,7 @@
 #include "coverage/region.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
@@ -79,9 +80,11 @@ Region CentreRegion(const PolygonWithHoles& pour, double reach) {
 
 }  // namespace
 
-Reachability ReachableRegion(const Site& site, const Footprint& footprint) {
+Reachability ReachableRegion(const Site& site, const Footprint& footprint, double margin_m) {
   std::string error;
   if (!footprint.IsValid(&error)) throw std::invalid_argument("ReachableRegion: " + error);
+  if (!std::isfinite(margin_m) || margin_m < 0.0)
+    throw std::invalid_argument("ReachableRegion: margin_m must be a non-negative number");
   const double reach = footprint.reach_m();
   const Region pour = {site.pour};
 
@@ -89,7 +92,7 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint) {
   for (const Obstacle& obstacle : site.obstacles) {
     shapes.push_back(ObstacleShape(obstacle));
     for (const auto& p : Grown(obstacle, obstacle.clearance_m)) keep_out.push_back(p);
-    for (const auto& p : Grown(obstacle, obstacle.clearance_m + reach))
+    for (const auto& p : Grown(obstacle, obstacle.clearance_m + reach + margin_m))
       centre_keep_out.push_back(p);
   }
 
@@ -97,7 +100,7 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint) {
   out.obstacles = shapes.empty() ? Region{} : internal::Intersection(internal::Union(shapes), pour);
   const Region free = internal::Difference(pour, internal::Union(keep_out));
   out.admissible_centres =
-      internal::Difference(CentreRegion(site.pour, reach), internal::Union(centre_keep_out));
+      internal::Difference(CentreRegion(site.pour, reach + margin_m), internal::Union(centre_keep_out));
   if (!out.admissible_centres.empty()) {
     const Region grown_back = internal::MinkowskiSum(
         out.admissible_centres, CirclePolygon({0.0, 0.0}, reach, kDiscSides, true));

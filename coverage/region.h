@@ -56,7 +56,15 @@ struct Reachability {
 
 // Computes the reachable region of a validated site. An empty region (a slab too small for the
 // machine) is a result, not an error.
-// @throws std::invalid_argument if the footprint is not valid (Footprint::IsValid).
-Reachability ReachableRegion(const Site& site, const Footprint& footprint);
+//
+// margin_m is the planned clearance: admissible centres keep the reach plus the margin from the
+// slab's edges, its blockouts and every clearance-grown obstacle, so a machine on them keeps
+// every disc at least margin_m clear, and the reachable region (grown back by the reach alone)
+// stops margin_m short of those boundaries. The strip between is edge band. A plan that keeps
+// its discs a margin off the edges is then measured against what it may reach, and rounding in
+// execution cannot turn a plan that skims an edge into contact.
+// @throws std::invalid_argument if the footprint is not valid (Footprint::IsValid) or margin_m
+// is negative or not finite.
+Reachability ReachableRegion(const Site& site, const Footprint& footprint, double margin_m = 0.0);
 
 }  // namespace trowel::coverage

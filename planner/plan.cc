@@ -41,6 +41,18 @@ constexpr double kUTurnEarly_m = 0.3;
 // headland layout there tripled the planning time.
 constexpr size_t kMaxHeadlandHoles = 8;
 
+// How far inside the admissible centres' boundary an edging run (and a corridor's shuttle line)
+// is driven. The admissible centres keep the planned clearance already (PlanOptions::clearance_m),
+// so turning in place this only keeps the run's corners off the boundary itself, where the
+// ring's own vertex put a disc on the edge to rounding; what it leaves between the run's swath
+// and the reachable region's edge is a strip this wide, so it is kept small. A three-point turn
+// swings a little to the side and needs more: at 3 mm every corner turn of the rectangle's run
+// found no room.
+constexpr double kEdgeInset_m = 0.003;
+constexpr double kEdgeInsetThreePoint_m = 0.005;
+// How far an edging run's corner is moved in, step by step, when the turn there finds no room.
+constexpr double kCornerPullIn_m[] = {0.0, 0.015, 0.04, 0.1};
+
 // Largest distance a lane end is pulled back so that the straight link to the next lane clears
 // the region's boundary (see LinkBetween).
 constexpr double kMaxPullBack_m = 0.45;
@@ -255,9 +267,9 @@ std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footp
 
 // A corridor for shuttling (see `shuttle` in PlanSite): admissible centres of one piece without
 // holes, at most 1.5 m across their longest edge (whose start is `o` and direction (ux, uy)),
-// with a line 2 cm inside each long side: sides[0] lowest offset t along the left normal,
-// sides[1] highest, each with the stretch [lo, hi] along the edge that lies inside the
-// admissible centres, 2 cm in from its ends, and at least 2 m long.
+// with a line kEdgeInsetThreePoint_m inside each long side: sides[0] lowest offset t along the left
+// normal, sides[1] highest, each with the stretch [lo, hi] along the edge that lies inside the
+// admissible centres, kEdgeInsetThreePoint_m in from its ends, and at least 2 m long.
 struct Corridor {
   coverage::Point2 o;
   double ux = 1.0, uy = 0.0;
@@ -311,12 +323,13 @@ std::optional<Corridor> CorridorOf(const coverage::Region& admissible) {
     side->hi = -kInf;
     for (size_t i = 0; i + 1 < cuts.size(); i += 2)
       if (cuts[i + 1] - cuts[i] > side->hi - side->lo) {
-        side->lo = cuts[i] + 0.02;
-        side->hi = cuts[i + 1] - 0.02;
+        side->lo = cuts[i] + kEdgeInsetThreePoint_m;
+        side->hi = cuts[i + 1] - kEdgeInsetThreePoint_m;
       }
     return side->hi - side->lo > 2.0;
   };
-  if (!stretch(t_min + 0.02, &c.sides[0]) || !stretch(t_max - 0.02, &c.sides[1]))
+  if (!stretch(t_min + kEdgeInsetThreePoint_m, &c.sides[0]) ||
+      !stretch(t_max - kEdgeInsetThreePoint_m, &c.sides[1]))
     return std::nullopt;
   return c;
 }
@@ -345,6 +358,8 @@ bool PlanOptions::IsValid(std::string* error) const {
     return fail("sweep angle must be finite");
   if (lane_speed_mps && (!std::isfinite(*lane_speed_mps) || !(*lane_speed_mps > 0.0)))
     return fail("lane speed must be a positive number");
+  if (!std::isfinite(clearance_m) || clearance_m < 0.01 || clearance_m > 0.5)
+    return fail("clearance must be between 0.01 and 0.5 m");
   dynamics::SimulationOptions sim{step_s, sample_period_s};
   std::string why;
   if (!sim.IsValid(&why)) return fail(why);
@@ -409,6 +424,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   co.perimeter_runs = false;
   co.verify_lanes = false;
   co.checkpoint = poll;
+  co.clearance_m = options.clearance_m;
   plan.coverage = coverage::PlanCoverage(site, footprint, co);
   const coverage::Region& admissible = plan.coverage.region.admissible_centres;
   const double lane_spacing = coverage::LaneSpacing_m(footprint, {options.overlap});
@@ -449,6 +465,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     coverage::Site headland_site = site;
     headland_site.pour = admissible.front();
     coverage::CoverageOptions ico = co;
+    ico.clearance_m = 0.0;  // the virtual slab, the admissible centres, keeps the clearance already
     ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
     try {
       inner = coverage::PlanCoverage(headland_site, footprint, ico);
@@ -490,6 +507,26 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     start.x_m = site.entry->x_m;
     start.y_m = site.entry->y_m;
     start.heading_rad = site.entry->heading_rad;
+  } else if (!options.rotation_in_place && inner) {
+    // Without turns in place every pass begins with the edging run round the admissible centres
+    // (the headland layout), and a three-point turn needs room ahead or behind, which a corner
+    // of the centres does not leave: the machine is set down in the middle of their longest
+    // outer edge, on the edging run's line, facing along the run (the outer ring runs
+    // counter-clockwise, the centres on its left).
+    const auto& r = admissible.front().outer.points;
+    size_t longest = 0;
+    auto length_of = [&](size_t i) {
+      const coverage::Point2 a = r[i], b = r[(i + 1) % r.size()];
+      return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+    };
+    for (size_t i = 1; i < r.size(); ++i)
+      if (length_of(i) > length_of(longest)) longest = i;
+    const coverage::Point2 a = r[longest], b = r[(longest + 1) % r.size()];
+    const double len = length_of(longest);
+    const double ux = (b.x_m - a.x_m) / len, uy = (b.y_m - a.y_m) / len;
+    start.x_m = 0.5 * (a.x_m + b.x_m) - kEdgeInsetThreePoint_m * uy;
+    start.y_m = 0.5 * (a.y_m + b.y_m) + kEdgeInsetThreePoint_m * ux;
+    start.heading_rad = std::atan2(uy, ux);
   } else {
     // Where no pass has a lane, anywhere the machine fits: next to a corner of its centres.
     const coverage::Point2 somewhere =
@@ -705,18 +742,18 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // admissible centres (Executor::UTurn; the headland layout below leaves room for it), by a
     // turn in place elsewhere.
     auto drive = [&](const Tour& tour, const Strips& st, bool uturns) {
-      Drive d;
-      for (size_t i = 0; i < tour.order.size(); ++i) {
+      // One stop of the tour: a strip run one of its ways, or a full turn at a patch.
+      auto drive_stop = [&](size_t i, Drive& d) {
         report(0.2 + 0.6 * (k + 0.9 * i / tour.order.size()) / pass_count,
                "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
         if (tour.order[i] < 0) {
           const coverage::Point2 target = spin_at[tour.way[i]];
           const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                                        {target.x_m, target.y_m, 0.0}, false);
-          if (!to.found) continue;
+          if (!to.found) return;
           follow(to, SegmentRole::kTransit, k, v_max);
           ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
-          continue;
+          return;
         }
         const CellWay& way = st.ways[tour.order[i]][tour.way[i]];
         const int cell = st.cell_ids[tour.order[i]];
@@ -726,7 +763,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         if (!in.found) {
           d.issues.push_back(
               {k, cell, CellName(k, cell) + ": no route to its first lane: " + in.message});
-          continue;
+          return;
         }
         follow(in, SegmentRole::kTransit, k, v_max);
         bool moving = false;  // entering lane j at speed, out of a U-turn
@@ -784,6 +821,24 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             }
             follow(turn, SegmentRole::kTurn, k, lane_speed);
           }
+        }
+      };
+      Drive d;
+      for (size_t i = 0; i < tour.order.size(); ++i) {
+        // A stop with no room for a turn it needs (without turns in place: a bay too small
+        // for a three-point turn) is left out, and said; it never cancels the pass.
+        const Executor::Mark at_stop = ex.mark();
+        const Drive before_stop = d;
+        try {
+          drive_stop(i, d);
+        } catch (const NoTurnHere& e) {
+          ex.Rollback(at_stop);
+          d = before_stop;
+          const int cell = tour.order[i] < 0 ? -1 : st.cell_ids[tour.order[i]];
+          d.issues.push_back(
+              {k, cell,
+               (cell < 0 ? "pass " + std::to_string(k) + " patch" : CellName(k, cell)) +
+                   " is left out: no room to turn: " + e.what()});
         }
       }
       return d;
@@ -898,8 +953,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         "inside the edging run, or a strip that cannot be reached)";
     // Shuttling along a corridor: where the admissible centres are too narrow for a three-point
     // turn (at most 1.5 m across its longest edge) and the machine faces along it, the pass
-    // drives two lines 2 cm inside its long sides from end to end, forward one way and backing
-    // the other, and steps sideways (Executor::Sidestep) from one line to the other.
+    // drives two lines kEdgeInsetThreePoint_m inside its long sides from end to end, forward one
+    // way and backing the other, and steps sideways (Executor::Sidestep) from one line to the
+    // other.
     auto shuttle = [&]() {
       const std::optional<Corridor> corridor = CorridorOf(admissible);
       if (!corridor) return false;
@@ -948,9 +1004,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       const Executor standard = ex;
       start_over(before_pass);
       const Strips inner_strips = strips_of(inner->passes[k], inner->region.admissible_centres);
-      // The edging run's corners, 2 cm inside the admissible centres' ring (each edge moved in
-      // by that much): the ring's own corners put a disc on the slab's edge to rounding, and at
-      // a sharp corner a few millimetres over it.
+      // The edging run's corners, kEdgeInset_m inside the admissible centres' ring (each edge
+      // moved in by that much), or kEdgeInsetThreePoint_m without turns in place.
+      const double edge_inset_m = options.rotation_in_place ? kEdgeInset_m : kEdgeInsetThreePoint_m;
       // (A hole's ring runs clockwise, so the admissible centres are on its left too.)
       auto inset = [&](const coverage::Ring& outline) {
         std::vector<coverage::Point2> out;
@@ -967,25 +1023,105 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           const double ln = std::hypot(n.x_m, n.y_m);
           if (!(ln > 1e-9)) continue;
           n = {n.x_m / ln, n.y_m / ln};
-          const double along = 0.02 / std::max(0.2, n.x_m * n1.x_m + n.y_m * n1.y_m);
+          const double along = edge_inset_m / std::max(0.2, n.x_m * n1.x_m + n.y_m * n1.y_m);
           const coverage::Point2 q{v.x_m + along * n.x_m, v.y_m + along * n.y_m};
           if (coverage::Contains(admissible, q)) out.push_back(q);
         }
         return out;
       };
       std::vector<coverage::Point2> ring = inset(admissible.front().outer);  // CCW
-      // Drives round a ring from its point `from`, back to it, stopping at each corner.
+      // Drives round a ring from its point `from`, back to it, stopping at each corner and
+      // turning there towards the next. Where that turn finds no room (without turns in place:
+      // a three-point turn needs a little room to the side, and a bay may be too small for it),
+      // the corner is approached again moved in along its bisector by kCornerPullIn_m steps, and
+      // then the next corner is left out: the run goes on to the one after, straight where that
+      // stays admissible, else by a route. What a moved or skipped corner leaves is for the
+      // lanes and the mop-up, or is reported with the pass's coverage; it never cancels the run.
       auto edging_run = [&](const std::vector<coverage::Point2>& r, size_t from) {
-        for (size_t i = 1; i <= r.size(); ++i) {
-          const coverage::Point2 q = r[(from + i) % r.size()];
-          const double dx = q.x_m - ex.state().x_m, dy = q.y_m - ex.state().y_m;
-          if (std::hypot(dx, dy) < 1e-6) continue;
-          ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
-          // Measured again: a three-point turn ends within millimetres of where it began.
-          const double ax = q.x_m - ex.state().x_m, ay = q.y_m - ex.state().y_m;
-          ex.Advance(std::max(0.0, ax * std::cos(ex.state().heading_rad) +
-                                       ay * std::sin(ex.state().heading_rad)),
-                     lane_speed, SegmentRole::kLane, k);
+        const size_t n = r.size();
+        auto inward = [&](size_t j) {
+          const coverage::Point2 a = r[(j + n - 1) % n], v = r[j], b = r[(j + 1) % n];
+          auto left_normal = [](coverage::Point2 p, coverage::Point2 q) {
+            const double l = std::hypot(q.x_m - p.x_m, q.y_m - p.y_m);
+            return l > 1e-9 ? coverage::Point2{-(q.y_m - p.y_m) / l, (q.x_m - p.x_m) / l}
+                            : coverage::Point2{0.0, 0.0};
+          };
+          const coverage::Point2 n1 = left_normal(a, v), n2 = left_normal(v, b);
+          const coverage::Point2 m{n1.x_m + n2.x_m, n1.y_m + n2.y_m};
+          const double l = std::hypot(m.x_m, m.y_m);
+          return l > 1e-9 ? coverage::Point2{m.x_m / l, m.y_m / l} : n1;
+        };
+        // Turns towards q where the machine is and drives there (NoTurnHere if the turn has no
+        // room); false if q cannot be reached at all.
+        auto go = [&](coverage::Point2 q) {
+          const coverage::Point2 at{ex.state().x_m, ex.state().y_m};
+          const double dx = q.x_m - at.x_m, dy = q.y_m - at.y_m;
+          if (std::hypot(dx, dy) < 1e-6) return true;
+          if (StraightIsClear(at, q, admissible)) {
+            ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
+            // Measured again: a three-point turn ends within millimetres of where it began.
+            const double ax = q.x_m - ex.state().x_m, ay = q.y_m - ex.state().y_m;
+            ex.Advance(std::max(0.0, ax * std::cos(ex.state().heading_rad) +
+                                         ay * std::sin(ex.state().heading_rad)),
+                       lane_speed, SegmentRole::kLane, k);
+            return true;
+          }
+          const Route around =
+              router.Plan({at.x_m, at.y_m, ex.state().heading_rad}, {q.x_m, q.y_m, 0.0}, false);
+          if (!around.found) return false;
+          follow(around, SegmentRole::kTransit, k, v_max);
+          return true;
+        };
+        Executor::Mark approach = ex.mark();  // before the move onto the corner the machine is at
+        size_t at_corner = from;
+        for (size_t i = 1; i <= n; ++i) {
+          const size_t j = (from + i) % n;
+          const Executor::Mark before = ex.mark();
+          bool reached = false, replaced = false;
+          for (const double pull_m : kCornerPullIn_m) {
+            // The run's own start is where the machine came onto the ring: it is not moved.
+            if (pull_m > 0.0) {
+              if (at_corner == from) break;
+              ex.Rollback(approach);
+              replaced = true;
+              // Inward is to the left of a counter-clockwise run, to the right of a reversed one.
+              const coverage::Point2 d = inward(at_corner);
+              coverage::Point2 moved{r[at_corner].x_m + pull_m * d.x_m,
+                                     r[at_corner].y_m + pull_m * d.y_m};
+              if (!coverage::Contains(admissible, moved))
+                moved = {r[at_corner].x_m - pull_m * d.x_m, r[at_corner].y_m - pull_m * d.y_m};
+              if (!coverage::Contains(admissible, moved)) break;
+              try {
+                if (!go(moved)) break;
+              } catch (const NoTurnHere&) {
+                continue;
+              }
+            }
+            const Executor::Mark onto = ex.mark();
+            try {
+              reached = go(r[j]);
+            } catch (const NoTurnHere&) {
+              ex.Rollback(onto);
+              continue;
+            }
+            if (reached) {
+              approach = onto;
+              break;
+            }
+          }
+          if (reached) {
+            at_corner = j;
+          } else {
+            // The corner r[j] is left out: back on the corner the machine was at, as it came
+            // there (the approach is laid again, deterministically, if a moved one replaced it),
+            // and on to the next corner from there.
+            if (replaced) {
+              ex.Rollback(approach);
+              go(r[at_corner]);
+            } else {
+              ex.Rollback(before);
+            }
+          }
         }
       };
       // The edging run first, from the ring's corner nearest the machine, round and back to it.
@@ -1019,6 +1155,14 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         }
         ring.insert(ring.begin() + static_cast<long>(edge) + 1, best);
         first = edge + 1;
+        // The run goes the way the machine faces along that edge, so that it starts without a
+        // turn: a half turn on the edge, clear of its corners or not, may find no room.
+        const coverage::Point2 a = ring[edge], b = ring[(edge + 2) % ring.size()];
+        if (std::fabs(WrapAngle(here.heading_rad - std::atan2(b.y_m - a.y_m, b.x_m - a.x_m))) >
+            0.5 * dynamics::kPi) {
+          std::reverse(ring.begin(), ring.end());
+          first = ring.size() - 1 - first;
+        }
       }
       const coverage::Point2 corner = ring.empty() ? coverage::Point2{} : ring[first];
       const Route to_ring =
@@ -1058,8 +1202,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                 router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                             {r[best_vertex].x_m, r[best_vertex].y_m, 0.0}, false);
             if (!to_hole.found) continue;
-            // A hole with no room to turn round it is left to the lanes and the mop-up (the
-            // pass's coverage is verified either way).
+            // A hole with no room to turn round it is left to the lanes and the mop-up
+            // (the pass's coverage is verified either way).
             const Executor::Mark before_hole = ex.mark();
             try {
               follow(to_hole, SegmentRole::kTransit, k, v_max);

@@ -54,6 +54,13 @@ struct PlanOptions {
   // for the turns it needs is shuttled where the admissible centres are a corridor, and is
   // otherwise not planned; `issues` says so, and names any pass left short of 99.5 %.
   bool rotation_in_place = true;
+  // Planned clearance: the least distance every disc keeps from the slab's edges, its blockouts
+  // and every obstacle grown by its own clearance, in [0.01, 0.5] m. The machine's centres are
+  // kept on the admissible centres inset by it (coverage::ReachableRegion's margin_m), so
+  // rounding and the small deviations of executed moves cannot turn a plan into contact; the
+  // reachable region, and so the coverage a plan is measured by, stops this far short of those
+  // boundaries (the strip is edge band, for the edger).
+  double clearance_m = 0.01;
   unsigned long long seed = 1;   // for any randomised step (OMPL); same seed, same plan
   double step_s = 0.01;          // simulator step
   double sample_period_s = 0.1;  // trajectory sample spacing (contracts.md: ≤ 0.1 s)

@@ -92,6 +92,7 @@ planner::PlanOptions PlanOptionsFromMessage(const v1::PlanOptions& m) {
   if (m.has_sweep_angle_rad()) o.sweep_angle_rad = m.sweep_angle_rad().value();
   if (m.has_lane_speed_mps()) o.lane_speed_mps = m.lane_speed_mps().value();
   if (m.has_rotation_in_place()) o.rotation_in_place = m.rotation_in_place().value();
+  if (m.has_clearance_m()) o.clearance_m = m.clearance_m().value();
   if (m.has_seed()) o.seed = m.seed().value();
   if (m.has_step_s()) o.step_s = m.step_s().value();
   if (m.has_sample_period_s()) o.sample_period_s = m.sample_period_s().value();
@@ -112,6 +113,7 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
     options->mutable_sweep_angle_rad()->set_value(Canonical(*o.sweep_angle_rad));
   options->mutable_lane_speed_mps()->set_value(Canonical(plan.lane_speed_mps));
   options->mutable_rotation_in_place()->set_value(o.rotation_in_place);
+  options->mutable_clearance_m()->set_value(Canonical(o.clearance_m));
   options->mutable_seed()->set_value(o.seed);
   options->mutable_step_s()->set_value(Canonical(o.step_s));
   options->mutable_sample_period_s()->set_value(Canonical(o.sample_period_s));
