@@ -202,6 +202,27 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
+// How far a sample may stray outside the admissible centres (which keep the planned clearance)
+// before the move that laid it is not kept: rounding, and lane ends laid on the boundary itself.
+constexpr double kStrayTolerance_m = 5e-4;
+
+// Whether p lies in the region or within tolerance_m of its boundary.
+bool WithinRegion(const coverage::Region& region, coverage::Point2 p, double tolerance_m) {
+  if (coverage::Contains(region, p)) return true;
+  for (const coverage::PolygonWithHoles& polygon : region) {
+    auto near = [&](const coverage::Ring& ring) {
+      const auto& q = ring.points;
+      for (size_t i = 0; i < q.size(); ++i)
+        if (coverage::DistanceToSegment(p, q[i], q[(i + 1) % q.size()]) <= tolerance_m) return true;
+      return false;
+    };
+    if (near(polygon.outer)) return true;
+    for (const coverage::Ring& hole : polygon.holes)
+      if (near(hole)) return true;
+  }
+  return false;
+}
+
 // The admissible centre nearest to p: p itself, or a point a millimetre inside the closest
 // point of the region's boundary.
 coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Point2 p) {
@@ -547,6 +568,13 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     return coverage::Contains(admissible, {q.x_m, q.y_m});
   };
   if (!options.rotation_in_place) ex.ForbidTurnsInPlace(inside);
+  // Every move is kept only if its simulated samples stay on the admissible centres: a leg
+  // aimed along a clear line but driven with a heading error, or a short move that ends before
+  // a turn's slip has died out, is caught where it happens, and the caller tries another way or
+  // leaves that part out (and says so). The planned clearance is then kept by construction.
+  ex.Confine([&](const dynamics::State& q) {
+    return WithinRegion(admissible, {q.x_m, q.y_m}, kStrayTolerance_m);
+  });
   // The executor keeps the samples of what it lays: the mop-up verifies them, and they are the
   // plan's trajectory.
   ex.RecordSamples(options.sample_period_s);
@@ -1229,7 +1257,12 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // Without turns in place and with no headland pass, a corridor can still be shuttled.
     if (!options.rotation_in_place && driven.lanes == 0) {
       start_over(before_pass);
-      if (shuttle()) {
+      bool shuttled = false;
+      try {
+        shuttled = shuttle();
+      } catch (const NoTurnHere&) {  // a move of the shuttle left the corridor
+      }
+      if (shuttled) {
         driven.lanes = 2;
         driven.turns = 2;
         ratio = mop_up();

@@ -185,22 +185,38 @@ void Executor::ForbidTurnsInPlace(std::function<bool(const State&)> allowed) {
   allowed_ = std::move(allowed);
 }
 
+void Executor::Confine(std::function<bool(const State&)> within) {
+  if (!within) throw std::invalid_argument("Confine: within must be callable");
+  within_ = std::move(within);
+}
+
 void Executor::Hold(const DiscCommand& command, double duration_s, Primitive primitive,
                     SegmentRole role, int pass) {
   if (!(duration_s > 0.0)) return;
+  const State* stray = nullptr;
   if (recording_) {
     // The segment's samples from the state it starts in, at its start time: the simulator steps
     // each segment from its own start, so these are the samples of the whole plan.
     const std::vector<dynamics::Sample> more =
         dynamics::Simulate(machine_, state_, {{command, duration_s}}, sampling_, time_s_);
     samples_.back().command = command;
+    const size_t first = samples_.size();
     samples_.insert(samples_.end(), more.begin() + 1, more.end());
     state_ = samples_.back().state;
+    if (within_)
+      for (size_t i = first; i < samples_.size() && !stray; ++i)
+        if (!within_(samples_[i].state)) stray = &samples_[i].state;
   } else {
     state_ = dynamics::Propagate(machine_, state_, command, duration_s, step_s_);
   }
   segments_.push_back({primitive, role, pass, time_s_, duration_s, command});
   time_s_ += duration_s;
+  if (stray) {
+    char where[160];
+    std::snprintf(where, sizeof where, "the move leaves the admissible centres at (%.3f, %.3f)",
+                  stray->x_m, stray->y_m);
+    throw NoTurnHere(where);
+  }
 }
 
 void Executor::RecordSamples(double sample_period_s) {
@@ -306,6 +322,12 @@ void Executor::Back(double distance_m, SegmentRole role, int pass) {
   for (const Phase& p : phases(t1)) Hold(p.command, p.duration_s, p.primitive, role, pass);
 }
 
+namespace {
+// How far MoveTo without turns in place moves along its heading to find room for a turn it has
+// no room for on the spot, in the order tried (0: on the spot; negative: backing up).
+constexpr double kRoomSteps_m[] = {0.0, 0.6, -0.6, 1.2, -1.2, 2.4, -2.4};
+}  // namespace
+
 void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass) {
   const double dx = target.x_m - state_.x_m, dy = target.y_m - state_.y_m;
   const double distance = std::hypot(dx, dy);
@@ -313,26 +335,36 @@ void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass
   const double bearing = std::atan2(dy, dx);
   if (allowed_) {
     // Facing the target or backing up to it, the smaller turn first; the other if it does not
-    // fit.
-    const bool back_first =
-        std::fabs(WrapAngle(bearing - state_.heading_rad)) > 0.5 * dynamics::kPi;
+    // fit. Where neither fits on the spot (beside a column's edging run, say, with no room on
+    // one side), the machine first moves along its heading, ahead or back, by kRoomSteps_m
+    // and turns there: a tangent leaves a convex boundary, so a little way on there is room.
     const Mark before = mark();
-    for (const bool back : {back_first, !back_first}) {
-      try {
-        RotateTo(back ? bearing + dynamics::kPi : bearing, role, pass);
-      } catch (const NoTurnHere&) {
-        Rollback(before);
-        if (back != back_first) throw;
-        continue;
+    std::string why = "no room";
+    for (const double step_m : kRoomSteps_m) {
+      for (const bool smaller : {true, false}) {
+        try {
+          if (step_m > 0.0) Advance(step_m, v_max_mps_, role, pass);
+          if (step_m < 0.0) Back(-step_m, role, pass);
+          if (step_m != 0.0 && !allowed_(state_)) throw NoTurnHere("no room to move on first");
+          const double to = std::atan2(target.y_m - state_.y_m, target.x_m - state_.x_m);
+          const bool back =
+              (std::fabs(WrapAngle(to - state_.heading_rad)) > 0.5 * dynamics::kPi) == smaller;
+          RotateTo(back ? to + dynamics::kPi : to, role, pass);
+          const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
+          const double along =
+              dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad);
+          if (back)
+            Back(std::max(0.0, -along), role, pass);
+          else
+            Advance(std::max(0.0, along), speed_mps, role, pass);
+          return;
+        } catch (const NoTurnHere& e) {
+          Rollback(before);
+          if (step_m == 0.0) why = e.what();
+        }
       }
-      const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
-      const double along = dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad);
-      if (back)
-        Back(std::max(0.0, -along), role, pass);
-      else
-        Advance(std::max(0.0, along), speed_mps, role, pass);
-      return;
     }
+    throw NoTurnHere(why);
   }
   RotateTo(bearing, role, pass);
   // Measure again after the rotation (it leaves the centre where it was, to rounding).

@@ -49,7 +49,8 @@ struct Point {
   double y_m = 0.0;
 };
 
-// Thrown when turns in place are forbidden and no three-point turn fits where one is needed.
+// Thrown when a move has no room: turns in place are forbidden and no three-point turn fits where
+// one is needed, or a move's samples leave where the executor is confined (Executor::Confine).
 class NoTurnHere : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -101,6 +102,14 @@ class Executor {
   // nothing of the turn laid, when neither does. UTurn pivots instead of yawing.
   void ForbidTurnsInPlace(std::function<bool(const dynamics::State&)> allowed);
   bool turns_in_place() const { return !allowed_; }
+
+  // Confines every recorded sample from now on to where `within` holds: what is laid is judged
+  // on the trajectory its commands give, not on the geometry it was aimed at. A held command
+  // whose samples leave it throws NoTurnHere ("the move leaves ... at (x, y)") with the
+  // command's segment laid; the caller, which marked where the move began, rolls back and
+  // tries another way, or leaves the part out. Only samples are judged (RecordSamples), every
+  // sample period; `trowel check` judges every simulator step.
+  void Confine(std::function<bool(const dynamics::State&)> within);
 
   // Drives straight on by distance_m (≥ 0, measured along along_heading_rad: the lane's, which
   // out of a U-turn the machine is still settling onto) from whatever speed the machine has,
@@ -190,6 +199,7 @@ class Executor {
   dynamics::DiscCommand pivot_forward_left_, pivot_forward_right_, pivot_back_left_,
       pivot_back_right_;
   std::function<bool(const dynamics::State&)> allowed_;  // set: turns in place forbidden
+  std::function<bool(const dynamics::State&)> within_;   // set: samples confined (Confine)
   double v_max_mps_ = 0.0, yaw_max_radps_ = 0.0, surge_tau_s_ = 0.0, yaw_tau_s_ = 0.0;
 };
 
