@@ -1236,6 +1236,23 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             try {
               follow(to_hole, SegmentRole::kTransit, k, v_max);
               edging_run(r, best_vertex);
+              // Without turns in place a run may end in a pocket between a column and its
+              // neighbours, facing along the ring, with no room to turn either way: every later
+              // move would fail from there. Such a run is not kept.
+              if (!options.rotation_in_place) {
+                const Executor::Mark run_end = ex.mark();
+                bool can_leave = false;
+                for (const double quarter : {0.5 * dynamics::kPi, -0.5 * dynamics::kPi}) {
+                  try {
+                    ex.RotateBy(quarter, SegmentRole::kTurn, k);
+                    can_leave = true;
+                  } catch (const NoTurnHere&) {
+                  }
+                  ex.Rollback(run_end);
+                  if (can_leave) break;
+                }
+                if (!can_leave) throw NoTurnHere("no room to leave the edging run");
+              }
             } catch (const NoTurnHere&) {
               ex.Rollback(before_hole);
             }

@@ -335,13 +335,17 @@ void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass
   const double bearing = std::atan2(dy, dx);
   if (allowed_) {
     // Facing the target or backing up to it, the smaller turn first; the other if it does not
-    // fit. Where neither fits on the spot (beside a column's edging run, say, with no room on
-    // one side), the machine first moves along its heading, ahead or back, by kRoomSteps_m
-    // and turns there: a tangent leaves a convex boundary, so a little way on there is room.
+    // fit, then either of them the long way round. Where none fits on the spot (beside a
+    // column's edging run, say, with no room on one side), the machine first moves along its
+    // heading, ahead or back, by kRoomSteps_m and turns there: a tangent leaves a convex
+    // boundary, so a little way on there is room.
     const Mark before = mark();
     std::string why = "no room";
     for (const double step_m : kRoomSteps_m) {
-      for (const bool smaller : {true, false}) {
+      for (const int way : {0, 1, 2, 3}) {
+        // The smaller turn first, facing or backing as it gives; then the other; then each of
+        // them the long way round (away from a wall on the short side).
+        const bool smaller = way % 2 == 0, long_way = way >= 2;
         try {
           if (step_m > 0.0) Advance(step_m, v_max_mps_, role, pass);
           if (step_m < 0.0) Back(-step_m, role, pass);
@@ -349,7 +353,8 @@ void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass
           const double to = std::atan2(target.y_m - state_.y_m, target.x_m - state_.x_m);
           const bool back =
               (std::fabs(WrapAngle(to - state_.heading_rad)) > 0.5 * dynamics::kPi) == smaller;
-          RotateTo(back ? to + dynamics::kPi : to, role, pass);
+          const double turn = WrapAngle((back ? to + dynamics::kPi : to) - state_.heading_rad);
+          RotateBy(long_way ? turn - std::copysign(2.0 * dynamics::kPi, turn) : turn, role, pass);
           const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
           const double along =
               dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad);
