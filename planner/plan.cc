@@ -202,6 +202,9 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
+// How many times a route's leg that strays is split in two and driven again (see `leg`).
+constexpr int kLegSplits = 3;
+
 // How far a sample may stray outside the admissible centres (which keep the planned clearance)
 // before the move that laid it is not kept: rounding, and lane ends laid on the boundary itself.
 constexpr double kStrayTolerance_m = 5e-4;
@@ -355,14 +358,12 @@ std::optional<Corridor> CorridorOf(const coverage::Region& admissible) {
   return c;
 }
 
-// The refusal of a plan without turns in place for a slab whose admissible centres are several
-// pieces: a machine that may not turn in place has no layout for them.
-std::string SeveralPiecesRefusal(const coverage::Site& site, const coverage::Region& admissible) {
-  return coverage::DescribeFeature(site.pour_feature_index, site.pour_name, "pour") +
-         ": rotation in place is not allowed, and then only the headland layout is planned, "
-         "which needs the machine's admissible centres to be one piece; on this slab they are " +
-         std::to_string(admissible.size()) +
-         " pieces, apart where the slab is narrower than the machine";
+// What a plan without turns in place leaves of a slab whose admissible centres are several
+// pieces: it has a layout for one piece only.
+std::string SeveralPieces(const coverage::Region& admissible) {
+  return "the machine's admissible centres are " + std::to_string(admissible.size()) +
+         " pieces, apart where the slab is narrower than the machine; without turns in place "
+         "only the piece it starts on is planned, and the others are left out";
 }
 
 }  // namespace
@@ -475,16 +476,35 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   // are those coverage lays on the admissible centres as if they were the slab, so they stop a
   // reach short of every edge and leave room to U-turn at speed between them. Planned alongside
   // the layout above, pass by pass, and kept where it is faster and finishes the pass.
+  // Without turns in place only the headland layout is planned, on one piece of the admissible
+  // centres: the one the machine is set down on, or without an entry the largest. Any other
+  // piece (beyond a gap narrower than the machine) is left out and said, as unreachable cells
+  // are in the standard layout.
+  size_t piece = 0;
+  if (!options.rotation_in_place && admissible.size() > 1) {
+    double largest = -1.0;
+    for (size_t i = 0; i < admissible.size(); ++i) {
+      const bool holds_entry = site.entry && coverage::Contains(coverage::Region{admissible[i]},
+                                                                {site.entry->x_m, site.entry->y_m});
+      const double area = coverage::Area(admissible[i]);
+      if (holds_entry || (!site.entry && area > largest)) {
+        piece = i;
+        largest = area;
+        if (holds_entry) break;
+      }
+    }
+  }
+  const coverage::PolygonWithHoles& headland_piece = admissible[piece];
   std::optional<coverage::CoveragePlan> inner;
-  if (admissible.size() == 1 &&
-      (admissible.front().holes.size() <= kMaxHeadlandHoles || !options.rotation_in_place) &&
+  if ((admissible.size() == 1 || !options.rotation_in_place) &&
+      (headland_piece.holes.size() <= kMaxHeadlandHoles || !options.rotation_in_place) &&
       !plan.coverage.passes.empty()) {
     // The admissible centres' outline and holes already keep a reach from every blockout and
     // obstacle, so the slab's own holes are left out, and the admissible centres' holes are the
     // virtual slab's blockouts: each gets an edging run of its own, and the lanes stop a reach
     // short of it. The obstacles stay, harmlessly (they lie inside those holes).
     coverage::Site headland_site = site;
-    headland_site.pour = admissible.front();
+    headland_site.pour = headland_piece;
     coverage::CoverageOptions ico = co;
     ico.clearance_m = 0.0;  // the virtual slab, the admissible centres, keeps the clearance already
     ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
@@ -499,7 +519,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   }
 
   if (!options.rotation_in_place && admissible.size() > 1)
-    throw std::invalid_argument(SeveralPiecesRefusal(site, admissible));
+    for (int k = 0; k < static_cast<int>(plan.coverage.passes.size()); ++k)
+      plan.issues.push_back({k, -1, SeveralPieces(admissible)});
 
   report(0.15, "routes");
   RouteOptions ro;
@@ -534,7 +555,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // of the centres does not leave: the machine is set down in the middle of their longest
     // outer edge, on the edging run's line, facing along the run (the outer ring runs
     // counter-clockwise, the centres on its left).
-    const auto& r = admissible.front().outer.points;
+    const auto& r = headland_piece.outer.points;
     size_t longest = 0;
     auto length_of = [&](size_t i) {
       const coverage::Point2 a = r[i], b = r[(i + 1) % r.size()];
@@ -632,13 +653,34 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
     return w;
   };
+  // A route's leg, driven and judged on its simulated samples (Executor::Confine). A leg that
+  // strays off the admissible centres (a heading error, from a turn begun while the machine was
+  // still moving, grows along it) is laid again as two halves, the machine stopping and aiming
+  // anew half way, up to `splits` times.
+  std::function<void(coverage::Point2, double, SegmentRole, int, int)> leg = [&](coverage::Point2
+                                                                                     to,
+                                                                                 double speed,
+                                                                                 SegmentRole role,
+                                                                                 int pass,
+                                                                                 int splits) {
+    const Executor::Mark before = ex.mark();
+    const coverage::Point2 from{ex.state().x_m, ex.state().y_m};
+    try {
+      ex.MoveTo({to.x_m, to.y_m}, speed, role, pass);
+    } catch (const NoTurnHere&) {
+      if (splits == 0 || std::hypot(to.x_m - from.x_m, to.y_m - from.y_m) < 0.5) throw;
+      ex.Rollback(before);
+      leg({0.5 * (from.x_m + to.x_m), 0.5 * (from.y_m + to.y_m)}, speed, role, pass, splits - 1);
+      leg(to, speed, role, pass, splits - 1);
+    }
+  };
   auto follow = [&](const Route& route, SegmentRole role, int pass, double speed) {
     std::vector<coverage::Point2> w;
     w.push_back({ex.state().x_m, ex.state().y_m});
     for (size_t i = 1; i < route.waypoints.size(); ++i)
       w.push_back({route.waypoints[i].x_m, route.waypoints[i].y_m});
     w = fewer_stops(std::move(w));
-    for (size_t i = 1; i < w.size(); ++i) ex.MoveTo({w[i].x_m, w[i].y_m}, speed, role, pass);
+    for (size_t i = 1; i < w.size(); ++i) leg(w[i], speed, role, pass, kLegSplits);
   };
 
   const int pass_count = static_cast<int>(plan.coverage.passes.size());
@@ -866,7 +908,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           d.issues.push_back(
               {k, cell,
                (cell < 0 ? "pass " + std::to_string(k) + " patch" : CellName(k, cell)) +
-                   " is left out: no room to turn: " + e.what()});
+                   " is left out: " + e.what()});
         }
       }
       return d;
@@ -985,7 +1027,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // way and backing the other, and steps sideways (Executor::Sidestep) from one line to the
     // other.
     auto shuttle = [&]() {
-      const std::optional<Corridor> corridor = CorridorOf(admissible);
+      const std::optional<Corridor> corridor = CorridorOf(coverage::Region{headland_piece});
       if (!corridor) return false;
       const Corridor& c = *corridor;
       const double facing = WrapAngle(ex.state().heading_rad - std::atan2(c.uy, c.ux));
@@ -1057,7 +1099,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         }
         return out;
       };
-      std::vector<coverage::Point2> ring = inset(admissible.front().outer);  // CCW
+      std::vector<coverage::Point2> ring = inset(headland_piece.outer);  // CCW
       // Drives round a ring from its point `from`, back to it, stopping at each corner and
       // turning there towards the next. Where that turn finds no room (without turns in place:
       // a three-point turn needs a little room to the side, and a bay may be too small for it),
@@ -1207,7 +1249,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           edging_run(ring, first);
           // The holes' edging runs, nearest first.
           std::vector<std::vector<coverage::Point2>> hole_rings;
-          for (const coverage::Ring& hole : admissible.front().holes) {
+          for (const coverage::Ring& hole : headland_piece.holes) {
             std::vector<coverage::Point2> r = inset(hole);
             if (r.size() >= 3) hole_rings.push_back(std::move(r));
           }

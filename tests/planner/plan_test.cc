@@ -123,30 +123,34 @@ TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
 }
 
 // Without rotation in place the machine cannot cross into a part of the slab joined to the rest
-// by a neck narrower than itself, and there is no layout for two pieces: refused, naming the
-// slab. Turning in place, the same slab is planned, with the part it cannot reach as an issue.
-TEST(Plan, WithoutRotationInPlaceASlabInTwoPiecesIsRefused) {
+// by a neck narrower than itself: the piece it starts on is planned and the other is left out,
+// said in the issues; nothing is refused and the plan is not empty. Turning in place, the same
+// slab is planned, with the part it cannot reach as an issue.
+TEST(Plan, WithoutRotationInPlaceASlabInTwoPiecesIsPlannedOnThePieceItStartsOn) {
   std::string error;
   const auto site = coverage::ReadSite(R"({"type": "FeatureCollection", "features": [
       {"type": "Feature", "properties": {"role": "pour", "name": "dumbbell"},
        "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [8, 0], [8, 3.5], [12, 3.5],
-         [12, 0], [20, 0], [20, 8], [12, 8], [12, 4.5], [8, 4.5], [8, 8], [0, 8], [0, 0]]]}}]})",
+         [12, 0], [20, 0], [20, 8], [12, 8], [12, 4.5], [8, 4.5], [8, 8], [0, 8], [0, 0]]]}},
+      {"type": "Feature", "properties": {"role": "entry", "heading_rad": 0},
+       "geometry": {"type": "Point", "coordinates": [4, 2]}}]})",
                                        &error);
   ASSERT_TRUE(site) << error;
   PlanOptions options;
   options.passes = 1;
   EXPECT_NO_THROW(PlanSite(*site, dynamics::Machine{}, options));
   options.rotation_in_place = false;
-  try {
-    PlanSite(*site, dynamics::Machine{}, options);
-    FAIL() << "planned a slab in two pieces without turns in place";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("feature 0 (\"dumbbell\"): rotation in place is not "
-                                         "allowed"),
-              std::string::npos)
-        << e.what();
-    EXPECT_NE(std::string(e.what()).find("they are 2 pieces"), std::string::npos) << e.what();
-  }
+  const Plan plan = PlanSite(*site, dynamics::Machine{}, options);
+  ASSERT_FALSE(plan.segments.empty());
+  bool said = false;
+  for (const PlanIssue& issue : plan.issues)
+    said |= issue.message.find("2 pieces") != std::string::npos;
+  EXPECT_TRUE(said);
+  // Every sample on the left piece, where the machine was set down.
+  for (const dynamics::Sample& s : plan.trajectory) ASSERT_LT(s.state.x_m, 8.0);
+  // About half the reachable slab is finished: the left piece.
+  EXPECT_GT(plan.metrics.passes[0].coverage_ratio, 0.4);
+  EXPECT_LT(plan.metrics.passes[0].coverage_ratio, 0.6);
 }
 
 // The headland layout with an edging run round a column: on the L-shaped slab (one column) it
