@@ -41,6 +41,18 @@ constexpr double kUTurnEarly_m = 0.3;
 // passes, and trying the headland layout there tripled the planning time.
 constexpr size_t kMaxHeadlandHoles = 8;
 
+// How far inside the admissible centres' boundary an edging run (and a corridor's shuttle line)
+// is driven. The admissible centres keep the planned clearance already (PlanOptions::clearance_m),
+// so turning in place this only keeps the run's corners off the boundary itself, where the
+// ring's own vertex put a disc on the edge to rounding; what it leaves between the run's swath
+// and the reachable region's edge is a strip this wide, so it is kept small. A three-point turn
+// swings a little to the side and needs more: at 3 mm every corner turn of the rectangle's run
+// found no room.
+constexpr double kEdgeInset_m = 0.003;
+constexpr double kEdgeInsetThreePoint_m = 0.005;
+// How far an edging run's corner is moved in, step by step, when the turn there finds no room.
+constexpr double kCornerPullIn_m[] = {0.0, 0.015, 0.04, 0.1};
+
 // Largest distance a lane end is pulled back so that the straight link to the next lane clears
 // the region's boundary (see LinkBetween).
 constexpr double kMaxPullBack_m = 0.45;
@@ -190,6 +202,30 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
+// How many times a route's leg that strays is split in two and driven again (see `leg`).
+constexpr int kLegSplits = 3;
+
+// How far a sample may stray outside the admissible centres (which keep the planned clearance)
+// before the move that laid it is not kept: rounding, and lane ends laid on the boundary itself.
+constexpr double kStrayTolerance_m = 5e-4;
+
+// Whether p lies in the region or within tolerance_m of its boundary.
+bool WithinRegion(const coverage::Region& region, coverage::Point2 p, double tolerance_m) {
+  if (coverage::Contains(region, p)) return true;
+  for (const coverage::PolygonWithHoles& polygon : region) {
+    auto near = [&](const coverage::Ring& ring) {
+      const auto& q = ring.points;
+      for (size_t i = 0; i < q.size(); ++i)
+        if (coverage::DistanceToSegment(p, q[i], q[(i + 1) % q.size()]) <= tolerance_m) return true;
+      return false;
+    };
+    if (near(polygon.outer)) return true;
+    for (const coverage::Ring& hole : polygon.holes)
+      if (near(hole)) return true;
+  }
+  return false;
+}
+
 // The admissible centre nearest to p: p itself, or a point a millimetre inside the closest
 // point of the region's boundary.
 coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Point2 p) {
@@ -255,9 +291,9 @@ std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footp
 
 // A corridor for shuttling (see `shuttle` in PlanSite): admissible centres of one piece without
 // holes, at most 1.5 m across their longest edge (whose start is `o` and direction (ux, uy)),
-// with a line 2 cm inside each long side: sides[0] lowest offset t along the left normal,
-// sides[1] highest, each with the stretch [lo, hi] along the edge that lies inside the
-// admissible centres, 2 cm in from its ends, and at least 2 m long.
+// with a line kEdgeInsetThreePoint_m inside each long side: sides[0] lowest offset t along the left
+// normal, sides[1] highest, each with the stretch [lo, hi] along the edge that lies inside the
+// admissible centres, kEdgeInsetThreePoint_m in from its ends, and at least 2 m long.
 struct Corridor {
   coverage::Point2 o;
   double ux = 1.0, uy = 0.0;
@@ -311,24 +347,23 @@ std::optional<Corridor> CorridorOf(const coverage::Region& admissible) {
     side->hi = -kInf;
     for (size_t i = 0; i + 1 < cuts.size(); i += 2)
       if (cuts[i + 1] - cuts[i] > side->hi - side->lo) {
-        side->lo = cuts[i] + 0.02;
-        side->hi = cuts[i + 1] - 0.02;
+        side->lo = cuts[i] + kEdgeInsetThreePoint_m;
+        side->hi = cuts[i + 1] - kEdgeInsetThreePoint_m;
       }
     return side->hi - side->lo > 2.0;
   };
-  if (!stretch(t_min + 0.02, &c.sides[0]) || !stretch(t_max - 0.02, &c.sides[1]))
+  if (!stretch(t_min + kEdgeInsetThreePoint_m, &c.sides[0]) ||
+      !stretch(t_max - kEdgeInsetThreePoint_m, &c.sides[1]))
     return std::nullopt;
   return c;
 }
 
-// The refusal of a plan without turns in place for a slab whose admissible centres are several
-// pieces: a machine that may not turn in place has no layout for them.
-std::string SeveralPiecesRefusal(const coverage::Site& site, const coverage::Region& admissible) {
-  return coverage::DescribeFeature(site.pour_feature_index, site.pour_name, "pour") +
-         ": rotation in place is not allowed, and then only the headland layout is planned, "
-         "which needs the machine's admissible centres to be one piece; on this slab they are " +
-         std::to_string(admissible.size()) +
-         " pieces, apart where the slab is narrower than the machine";
+// What a plan without turns in place leaves of a slab whose admissible centres are several
+// pieces: it has a layout for one piece only.
+std::string SeveralPieces(const coverage::Region& admissible) {
+  return "the machine's admissible centres are " + std::to_string(admissible.size()) +
+         " pieces, apart where the slab is narrower than the machine; without turns in place "
+         "only the piece it starts on is planned, and the others are left out";
 }
 
 // Sets the plan's status (plan.h, PlanStatus) at the very end: one issue per pass short of
@@ -452,6 +487,8 @@ bool PlanOptions::IsValid(std::string* error) const {
     return fail("lane speed must be a positive number");
   if (!std::isfinite(min_coverage) || !(min_coverage > 0.0) || min_coverage > 1.0)
     return fail("min_coverage must be in (0, 1]");
+  if (!std::isfinite(clearance_m) || clearance_m < 0.01 || clearance_m > 0.5)
+    return fail("clearance must be between 0.01 and 0.5 m");
   dynamics::SimulationOptions sim{step_s, sample_period_s};
   std::string why;
   if (!sim.IsValid(&why)) return fail(why);
@@ -516,6 +553,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   co.perimeter_runs = false;
   co.verify_lanes = false;
   co.checkpoint = poll;
+  co.clearance_m = options.clearance_m;
   plan.coverage = coverage::PlanCoverage(site, footprint, co);
   const coverage::Region& admissible = plan.coverage.region.admissible_centres;
   const double lane_spacing = coverage::LaneSpacing_m(footprint, {options.overlap});
@@ -545,17 +583,37 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   // are those coverage lays on the admissible centres as if they were the slab, so they stop a
   // reach short of every edge and leave room to U-turn at speed between them. Planned alongside
   // the layout above, pass by pass, and kept where it is faster and finishes the pass.
+  // Without turns in place only the headland layout is planned, on one piece of the admissible
+  // centres: the one the machine is set down on, or without an entry the largest. Any other
+  // piece (beyond a gap narrower than the machine) is left out and said, as unreachable cells
+  // are in the standard layout.
+  size_t piece = 0;
+  if (!options.rotation_in_place && admissible.size() > 1) {
+    double largest = -1.0;
+    for (size_t i = 0; i < admissible.size(); ++i) {
+      const bool holds_entry = site.entry && coverage::Contains(coverage::Region{admissible[i]},
+                                                                {site.entry->x_m, site.entry->y_m});
+      const double area = coverage::Area(admissible[i]);
+      if (holds_entry || (!site.entry && area > largest)) {
+        piece = i;
+        largest = area;
+        if (holds_entry) break;
+      }
+    }
+  }
+  const coverage::PolygonWithHoles& headland_piece = admissible[piece];
   std::optional<coverage::CoveragePlan> inner;
-  if (admissible.size() == 1 &&
-      (admissible.front().holes.size() <= kMaxHeadlandHoles || !options.rotation_in_place) &&
+  if ((admissible.size() == 1 || !options.rotation_in_place) &&
+      (headland_piece.holes.size() <= kMaxHeadlandHoles || !options.rotation_in_place) &&
       !plan.coverage.passes.empty()) {
     // The admissible centres' outline and holes already keep a reach from every blockout and
     // obstacle, so the slab's own holes are left out, and the admissible centres' holes are the
     // virtual slab's blockouts: each gets an edging run of its own, and the lanes stop a reach
     // short of it. The obstacles stay, harmlessly (they lie inside those holes).
     coverage::Site headland_site = site;
-    headland_site.pour = admissible.front();
+    headland_site.pour = headland_piece;
     coverage::CoverageOptions ico = co;
+    ico.clearance_m = 0.0;  // the virtual slab, the admissible centres, keeps the clearance already
     ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
     try {
       inner = coverage::PlanCoverage(headland_site, footprint, ico);
@@ -568,7 +626,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   }
 
   if (!options.rotation_in_place && admissible.size() > 1)
-    throw std::invalid_argument(SeveralPiecesRefusal(site, admissible));
+    for (int k = 0; k < static_cast<int>(plan.coverage.passes.size()); ++k)
+      plan.issues.push_back({k, -1, SeveralPieces(admissible)});
 
   report(0.15, "routes");
   RouteOptions ro;
@@ -597,6 +656,26 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     start.x_m = site.entry->x_m;
     start.y_m = site.entry->y_m;
     start.heading_rad = site.entry->heading_rad;
+  } else if (!options.rotation_in_place && inner) {
+    // Without turns in place every pass begins with the edging run round the admissible centres
+    // (the headland layout), and a three-point turn needs room ahead or behind, which a corner
+    // of the centres does not leave: the machine is set down in the middle of their longest
+    // outer edge, on the edging run's line, facing along the run (the outer ring runs
+    // counter-clockwise, the centres on its left).
+    const auto& r = headland_piece.outer.points;
+    size_t longest = 0;
+    auto length_of = [&](size_t i) {
+      const coverage::Point2 a = r[i], b = r[(i + 1) % r.size()];
+      return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+    };
+    for (size_t i = 1; i < r.size(); ++i)
+      if (length_of(i) > length_of(longest)) longest = i;
+    const coverage::Point2 a = r[longest], b = r[(longest + 1) % r.size()];
+    const double len = length_of(longest);
+    const double ux = (b.x_m - a.x_m) / len, uy = (b.y_m - a.y_m) / len;
+    start.x_m = 0.5 * (a.x_m + b.x_m) - kEdgeInsetThreePoint_m * uy;
+    start.y_m = 0.5 * (a.y_m + b.y_m) + kEdgeInsetThreePoint_m * ux;
+    start.heading_rad = std::atan2(uy, ux);
   } else {
     // Where no pass has a lane, anywhere the machine fits: next to a corner of its centres.
     const coverage::Point2 somewhere =
@@ -617,6 +696,13 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     return coverage::Contains(admissible, {q.x_m, q.y_m});
   };
   if (!options.rotation_in_place) ex.ForbidTurnsInPlace(inside);
+  // Every move is kept only if its simulated samples stay on the admissible centres: a leg
+  // aimed along a clear line but driven with a heading error, or a short move that ends before
+  // a turn's slip has died out, is caught where it happens, and the caller tries another way or
+  // leaves that part out (and says so). The planned clearance is then kept by construction.
+  ex.Confine([&](const dynamics::State& q) {
+    return WithinRegion(admissible, {q.x_m, q.y_m}, kStrayTolerance_m);
+  });
   // The executor keeps the samples of what it lays: the mop-up verifies them, and they are the
   // plan's trajectory.
   ex.RecordSamples(options.sample_period_s);
@@ -674,13 +760,34 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
     return w;
   };
+  // A route's leg, driven and judged on its simulated samples (Executor::Confine). A leg that
+  // strays off the admissible centres (a heading error, from a turn begun while the machine was
+  // still moving, grows along it) is laid again as two halves, the machine stopping and aiming
+  // anew half way, up to `splits` times.
+  std::function<void(coverage::Point2, double, SegmentRole, int, int)> leg = [&](coverage::Point2
+                                                                                     to,
+                                                                                 double speed,
+                                                                                 SegmentRole role,
+                                                                                 int pass,
+                                                                                 int splits) {
+    const Executor::Mark before = ex.mark();
+    const coverage::Point2 from{ex.state().x_m, ex.state().y_m};
+    try {
+      ex.MoveTo({to.x_m, to.y_m}, speed, role, pass);
+    } catch (const NoTurnHere&) {
+      if (splits == 0 || std::hypot(to.x_m - from.x_m, to.y_m - from.y_m) < 0.5) throw;
+      ex.Rollback(before);
+      leg({0.5 * (from.x_m + to.x_m), 0.5 * (from.y_m + to.y_m)}, speed, role, pass, splits - 1);
+      leg(to, speed, role, pass, splits - 1);
+    }
+  };
   auto follow = [&](const Route& route, SegmentRole role, int pass, double speed) {
     std::vector<coverage::Point2> w;
     w.push_back({ex.state().x_m, ex.state().y_m});
     for (size_t i = 1; i < route.waypoints.size(); ++i)
       w.push_back({route.waypoints[i].x_m, route.waypoints[i].y_m});
     w = fewer_stops(std::move(w));
-    for (size_t i = 1; i < w.size(); ++i) ex.MoveTo({w[i].x_m, w[i].y_m}, speed, role, pass);
+    for (size_t i = 1; i < w.size(); ++i) leg(w[i], speed, role, pass, kLegSplits);
   };
 
   const int pass_count = static_cast<int>(plan.coverage.passes.size());
@@ -817,18 +924,18 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // admissible centres (Executor::UTurn; the headland layout below leaves room for it), by a
     // turn in place elsewhere.
     auto drive = [&](const Tour& tour, const Strips& st, bool uturns) {
-      Drive d;
-      for (size_t i = 0; i < tour.order.size(); ++i) {
+      // One stop of the tour: a strip run one of its ways, or a full turn at a patch.
+      auto drive_stop = [&](size_t i, Drive& d) {
         report(0.2 + 0.6 * (k + 0.9 * i / tour.order.size()) / pass_count,
                "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
         if (tour.order[i] < 0) {
           const coverage::Point2 target = spin_at[tour.way[i]];
           const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                                        {target.x_m, target.y_m, 0.0}, false);
-          if (!to.found) continue;
+          if (!to.found) return;
           follow(to, SegmentRole::kTransit, k, v_max);
           ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
-          continue;
+          return;
         }
         const CellWay& way = st.ways[tour.order[i]][tour.way[i]];
         const int cell = st.cell_ids[tour.order[i]];
@@ -838,7 +945,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         if (!in.found) {
           d.issues.push_back(
               {k, cell, CellName(k, cell) + ": no route to its first lane: " + in.message});
-          continue;
+          return;
         }
         follow(in, SegmentRole::kTransit, k, v_max);
         bool moving = false;  // entering lane j at speed, out of a U-turn
@@ -896,6 +1003,24 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             }
             follow(turn, SegmentRole::kTurn, k, lane_speed);
           }
+        }
+      };
+      Drive d;
+      for (size_t i = 0; i < tour.order.size(); ++i) {
+        // A stop with no room for a turn it needs (without turns in place: a bay too small
+        // for a three-point turn) is left out, and said; it never cancels the pass.
+        const Executor::Mark at_stop = ex.mark();
+        const Drive before_stop = d;
+        try {
+          drive_stop(i, d);
+        } catch (const NoTurnHere& e) {
+          ex.Rollback(at_stop);
+          d = before_stop;
+          const int cell = tour.order[i] < 0 ? -1 : st.cell_ids[tour.order[i]];
+          d.issues.push_back(
+              {k, cell,
+               (cell < 0 ? "pass " + std::to_string(k) + " patch" : CellName(k, cell)) +
+                   " is left out: " + e.what()});
         }
       }
       return d;
@@ -1010,10 +1135,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         "inside the edging run, or a strip that cannot be reached)";
     // Shuttling along a corridor: where the admissible centres are too narrow for a three-point
     // turn (at most 1.5 m across its longest edge) and the machine faces along it, the pass
-    // drives two lines 2 cm inside its long sides from end to end, forward one way and backing
-    // the other, and steps sideways (Executor::Sidestep) from one line to the other.
+    // drives two lines kEdgeInsetThreePoint_m inside its long sides from end to end, forward one
+    // way and backing the other, and steps sideways (Executor::Sidestep) from one line to the
+    // other.
     auto shuttle = [&]() {
-      const std::optional<Corridor> corridor = CorridorOf(admissible);
+      const std::optional<Corridor> corridor = CorridorOf(coverage::Region{headland_piece});
       if (!corridor) return false;
       const Corridor& c = *corridor;
       const double facing = WrapAngle(ex.state().heading_rad - std::atan2(c.uy, c.ux));
@@ -1060,9 +1186,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       const Executor standard = ex;
       start_over(before_pass);
       const Strips inner_strips = strips_of(inner->passes[k], inner->region.admissible_centres);
-      // The edging run's corners, 2 cm inside the admissible centres' ring (each edge moved in
-      // by that much): the ring's own corners put a disc on the slab's edge to rounding, and at
-      // a sharp corner a few millimetres over it.
+      // The edging run's corners, kEdgeInset_m inside the admissible centres' ring (each edge
+      // moved in by that much), or kEdgeInsetThreePoint_m without turns in place.
+      const double edge_inset_m = options.rotation_in_place ? kEdgeInset_m : kEdgeInsetThreePoint_m;
       // (A hole's ring runs clockwise, so the admissible centres are on its left too.)
       auto inset = [&](const coverage::Ring& outline) {
         std::vector<coverage::Point2> out;
@@ -1079,25 +1205,105 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           const double ln = std::hypot(n.x_m, n.y_m);
           if (!(ln > 1e-9)) continue;
           n = {n.x_m / ln, n.y_m / ln};
-          const double along = 0.02 / std::max(0.2, n.x_m * n1.x_m + n.y_m * n1.y_m);
+          const double along = edge_inset_m / std::max(0.2, n.x_m * n1.x_m + n.y_m * n1.y_m);
           const coverage::Point2 q{v.x_m + along * n.x_m, v.y_m + along * n.y_m};
           if (coverage::Contains(admissible, q)) out.push_back(q);
         }
         return out;
       };
-      std::vector<coverage::Point2> ring = inset(admissible.front().outer);  // CCW
-      // Drives round a ring from its point `from`, back to it, stopping at each corner.
+      std::vector<coverage::Point2> ring = inset(headland_piece.outer);  // CCW
+      // Drives round a ring from its point `from`, back to it, stopping at each corner and
+      // turning there towards the next. Where that turn finds no room (without turns in place:
+      // a three-point turn needs a little room to the side, and a bay may be too small for it),
+      // the corner is approached again moved in along its bisector by kCornerPullIn_m steps, and
+      // then the next corner is left out: the run goes on to the one after, straight where that
+      // stays admissible, else by a route. What a moved or skipped corner leaves is for the
+      // lanes and the mop-up, or is reported with the pass's coverage; it never cancels the run.
       auto edging_run = [&](const std::vector<coverage::Point2>& r, size_t from) {
-        for (size_t i = 1; i <= r.size(); ++i) {
-          const coverage::Point2 q = r[(from + i) % r.size()];
-          const double dx = q.x_m - ex.state().x_m, dy = q.y_m - ex.state().y_m;
-          if (std::hypot(dx, dy) < 1e-6) continue;
-          ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
-          // Measured again: a three-point turn ends within millimetres of where it began.
-          const double ax = q.x_m - ex.state().x_m, ay = q.y_m - ex.state().y_m;
-          ex.Advance(std::max(0.0, ax * std::cos(ex.state().heading_rad) +
-                                       ay * std::sin(ex.state().heading_rad)),
-                     lane_speed, SegmentRole::kLane, k);
+        const size_t n = r.size();
+        auto inward = [&](size_t j) {
+          const coverage::Point2 a = r[(j + n - 1) % n], v = r[j], b = r[(j + 1) % n];
+          auto left_normal = [](coverage::Point2 p, coverage::Point2 q) {
+            const double l = std::hypot(q.x_m - p.x_m, q.y_m - p.y_m);
+            return l > 1e-9 ? coverage::Point2{-(q.y_m - p.y_m) / l, (q.x_m - p.x_m) / l}
+                            : coverage::Point2{0.0, 0.0};
+          };
+          const coverage::Point2 n1 = left_normal(a, v), n2 = left_normal(v, b);
+          const coverage::Point2 m{n1.x_m + n2.x_m, n1.y_m + n2.y_m};
+          const double l = std::hypot(m.x_m, m.y_m);
+          return l > 1e-9 ? coverage::Point2{m.x_m / l, m.y_m / l} : n1;
+        };
+        // Turns towards q where the machine is and drives there (NoTurnHere if the turn has no
+        // room); false if q cannot be reached at all.
+        auto go = [&](coverage::Point2 q) {
+          const coverage::Point2 at{ex.state().x_m, ex.state().y_m};
+          const double dx = q.x_m - at.x_m, dy = q.y_m - at.y_m;
+          if (std::hypot(dx, dy) < 1e-6) return true;
+          if (StraightIsClear(at, q, admissible)) {
+            ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
+            // Measured again: a three-point turn ends within millimetres of where it began.
+            const double ax = q.x_m - ex.state().x_m, ay = q.y_m - ex.state().y_m;
+            ex.Advance(std::max(0.0, ax * std::cos(ex.state().heading_rad) +
+                                         ay * std::sin(ex.state().heading_rad)),
+                       lane_speed, SegmentRole::kLane, k);
+            return true;
+          }
+          const Route around =
+              router.Plan({at.x_m, at.y_m, ex.state().heading_rad}, {q.x_m, q.y_m, 0.0}, false);
+          if (!around.found) return false;
+          follow(around, SegmentRole::kTransit, k, v_max);
+          return true;
+        };
+        Executor::Mark approach = ex.mark();  // before the move onto the corner the machine is at
+        size_t at_corner = from;
+        for (size_t i = 1; i <= n; ++i) {
+          const size_t j = (from + i) % n;
+          const Executor::Mark before = ex.mark();
+          bool reached = false, replaced = false;
+          for (const double pull_m : kCornerPullIn_m) {
+            // The run's own start is where the machine came onto the ring: it is not moved.
+            if (pull_m > 0.0) {
+              if (at_corner == from) break;
+              ex.Rollback(approach);
+              replaced = true;
+              // Inward is to the left of a counter-clockwise run, to the right of a reversed one.
+              const coverage::Point2 d = inward(at_corner);
+              coverage::Point2 moved{r[at_corner].x_m + pull_m * d.x_m,
+                                     r[at_corner].y_m + pull_m * d.y_m};
+              if (!coverage::Contains(admissible, moved))
+                moved = {r[at_corner].x_m - pull_m * d.x_m, r[at_corner].y_m - pull_m * d.y_m};
+              if (!coverage::Contains(admissible, moved)) break;
+              try {
+                if (!go(moved)) break;
+              } catch (const NoTurnHere&) {
+                continue;
+              }
+            }
+            const Executor::Mark onto = ex.mark();
+            try {
+              reached = go(r[j]);
+            } catch (const NoTurnHere&) {
+              ex.Rollback(onto);
+              continue;
+            }
+            if (reached) {
+              approach = onto;
+              break;
+            }
+          }
+          if (reached) {
+            at_corner = j;
+          } else {
+            // The corner r[j] is left out: back on the corner the machine was at, as it came
+            // there (the approach is laid again, deterministically, if a moved one replaced it),
+            // and on to the next corner from there.
+            if (replaced) {
+              ex.Rollback(approach);
+              go(r[at_corner]);
+            } else {
+              ex.Rollback(before);
+            }
+          }
         }
       };
       // The edging run first, from the ring's corner nearest the machine, round and back to it.
@@ -1131,6 +1337,14 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         }
         ring.insert(ring.begin() + static_cast<long>(edge) + 1, best);
         first = edge + 1;
+        // The run goes the way the machine faces along that edge, so that it starts without a
+        // turn: a half turn on the edge, clear of its corners or not, may find no room.
+        const coverage::Point2 a = ring[edge], b = ring[(edge + 2) % ring.size()];
+        if (std::fabs(WrapAngle(here.heading_rad - std::atan2(b.y_m - a.y_m, b.x_m - a.x_m))) >
+            0.5 * dynamics::kPi) {
+          std::reverse(ring.begin(), ring.end());
+          first = ring.size() - 1 - first;
+        }
       }
       const coverage::Point2 corner = ring.empty() ? coverage::Point2{} : ring[first];
       const Route to_ring =
@@ -1147,7 +1361,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           edging_run(ring, first);
           // The holes' edging runs, nearest first.
           std::vector<std::vector<coverage::Point2>> hole_rings;
-          for (const coverage::Ring& hole : admissible.front().holes) {
+          for (const coverage::Ring& hole : headland_piece.holes) {
             std::vector<coverage::Point2> r = inset(hole);
             if (r.size() >= 3) hole_rings.push_back(std::move(r));
           }
@@ -1170,12 +1384,29 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                 router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                             {r[best_vertex].x_m, r[best_vertex].y_m, 0.0}, false);
             if (!to_hole.found) continue;
-            // A hole with no room to turn round it is left to the lanes and the mop-up (the
-            // pass's coverage is verified either way).
+            // A hole with no room to turn round it is left to the lanes and the mop-up
+            // (the pass's coverage is verified either way).
             const Executor::Mark before_hole = ex.mark();
             try {
               follow(to_hole, SegmentRole::kTransit, k, v_max);
               edging_run(r, best_vertex);
+              // Without turns in place a run may end in a pocket between a column and its
+              // neighbours, facing along the ring, with no room to turn either way: every later
+              // move would fail from there. Such a run is not kept.
+              if (!options.rotation_in_place) {
+                const Executor::Mark run_end = ex.mark();
+                bool can_leave = false;
+                for (const double quarter : {0.5 * dynamics::kPi, -0.5 * dynamics::kPi}) {
+                  try {
+                    ex.RotateBy(quarter, SegmentRole::kTurn, k);
+                    can_leave = true;
+                  } catch (const NoTurnHere&) {
+                  }
+                  ex.Rollback(run_end);
+                  if (can_leave) break;
+                }
+                if (!can_leave) throw NoTurnHere("no room to leave the edging run");
+              }
             } catch (const NoTurnHere&) {
               ex.Rollback(before_hole);
             }
@@ -1197,10 +1428,21 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     // Without turns in place and with no headland pass, a corridor can still be shuttled.
     if (!options.rotation_in_place && driven.lanes == 0) {
       start_over(before_pass);
-      if (shuttle()) {
+      bool shuttled = false;
+      try {
+        shuttled = shuttle();
+      } catch (const NoTurnHere&) {  // a move of the shuttle left the corridor
+      }
+      if (shuttled) {
         driven.lanes = 2;
         driven.turns = 2;
         ratio = mop_up();
+        // What a shuttled pass cannot finish (the corridor's ends, where finishing needs the
+        // machine square to the end); the shortfall itself is reported at the end.
+        if (ratio < options.min_coverage)
+          short_why[k] =
+              "the rest (a corridor's ends, which need the machine square to them) cannot be "
+              "reached without turning in place, and is left for the edger";
       } else {
         ex = before_pass;
         not_planned_issue[k] = static_cast<int>(plan.issues.size());
@@ -1209,12 +1451,6 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                                    "; nor is the slab a corridor to shuttle along"});
       }
     }
-    // What a pass without turns in place cannot finish (a corridor's ends, where finishing
-    // needs the machine square to the end); the shortfall is reported at the end.
-    if (!options.rotation_in_place && ratio >= 0.0 && ratio < options.min_coverage)
-      short_why[k] =
-          "the rest (a corridor's ends, which need the machine square to them) cannot be reached "
-          "without turning in place, and is left for the edger";
     // (The executor may have gone back to an earlier candidate's end: pass_coverage is not used
     // again.)
     plan.issues.insert(plan.issues.end(), driven.issues.begin(), driven.issues.end());
