@@ -202,6 +202,25 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
+// How many corners an edging run that is stuck goes back to find one where it can turn.
+constexpr size_t kStuckBacktrack = 6;
+
+// Whether a quarter turn either way fits where the machine is (tried, then taken back).
+bool CanTurn(Executor& ex, int pass) {
+  const Executor::Mark here = ex.mark();
+  for (const double quarter : {0.5 * dynamics::kPi, -0.5 * dynamics::kPi}) {
+    bool fits = true;
+    try {
+      ex.RotateBy(quarter, SegmentRole::kTurn, pass);
+    } catch (const NoTurnHere&) {
+      fits = false;
+    }
+    ex.Rollback(here);
+    if (fits) return true;
+  }
+  return false;
+}
+
 // How many times a route's leg that strays is split in two and driven again (see `leg`).
 constexpr int kLegSplits = 3;
 
@@ -1144,6 +1163,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         };
         Executor::Mark approach = ex.mark();  // before the move onto the corner the machine is at
         size_t at_corner = from;
+        int missed = 0;                     // corners in a row left out
+        std::vector<Executor::Mark> trail;  // before the move onto each corner reached
         for (size_t i = 1; i <= n; ++i) {
           const size_t j = (from + i) % n;
           const Executor::Mark before = ex.mark();
@@ -1181,6 +1202,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           }
           if (reached) {
             at_corner = j;
+            missed = 0;
+            trail.push_back(approach);
           } else {
             // The corner r[j] is left out: back on the corner the machine was at, as it came
             // there (the approach is laid again, deterministically, if a moved one replaced it),
@@ -1191,7 +1214,23 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             } else {
               ex.Rollback(before);
             }
+            // Two corners in a row out of reach: the machine is stuck where it is (in a neck
+            // too narrow to turn in), and every later move would fail from there. The run ends
+            // a corner back, where it last turned, and what it did not drive is left to the
+            // lanes and the mop-up, or reported.
+            if (++missed >= 2 && at_corner != from) {
+              // Back corner by corner (at most kStuckBacktrack of them) to one where a quarter
+              // turn either way fits.
+              for (size_t back = 0; back < kStuckBacktrack && !trail.empty(); ++back) {
+                ex.Rollback(trail.back());
+                trail.pop_back();
+                if (CanTurn(ex, k)) break;
+              }
+              break;
+            }
+            continue;
           }
+          missed = 0;
         }
       };
       // The edging run first, from the ring's corner nearest the machine, round and back to it.
@@ -1279,21 +1318,18 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
               follow(to_hole, SegmentRole::kTransit, k, v_max);
               edging_run(r, best_vertex);
               // Without turns in place a run may end in a pocket between a column and its
-              // neighbours, facing along the ring, with no room to turn either way: every later
-              // move would fail from there. Such a run is not kept.
-              if (!options.rotation_in_place) {
+              // neighbours, facing along the ring, with no room to turn: every later move would
+              // fail from there. A run is kept only if the machine can drive from its end to the
+              // first lane of the pass (tried, then taken back).
+              if (!options.rotation_in_place && !inner_strips.tour_ways.empty()) {
                 const Executor::Mark run_end = ex.mark();
-                bool can_leave = false;
-                for (const double quarter : {0.5 * dynamics::kPi, -0.5 * dynamics::kPi}) {
-                  try {
-                    ex.RotateBy(quarter, SegmentRole::kTurn, k);
-                    can_leave = true;
-                  } catch (const NoTurnHere&) {
-                  }
-                  ex.Rollback(run_end);
-                  if (can_leave) break;
-                }
-                if (!can_leave) throw NoTurnHere("no room to leave the edging run");
+                const TourPose lane = inner_strips.tour_ways.front().entry.front();
+                const Route away =
+                    router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                {lane.x_m, lane.y_m, lane.heading_rad}, false);
+                if (!away.found) throw NoTurnHere("no way on from the edging run");
+                follow(away, SegmentRole::kTransit, k, v_max);  // throws where it has no room
+                ex.Rollback(run_end);
               }
             } catch (const NoTurnHere&) {
               ex.Rollback(before_hole);
@@ -1315,6 +1351,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
     // Without turns in place and with no headland pass, a corridor can still be shuttled.
     if (!options.rotation_in_place && driven.lanes == 0) {
+      // What the headland layout did drive (an edging run that got part of the way round) is
+      // kept if the shuttle does not apply: a pass is never dropped for what it could not do.
+      const Executor headland_end = ex;
+      const double headland_ratio = ratio;
       start_over(before_pass);
       bool shuttled = false;
       try {
@@ -1326,9 +1366,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         driven.turns = 2;
         ratio = mop_up();
       } else {
-        ex = before_pass;
+        ex = headland_end;
+        ratio = headland_ratio;
         plan.issues.push_back({k, -1,
-                               "pass " + std::to_string(k) + " is not planned: " + no_headland +
+                               "pass " + std::to_string(k) + " has no lanes: " + no_headland +
                                    "; nor is the slab a corridor to shuttle along"});
       }
     }
