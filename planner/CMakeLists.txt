@@ -13,6 +13,7 @@ add_library(trowel_planner STATIC
   ordering.cc
   plan.cc
   check.cc
+  internal/check_geometry.cc
 )
 target_include_directories(trowel_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(trowel_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

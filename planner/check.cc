@@ -2,111 +2,328 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <limits>
-#include <map>
-#include <sstream>
+#include <string>
 
-#include "coverage/region.h"
-#include "coverage/verification.h"
 #include "dynamics/steady_state.h"
-#include "planner/plan.h"
+#include "planner/internal/check_geometry.h"
 
 namespace trowel::planner {
 namespace {
 
+namespace geo = check_geometry;
 using coverage::Point2;
 
-// Distance between segments ab and cd.
-double SegmentDistance(Point2 a, Point2 b, Point2 c, Point2 d) {
-  auto cross = [](Point2 o, Point2 p, Point2 q) {
-    return (p.x_m - o.x_m) * (q.y_m - o.y_m) - (p.y_m - o.y_m) * (q.x_m - o.x_m);
-  };
-  const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
-  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
-    return 0.0;
-  return std::min({coverage::DistanceToSegment(a, c, d), coverage::DistanceToSegment(b, c, d),
-                   coverage::DistanceToSegment(c, a, b), coverage::DistanceToSegment(d, a, b)});
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Sample times within this of a step's end are at that step (times are sums of durations and
+// steps, as the simulator forms them, so they agree to far better than this).
+constexpr double kSameTime_s = 1e-9;
+// Contact tolerance: a disc within 1 µm of an edge touches it, and touching is allowed.
+constexpr double kTouch_m = 1e-6;
+
+std::string Format(const char* format, ...) __attribute__((format(printf, 1, 2)));
+std::string Format(const char* format, ...) {
+  char buffer[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buffer, sizeof buffer, format, args);
+  va_end(args);
+  return buffer;
 }
 
-// The boundaries a disc must keep away from, bucketed on a grid so that each query looks only at
-// nearby edges. An edge carries the extra distance (clearance) it demands.
-class BoundaryIndex {
- public:
-  explicit BoundaryIndex(double cell_m) : cell_m_(cell_m) {}
+double Wrap(double a) { return std::remainder(a, 2.0 * dynamics::kPi); }
 
-  void AddRing(const coverage::Ring& ring, double extra_m, const std::string& what) {
-    const auto& p = ring.points;
-    for (size_t i = 0; i < p.size(); ++i) AddEdge(p[i], p[(i + 1) % p.size()], extra_m, what);
-  }
-  void AddCircle(Point2 centre, double radius_m, double extra_m, const std::string& what) {
-    circles_.push_back({centre, radius_m + extra_m, what});
-  }
+bool Finite(const dynamics::State& s) {
+  return std::isfinite(s.x_m) && std::isfinite(s.y_m) && std::isfinite(s.heading_rad);
+}
 
-  // Smallest (distance from the moving disc's rim to a boundary) along the disc centre's move
-  // from a to b, and what that boundary is.
-  double Clearance(Point2 a, Point2 b, double disc_radius_m, std::string* what) const {
-    double best = std::numeric_limits<double>::infinity();
-    const double reach = disc_radius_m + max_extra_m_;
-    const long x0 = Key(std::min(a.x_m, b.x_m) - reach), x1 = Key(std::max(a.x_m, b.x_m) + reach);
-    const long y0 = Key(std::min(a.y_m, b.y_m) - reach), y1 = Key(std::max(a.y_m, b.y_m) + reach);
-    for (long gx = x0; gx <= x1; ++gx)
-      for (long gy = y0; gy <= y1; ++gy) {
-        const auto it = grid_.find({gx, gy});
-        if (it == grid_.end()) continue;
-        for (int e : it->second) {
-          const Edge& edge = edges_[e];
-          const double d = SegmentDistance(a, b, edge.a, edge.b) - disc_radius_m - edge.extra_m;
-          if (d < best) {
-            best = d;
-            if (what) *what = edge.what;
-          }
-        }
-      }
-    for (const Circle& c : circles_) {
-      const double d = coverage::DistanceToSegment(c.centre, a, b) - disc_radius_m - c.radius_m;
-      if (d < best) {
-        best = d;
-        if (what) *what = c.what;
-      }
+// The simulator's stepping of one segment (dynamics/simulator.h): whole steps, the last one
+// shortened so the segment ends on its boundary; a duration within 1e-9 (relative) of a whole
+// number of steps takes exactly that many.
+long StepCount(double duration_s, double step_s) {
+  const double ratio = duration_s / step_s;
+  const long whole = std::lround(ratio);
+  if (std::fabs(ratio - static_cast<double>(whole)) <= 1e-9 * std::max(1.0, ratio)) return whole;
+  return static_cast<long>(std::ceil(ratio));
+}
+
+// Turning: the steady turn radius of every command, against L where turns in place are out.
+void JudgeTurning(const PlanRecord& plan, const dynamics::Machine& m, CheckReport* r,
+                  std::string* problem) {
+  r->min_turn_radius_m = kInf;
+  for (size_t i = 0; i < plan.segments.size(); ++i) {
+    std::string why;
+    if (!dynamics::ValidateCommand(m, plan.segments[i].command, &why)) continue;  // replay says
+    const double radius = std::fabs(dynamics::SteadyStateOf(m, plan.segments[i].command).radius_m);
+    r->min_turn_radius_m = std::min(r->min_turn_radius_m, radius);
+    if (radius < m.disc_half_spacing_m * (1.0 - 1e-6)) {
+      ++r->turns_in_place;
+      if (problem->empty())
+        *problem = Format(
+            "segments[%zu] turns with radius %.3g m, below L = %g m, in a plan made without "
+            "turns in place",
+            i, radius, m.disc_half_spacing_m);
     }
-    return best;
   }
+  r->turning_ok = plan.rotation_in_place || r->turns_in_place == 0;
+  if (r->turning_ok) problem->clear();
+}
+
+// The replay: commands chained from the start pose, every sample compared, every step judged
+// for contact and swept for coverage.
+class Replay {
+ public:
+  Replay(const coverage::Site& site, const PlanRecord& plan, const CheckOptions& options,
+         CheckReport* report)
+      : plan_(plan),
+        m_(plan.machine),
+        options_(options),
+        r_(*report),
+        outline_(site),
+        contact_(outline_, plan.machine.ring_outer_radius_m),
+        left_(plan.machine.ring_outer_radius_m, options.merge_deviation_m, &capsules_),
+        right_(plan.machine.ring_outer_radius_m, options.merge_deviation_m, &capsules_) {}
+
+  const geo::SiteOutline& outline() const { return outline_; }
+  const std::vector<geo::Capsule>& capsules() const { return capsules_; }
+  const std::string& replay_problem() const { return replay_problem_; }
+  const std::string& sampling_problem() const { return sampling_problem_; }
+  const std::string& contact_problem() const { return contact_problem_; }
+
+  void Run();
 
  private:
-  struct Edge {
-    Point2 a, b;
-    double extra_m;
-    std::string what;
-  };
-  struct Circle {
-    Point2 centre;
-    double radius_m;
-    std::string what;
-  };
-  long Key(double v) const { return static_cast<long>(std::floor(v / cell_m_)); }
-  void AddEdge(Point2 a, Point2 b, double extra_m, const std::string& what) {
-    const int index = static_cast<int>(edges_.size());
-    edges_.push_back({a, b, extra_m, what});
-    max_extra_m_ = std::max(max_extra_m_, extra_m);
-    // Register the edge in every grid cell its bounding box touches.
-    for (long gx = Key(std::min(a.x_m, b.x_m)); gx <= Key(std::max(a.x_m, b.x_m)); ++gx)
-      for (long gy = Key(std::min(a.y_m, b.y_m)); gy <= Key(std::max(a.y_m, b.y_m)); ++gy)
-        grid_[{gx, gy}].push_back(index);
+  void ReplayProblem(const std::string& what) {
+    r_.replay_ok = false;
+    if (replay_problem_.empty()) replay_problem_ = what;
   }
+  void Compare(size_t k, const dynamics::State& replayed);
+  // Contact and sweep of the step from `from` to `to`, ending at t.
+  void Step(const dynamics::State& from, const dynamics::State& to, double t, int pass);
 
-  double cell_m_;
-  double max_extra_m_ = 0.0;
-  std::vector<Edge> edges_;
-  std::vector<Circle> circles_;
-  std::map<std::pair<long, long>, std::vector<int>> grid_;
+  const PlanRecord& plan_;
+  const dynamics::Machine& m_;
+  const CheckOptions& options_;
+  CheckReport& r_;
+  geo::SiteOutline outline_;
+  geo::ContactGeometry contact_;
+  std::vector<geo::Capsule> capsules_;
+  geo::CapsuleChain left_, right_;
+  bool left_free_ = false, right_free_ = false;
+  std::string replay_problem_, sampling_problem_, contact_problem_;
 };
 
-std::string ObstacleLabel(const coverage::Obstacle& o, size_t index) {
-  std::string label = "obstacle " + std::to_string(o.feature_index >= 0 ? o.feature_index
-                                                                        : static_cast<int>(index));
-  if (!o.name.empty()) label += " (\"" + o.name + "\")";
-  return label;
+void Replay::Compare(size_t k, const dynamics::State& replayed) {
+  const dynamics::State& sampled = plan_.trajectory[k].state;
+  const double position = std::hypot(sampled.x_m - replayed.x_m, sampled.y_m - replayed.y_m);
+  const double heading = std::fabs(Wrap(sampled.heading_rad - replayed.heading_rad));
+  ++r_.samples_compared;
+  r_.max_replay_error_m = std::max(r_.max_replay_error_m, position);
+  r_.max_replay_heading_error_rad = std::max(r_.max_replay_heading_error_rad, heading);
+  // NaN compares false: a sample the replay cannot match is a difference too.
+  if (position <= options_.replay_tolerance_m && heading <= options_.replay_heading_tolerance_rad)
+    return;
+  ++r_.samples_differing;
+  ReplayProblem(
+      Format("trajectory[%zu] (t = %.3f s) differs from the replay by %.4g m and %.4g rad: sampled "
+             "(%.4f, %.4f, %.4f rad), replayed (%.4f, %.4f, %.4f rad)",
+             k, plan_.trajectory[k].t_s, position, heading, sampled.x_m, sampled.y_m,
+             sampled.heading_rad, replayed.x_m, replayed.y_m, replayed.heading_rad));
+}
+
+void Replay::Step(const dynamics::State& from, const dynamics::State& to, double t, int pass) {
+  const auto a = dynamics::DiscCentresAt(m_, from.x_m, from.y_m, from.heading_rad);
+  const auto b = dynamics::DiscCentresAt(m_, to.x_m, to.y_m, to.heading_rad);
+  const Point2 discs_from[2] = {{a.left_x_m, a.left_y_m}, {a.right_x_m, a.right_y_m}};
+  const Point2 discs_to[2] = {{b.left_x_m, b.left_y_m}, {b.right_x_m, b.right_y_m}};
+  bool* free[2] = {&left_free_, &right_free_};
+  for (int d = 0; d < 2; ++d) {
+    const auto c = contact_.Judge(discs_from[d], discs_to[d], *free[d], free[d]);
+    r_.min_clearance_m = std::min(r_.min_clearance_m, c.clearance_m);
+    if (c.clearance_m < -kTouch_m) {
+      ++r_.contact_violations;
+      if (contact_problem_.empty()) {
+        const bool inside = !*free[d];
+        const bool off_slab = inside && outline_.KindOf(c.feature) == geo::SiteOutline::Kind::kPour;
+        contact_problem_ = Format(
+            "at t = %.3f s disc %d touches %s%s (%.4g m too close)", t, d + 1,
+            outline_.Label(c.feature).c_str(),
+            off_slab ? " (its centre is off the slab)" : (inside ? " (its centre is inside)" : ""),
+            -c.clearance_m);
+      }
+    }
+  }
+  left_.Add(discs_to[0], pass);
+  right_.Add(discs_to[1], pass);
+}
+
+void Replay::Run() {
+  const std::vector<dynamics::Sample>& samples = plan_.trajectory;
+  const std::vector<PlanSegment>& segments = plan_.segments;
+  r_.replay_ok = r_.sampling_ok = true;
+  r_.min_clearance_m = kInf;
+  if (samples.empty()) {
+    ReplayProblem("the trajectory has no samples: there is no start pose to replay from");
+    r_.sampling_ok = false;
+    return;
+  }
+  if (segments.empty()) {
+    ReplayProblem("the plan has no segments: there are no commands to replay");
+    return;
+  }
+  if (!(plan_.step_s > 0.0) || !std::isfinite(plan_.step_s)) {
+    ReplayProblem(Format("the step %g s is not a positive number", plan_.step_s));
+    return;
+  }
+  const double t0 = samples.front().t_s;
+  const dynamics::State& first = samples.front().state;
+  if (std::fabs(segments.front().start_s - t0) > options_.time_tolerance_s)
+    ReplayProblem(
+        Format("trajectory[0] (t = %.6f s) is not at the first segment's start (t = "
+               "%.6f s)",
+               t0, segments.front().start_s));
+  if (std::fabs(first.u_mps) > 1e-9 || std::fabs(first.w_mps) > 1e-9 ||
+      std::fabs(first.omega_radps) > 1e-9)
+    ReplayProblem(
+        Format("trajectory[0]: the machine does not start at rest (u = %g m/s, w = %g "
+               "m/s, omega = %g rad/s)",
+               first.u_mps, first.w_mps, first.omega_radps));
+  // Samples out of time order are refused, and left out of the comparison.
+  std::vector<char> in_order(samples.size(), 1);
+  double last_t = t0;
+  for (size_t k = 1; k < samples.size(); ++k) {
+    if (!(samples[k].t_s > last_t)) {
+      in_order[k] = 0;
+      ReplayProblem(
+          Format("trajectory[%zu] (t = %.6f s) is not after the sample before it "
+                 "(t = %.6f s)",
+                 k, samples[k].t_s, last_t));
+    } else {
+      last_t = samples[k].t_s;
+    }
+  }
+
+  // The segments must follow one another from the first sample on.
+  for (size_t i = 1; i < segments.size(); ++i) {
+    const double end = segments[i - 1].start_s + segments[i - 1].duration_s;
+    if (std::fabs(segments[i].start_s - end) > options_.time_tolerance_s) {
+      ReplayProblem(
+          Format("segments[%zu] starts at t = %.6f s, not where segments[%zu] ends "
+                 "(t = %.6f s)",
+                 i, segments[i].start_s, i - 1, end));
+      break;
+    }
+  }
+
+  // The replay proper. Times are the first sample's plus the durations, summed as the
+  // simulator sums them.
+  dynamics::State s = first;
+  s.u_mps = s.w_mps = s.omega_radps = 0.0;
+  double t = t0;
+  size_t k = 0;  // next sample to compare
+  auto boundary_sample = [&](double at) {
+    // Whether a sample sits at this segment boundary.
+    const auto it = std::lower_bound(samples.begin(), samples.end(), at - kSameTime_s,
+                                     [](const dynamics::Sample& p, double v) { return p.t_s < v; });
+    return it != samples.end() && std::fabs(it->t_s - at) <= kSameTime_s;
+  };
+  int missing_boundaries = 0;
+  if (!boundary_sample(t0)) ++missing_boundaries;
+  const auto discs = dynamics::DiscCentresAt(m_, s.x_m, s.y_m, s.heading_rad);
+  left_.Restart({discs.left_x_m, discs.left_y_m}, segments.front().pass);
+  right_.Restart({discs.right_x_m, discs.right_y_m}, segments.front().pass);
+  Step(s, s, t, segments.front().pass);
+  bool diverged = false;
+  for (size_t i = 0; i < segments.size() && !diverged; ++i) {
+    const PlanSegment& seg = segments[i];
+    std::string why;
+    if (!std::isfinite(seg.duration_s) || seg.duration_s < 0.0) {
+      ReplayProblem(
+          Format("segments[%zu]: duration_s %g is not a non-negative number", i, seg.duration_s));
+      diverged = true;
+      break;
+    }
+    if (!dynamics::ValidateCommand(m_, seg.command, &why))
+      ReplayProblem(Format("segments[%zu] (t = %.3f s): %s", i, t, why.c_str()));
+    const long steps = StepCount(seg.duration_s, plan_.step_s);
+    const double seg_t0 = t;
+    for (long n = 0; n < steps; ++n) {
+      const bool last = n + 1 == steps;
+      const double h =
+          last ? seg.duration_s - plan_.step_s * static_cast<double>(steps - 1) : plan_.step_s;
+      const double t_from = seg_t0 + plan_.step_s * static_cast<double>(n);
+      const double t_to =
+          last ? seg_t0 + seg.duration_s : seg_t0 + plan_.step_s * static_cast<double>(n + 1);
+      const dynamics::State next = dynamics::Propagate(m_, s, seg.command, h, plan_.step_s);
+      // Samples up to this step's end: at its start, at its end, or between (a part step from
+      // its start, as the simulator would take it; no interpolation).
+      for (; k < samples.size() && samples[k].t_s <= t_to + kSameTime_s; ++k) {
+        if (!in_order[k]) continue;
+        const double ts = samples[k].t_s;
+        if (ts < t_from - kSameTime_s) {
+          ReplayProblem(
+              Format("trajectory[%zu] (t = %.6f s) is before the start (t = %.6f s)", k, ts, t0));
+        } else if (ts <= t_from + kSameTime_s) {
+          Compare(k, s);
+        } else if (ts >= t_to - kSameTime_s) {
+          Compare(k, next);
+        } else {
+          Compare(k, dynamics::Propagate(m_, s, seg.command, ts - t_from, plan_.step_s));
+        }
+      }
+      if (!Finite(next)) {
+        ++r_.contact_violations;
+        r_.min_clearance_m = -kInf;
+        if (contact_problem_.empty())
+          contact_problem_ = Format("at t = %.3f s the replayed disc position is not finite", t_to);
+        ReplayProblem(
+            Format("the replay diverges at t = %.3f s (segments[%zu]): its position "
+                   "is not finite",
+                   t_to, i));
+        left_.Flush();
+        right_.Flush();
+        diverged = true;
+        break;
+      }
+      Step(s, next, t_to, seg.pass);
+      s = next;
+    }
+    t = seg_t0 + seg.duration_s;
+    if (!diverged && !boundary_sample(t)) ++missing_boundaries;
+  }
+  left_.Flush();
+  right_.Flush();
+  r_.commands_end_s = t;
+  for (; k < samples.size(); ++k)
+    if (in_order[k] && !diverged) {
+      ReplayProblem(
+          Format("trajectory[%zu] (t = %.6f s) is beyond the end of the last command "
+                 "(t = %.6f s)",
+                 k, samples[k].t_s, t));
+      break;
+    }
+  if (diverged && r_.samples_compared < static_cast<int>(samples.size()))
+    ReplayProblem(Format("%d of %zu samples could not be compared",
+                         static_cast<int>(samples.size()) - r_.samples_compared, samples.size()));
+
+  // Sampling (contracts.md): no more than 0.1 s apart, the last at the end, one at every
+  // segment boundary.
+  for (size_t j = 1; j < samples.size(); ++j)
+    r_.max_sample_spacing_s =
+        std::max(r_.max_sample_spacing_s, samples[j].t_s - samples[j - 1].t_s);
+  r_.max_sample_spacing_s = std::max(r_.max_sample_spacing_s, t - samples.back().t_s);
+  if (r_.max_sample_spacing_s > options_.max_sample_spacing_s + 1e-9) {
+    r_.sampling_ok = false;
+    sampling_problem_ = Format("samples are up to %.3f s apart (at most %.3f s allowed)",
+                               r_.max_sample_spacing_s, options_.max_sample_spacing_s);
+  }
+  if (missing_boundaries > 0 && !diverged) {
+    r_.sampling_ok = false;
+    if (sampling_problem_.empty())
+      sampling_problem_ = Format("%d segment boundaries have no sample", missing_boundaries);
+  }
 }
 
 }  // namespace
@@ -128,169 +345,64 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
                       const CheckOptions& options) {
   CheckReport r;
   const dynamics::Machine& m = plan.machine;
+  std::string turning_problem;
+  JudgeTurning(plan, m, &r, &turning_problem);
 
-  // Turning: the steady turn radius of every command, against L where turns in place are out.
-  r.min_turn_radius_m = std::numeric_limits<double>::infinity();
-  std::string first_turn;
-  for (size_t i = 0; i < plan.segments.size(); ++i) {
-    std::string why;
-    if (!dynamics::ValidateCommand(m, plan.segments[i].command, &why)) continue;  // replay says
-    const double radius = std::fabs(dynamics::SteadyStateOf(m, plan.segments[i].command).radius_m);
-    r.min_turn_radius_m = std::min(r.min_turn_radius_m, radius);
-    if (radius < m.disc_half_spacing_m * (1.0 - 1e-6)) {
-      ++r.turns_in_place;
-      if (first_turn.empty()) {
-        char message[200];
-        std::snprintf(message, sizeof message,
-                      "segments[%zu] turns with radius %.3g m, below L = %g m, in a plan made "
-                      "without turns in place",
-                      i, radius, m.disc_half_spacing_m);
-        first_turn = message;
+  Replay replay(site, plan, options, &r);
+  replay.Run();
+  r.contact_ok = !plan.trajectory.empty() && !plan.segments.empty() && r.contact_violations == 0;
+
+  // Coverage of the reachable region by the replay's own sweep.
+  std::string coverage_problem;
+  r.margin_m = plan.clearance_m;
+  double min_y = kInf, max_y = -kInf;
+  for (const Point2& p : site.pour.outer.points)
+    min_y = std::min(min_y, p.y_m), max_y = std::max(max_y, p.y_m);
+  const geo::RowGrid grid =
+      min_y <= max_y
+          ? geo::GridOver(min_y, max_y, options.coverage_row_spacing_m, options.coverage_max_rows)
+          : geo::RowGrid{};
+  r.coverage_row_spacing_m = grid.h_m;
+  const double reach = m.disc_half_spacing_m + m.ring_outer_radius_m;
+  const std::vector<geo::Intervals> reachable =
+      geo::ReachableRows(replay.outline(), grid, reach, std::max(0.0, plan.clearance_m));
+  const geo::CoverageFigures figures =
+      geo::MeasureCoverage(reachable, grid, replay.capsules(), plan.passes);
+  r.reachable_area_m2 = figures.reachable_area_m2;
+  r.covered_area_m2 = figures.overall.covered_area_m2;
+  r.uncovered_area_m2 = figures.overall.uncovered_area_m2;
+  r.coverage_ratio = figures.overall.coverage_ratio;
+  r.coverage_ok = figures.reachable_area_m2 > 0.0 && !plan.trajectory.empty();
+  if (figures.reachable_area_m2 <= 0.0)
+    coverage_problem = "the site has no reachable region for this machine and margin";
+  for (size_t p = 0; p < figures.passes.size(); ++p) {
+    const geo::AreaFigures& f = figures.passes[p];
+    CheckPassCoverage pass{f.covered_area_m2, f.uncovered_area_m2, f.coverage_ratio, {}};
+    for (const auto& g : f.widest_gaps) pass.widest_gaps.push_back({g.y_m, g.x0_m, g.x1_m});
+    r.passes.push_back(pass);
+    r.pass_coverage_ratio.push_back(f.coverage_ratio);
+    if (f.coverage_ratio < options.min_coverage_ratio) {
+      r.coverage_ok = false;
+      if (coverage_problem.empty()) {
+        coverage_problem = Format(
+            "pass %zu covers %.2f %% of the reachable region (%.3f of %.3f "
+            "m2; %.3f m2 left",
+            p + 1, 100.0 * f.coverage_ratio, f.covered_area_m2, figures.reachable_area_m2,
+            f.uncovered_area_m2);
+        if (!f.widest_gaps.empty()) {
+          const auto& g = f.widest_gaps.front();
+          coverage_problem += Format(", the widest gap %.3f m at y = %.3f m, x %.3f to %.3f m",
+                                     g.x1_m - g.x0_m, g.y_m, g.x0_m, g.x1_m);
+        }
+        coverage_problem += Format("), below %.2f %%", 100.0 * options.min_coverage_ratio);
       }
     }
   }
-  r.turning_ok = plan.rotation_in_place || r.turns_in_place == 0;
 
-  // Sampling.
-  r.sampling_ok = !plan.trajectory.empty();
-  for (size_t i = 1; i < plan.trajectory.size(); ++i)
-    r.max_sample_spacing_s =
-        std::max(r.max_sample_spacing_s, plan.trajectory[i].t_s - plan.trajectory[i - 1].t_s);
-  if (r.max_sample_spacing_s > options.max_sample_spacing_s + 1e-9) r.sampling_ok = false;
-
-  // Replay each segment from the sampled state at its start.
-  r.replay_ok = r.sampling_ok;
-  auto sample_at = [&](double t) -> const dynamics::Sample* {
-    const auto it = std::lower_bound(plan.trajectory.begin(), plan.trajectory.end(), t - 1e-9,
-                                     [](const dynamics::Sample& s, double v) { return s.t_s < v; });
-    if (it == plan.trajectory.end() || std::fabs(it->t_s - t) > 1e-9) return nullptr;
-    return &*it;
-  };
-  for (const PlanSegment& seg : plan.segments) {
-    std::string why;
-    if (!dynamics::ValidateCommand(m, seg.command, &why)) {
-      r.replay_ok = false;
-      if (r.first_violation.empty())
-        r.first_violation = "segment at t = " + std::to_string(seg.start_s) + " s: " + why;
-      continue;
-    }
-    const dynamics::Sample* a = sample_at(seg.start_s);
-    const dynamics::Sample* b = sample_at(seg.start_s + seg.duration_s);
-    if (!a || !b) {
-      r.sampling_ok = r.replay_ok = false;
-      continue;
-    }
-    const dynamics::State end =
-        dynamics::Propagate(m, a->state, seg.command, seg.duration_s, plan.step_s);
-    r.max_replay_error_m =
-        std::max(r.max_replay_error_m, std::hypot(end.x_m - b->state.x_m, end.y_m - b->state.y_m));
-    r.max_replay_heading_error_rad =
-        std::max(r.max_replay_heading_error_rad,
-                 std::fabs(WrapAngle(end.heading_rad - b->state.heading_rad)));
-  }
-  if (r.max_replay_error_m > options.replay_tolerance_m) r.replay_ok = false;
-
-  // Contact, at the simulator's own step along the whole replay from the first sample.
-  BoundaryIndex boundaries(2.0);
-  boundaries.AddRing(site.pour.outer, 0.0, "the slab edge");
-  for (size_t h = 0; h < site.pour.holes.size(); ++h)
-    boundaries.AddRing(site.pour.holes[h], 0.0, "blockout " + std::to_string(h));
-  for (size_t i = 0; i < site.obstacles.size(); ++i) {
-    const coverage::Obstacle& o = site.obstacles[i];
-    if (o.is_circle()) {
-      boundaries.AddCircle(o.centre, o.radius_m, o.clearance_m, ObstacleLabel(o, i));
-    } else {
-      boundaries.AddRing(o.polygon.outer, o.clearance_m, ObstacleLabel(o, i));
-    }
-  }
-  r.contact_ok = !plan.trajectory.empty();
-  r.min_clearance_m = std::numeric_limits<double>::infinity();
-  if (!plan.trajectory.empty()) {
-    dynamics::State s = plan.trajectory.front().state;
-    double t = plan.trajectory.front().t_s;
-    auto discs = [&](const dynamics::State& st) {
-      const auto c = dynamics::DiscCentresAt(m, st.x_m, st.y_m, st.heading_rad);
-      return std::pair<Point2, Point2>{{c.left_x_m, c.left_y_m}, {c.right_x_m, c.right_y_m}};
-    };
-    auto judge = [&](const dynamics::State& from, const dynamics::State& to) {
-      const auto [l0, r0] = discs(from);
-      const auto [l1, r1] = discs(to);
-      for (const auto& [p, q] : {std::pair{l0, l1}, std::pair{r0, r1}}) {
-        // Commands outside the model's range (a tampered tilt) can make the replay diverge to
-        // NaN: no clearance can be measured there, and it is contact as far as the check goes.
-        if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(q.x_m) ||
-            !std::isfinite(q.y_m)) {
-          ++r.contact_violations;
-          r.min_clearance_m = -std::numeric_limits<double>::infinity();
-          if (r.first_violation.empty()) {
-            std::ostringstream msg;
-            msg << "at t = " << t << " s the replayed disc position is not finite";
-            r.first_violation = msg.str();
-          }
-          continue;
-        }
-        // A disc must also stay inside the pour and outside every obstacle, not merely away from
-        // their edges.
-        std::string what;
-        double c = boundaries.Clearance(p, q, m.ring_outer_radius_m, &what);
-        if (!coverage::Contains(site.pour, q)) {
-          c = -1.0;
-          what = "the slab (a disc centre left it)";
-        }
-        for (const coverage::Obstacle& o : site.obstacles)
-          if (!o.is_circle() && coverage::Contains(o.polygon, q)) {
-            c = -1.0;
-            what = "an obstacle (a disc centre is inside it)";
-          }
-        r.min_clearance_m = std::min(r.min_clearance_m, c);
-        if (c < -1e-6) {
-          ++r.contact_violations;
-          if (r.first_violation.empty()) {
-            std::ostringstream msg;
-            msg << "at t = " << t << " s a disc touches " << what << " (" << -c << " m too close)";
-            r.first_violation = msg.str();
-          }
-        }
-      }
-    };
-    judge(s, s);
-    for (const PlanSegment& seg : plan.segments) {
-      // Step as the simulator does (full steps, the last one shortened), judging every step.
-      double left = seg.duration_s;
-      while (left > 0.0) {
-        const double h = left > plan.step_s * (1.0 + 1e-9) ? plan.step_s : left;
-        const dynamics::State next = dynamics::Propagate(m, s, seg.command, h, plan.step_s);
-        t += h;
-        left -= h;
-        judge(s, next);
-        s = next;
-      }
-    }
-    r.contact_ok = r.contact_violations == 0;
-  }
-
-  // Coverage of the reachable region, derived anew from the site.
-  const coverage::Footprint footprint = CoverageFootprintOf(m);
-  const coverage::Reachability region = coverage::ReachableRegion(site, footprint);
-  std::vector<coverage::TimedPose> poses;
-  poses.reserve(plan.trajectory.size());
-  for (size_t i = 0; i < plan.trajectory.size(); ++i) {
-    const auto& st = plan.trajectory[i].state;
-    poses.push_back({plan.trajectory[i].t_s, st.x_m, st.y_m, st.heading_rad,
-                     i < plan.sample_pass.size() ? plan.sample_pass[i] : 0});
-  }
-  const coverage::CoverageReport covered =
-      coverage::VerifyCoverage(region.reachable, poses, footprint);
-  r.coverage_ratio = covered.coverage_ratio;
-  if (!r.turning_ok && r.first_violation.empty()) r.first_violation = first_turn;
-  r.coverage_ok = region.reachable_area_m2 > 0.0;
-  for (int k = 0; k < plan.passes; ++k) {
-    double ratio = 0.0;
-    for (const auto& p : covered.passes)
-      if (p.pass == k) ratio = p.coverage_ratio;
-    r.pass_coverage_ratio.push_back(ratio);
-    if (ratio < options.min_coverage_ratio) r.coverage_ok = false;
-  }
+  for (const std::string& problem : {replay.replay_problem(), replay.sampling_problem(),
+                                     replay.contact_problem(), turning_problem, coverage_problem})
+    if (!problem.empty()) r.problems.push_back(problem);
+  if (!r.problems.empty()) r.first_violation = r.problems.front();
   return r;
 }
 

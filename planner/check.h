@@ -1,19 +1,28 @@
 // Checks a plan without trusting it: what `trowel check` runs.
 //
 // A plan file carries commands (segments) and the trajectory its writer says they give. The check
-// replays the commands through the model's simulator and judges what comes out:
-//  - replay: each segment, played from the sampled state at its start, must reach the sampled
-//    state at its end (to `replay_tolerance_m`), and the trajectory must have a sample at every
-//    segment boundary and samples no more than 0.1 s apart;
-//  - contact: at every simulator step, and along the straight move between steps, both discs
-//    stay on the slab (inside the pour, off its blockouts) and off every obstacle grown by its
-//    clearance; circles are judged as circles;
+// plays the commands itself and judges what comes out, with geometry of its own
+// (planner/internal/check_geometry.h), none of the planner's:
+//  - replay: the commands are played one after another through the model's simulator
+//    (dynamics::Propagate, the plan's step: full steps, each segment's last one shortened),
+//    chained from the start pose (the first sample, at the first segment's start, at rest); the
+//    segments must follow each other without gaps. Every sample is compared with the replay at
+//    its time (a sample between two steps with a part step from the one before), in position
+//    (`replay_tolerance_m`) and heading (`replay_heading_tolerance_rad`); samples before the
+//    start, out of time order or after the last command are refused. Samples must be no more
+//    than 0.1 s apart, with one at every segment boundary (contracts.md);
+//  - contact: at every step of the replay, and along the straight move between steps, both
+//    discs (radius R2) stay on the slab (inside the pour, off its blockouts) and off every
+//    obstacle grown by its clearance; circles are judged as circles. Only actual touching fails
+//    (1 µm tolerance); min_clearance_m says how close the discs came, to compare with the plan's
+//    planned clearance;
 //  - turning: a plan made without turns in place (PlanOptions::rotation_in_place false) has no
 //    command whose steady turn radius is below L (dynamics::SteadyStateOf): none drives the
 //    discs' centres opposite ways;
-//  - coverage: the trajectory's footprint covers at least `min_coverage_ratio` of the reachable
-//    region on every pass (coverage/verification.h), the reachable region being derived anew
-//    from the site and the plan's machine.
+//  - coverage: the discs' sweep in the replay (not the samples) covers at least
+//    `min_coverage_ratio` of the reachable region on every pass, that region derived anew from
+//    the site, the machine and the plan's clearance margin (check_geometry::ReachableRows),
+//    measured on rows `coverage_row_spacing_m` apart, exact along each row.
 #pragma once
 
 #include <string>
@@ -35,18 +44,48 @@ struct PlanRecord {
   std::vector<dynamics::Sample> trajectory;
   std::vector<int> sample_pass;   // pass of each sample (from the segments)
   bool rotation_in_place = true;  // as the plan's options say
+  // Planned clearance: every disc stays at least this far from every edge, hole and grown
+  // obstacle; the reachable region is the slab less this margin (the plan's
+  // options.clearance_m; plans without it were made for 0.01 m).
+  double clearance_m = 0.01;
 };
 
 struct CheckOptions {
   double min_coverage_ratio = 0.995;  // per pass
   double replay_tolerance_m = 0.01;
+  double replay_heading_tolerance_rad = 0.01;
   double max_sample_spacing_s = 0.1;
+  // Segments must start where the one before ends, and the first at the first sample, to this.
+  double time_tolerance_s = 1e-6;
+  // Coverage rows: 2 mm apart (the area is exact along a row, so the error is in y only: at
+  // most half a row along an uncovered edge parallel to the rows, 1 mm); more rows than
+  // coverage_max_rows widen the spacing.
+  double coverage_row_spacing_m = 0.002;
+  int coverage_max_rows = 200000;
+  // A disc's steps are joined into one straight capsule while its centres stay within this of
+  // the chord; the capsule's radius is R2 less the deviation, so joining can only under-claim.
+  double merge_deviation_m = 0.001;
+};
+
+// A run of one coverage row that no disc covered: y and the x range.
+struct UncoveredRun {
+  double y_m = 0.0, x0_m = 0.0, x1_m = 0.0;
+};
+
+struct CheckPassCoverage {
+  double covered_area_m2 = 0.0;
+  double uncovered_area_m2 = 0.0;  // reachable less covered
+  double coverage_ratio = 0.0;
+  std::vector<UncoveredRun> widest_gaps;  // the widest uncovered runs, each from another place
 };
 
 struct CheckReport {
   bool replay_ok = false;
   double max_replay_error_m = 0.0;
   double max_replay_heading_error_rad = 0.0;
+  int samples_compared = 0;     // samples compared with the replay
+  int samples_differing = 0;    // of them, beyond a tolerance
+  double commands_end_s = 0.0;  // when the last command ends
   bool sampling_ok = false;
   double max_sample_spacing_s = 0.0;
   bool contact_ok = false;
@@ -58,11 +97,21 @@ struct CheckReport {
   double min_turn_radius_m = 0.0;  // smallest |steady turn radius| of any segment
   bool coverage_ok = false;
   std::vector<double> pass_coverage_ratio;
-  double coverage_ratio = 0.0;
+  double coverage_ratio = 0.0;  // covered by any pass
+  double reachable_area_m2 = 0.0;
+  double covered_area_m2 = 0.0;    // by any pass
+  double uncovered_area_m2 = 0.0;  // by every pass
+  std::vector<CheckPassCoverage> passes;
+  double margin_m = 0.0;                // the plan's clearance, taken off the reachable region
+  double coverage_row_spacing_m = 0.0;  // in force
+  // One line per failing part (replay, sampling, contact, turning, coverage), in that order;
+  // first_violation is the first of them.
+  std::vector<std::string> problems;
   bool ok() const { return replay_ok && sampling_ok && contact_ok && turning_ok && coverage_ok; }
 };
 
-// Assigns each sample the pass of the segment in force over the step that led to it.
+// Assigns each sample the pass of the segment in force over the step that led to it (for
+// pictures and the planner's metrics; the check takes passes from the segments it replays).
 std::vector<int> SamplePasses(const std::vector<PlanSegment>& segments,
                               const std::vector<dynamics::Sample>& trajectory);
 

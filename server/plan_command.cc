@@ -89,25 +89,33 @@ void RunPlan(const PlanArgs& a) {
 }
 
 struct CheckArgs {
-  std::string site_path, plan_path;
+  std::string site_path, plan_path, machine_path;
   double min_coverage = 0.995;
 };
 
 int RunCheck(const CheckArgs& a) {
   const coverage::Site site = LoadSite(a.site_path);
-  const planner::PlanRecord plan = ParsePlanJson(ReadTextFile(a.plan_path), a.plan_path);
+  planner::PlanRecord plan = ParsePlanJson(ReadTextFile(a.plan_path), a.plan_path);
+  // Replayed with another machine the commands drive elsewhere, and the check says where.
+  if (!a.machine_path.empty()) plan.machine = LoadMachine(a.machine_path);
   planner::CheckOptions options;
   options.min_coverage_ratio = a.min_coverage;
   const planner::CheckReport r = planner::CheckPlan(site, plan, options);
   auto verdict = [](bool ok) { return ok ? "ok  " : "FAIL"; };
-  std::printf("%s replay: max error %.3g m, %.3g rad over %zu segments\n", verdict(r.replay_ok),
-              r.max_replay_error_m, r.max_replay_heading_error_rad, plan.segments.size());
+  if (!a.machine_path.empty())
+    std::printf("machine: %s (from %s, not the plan's)\n", plan.machine.name.c_str(),
+                a.machine_path.c_str());
+  std::printf(
+      "%s replay: %d of %zu samples compared over %zu segments (%.1f s), max error %.3g m, "
+      "%.3g rad\n",
+      verdict(r.replay_ok), r.samples_compared, plan.trajectory.size(), plan.segments.size(),
+      r.commands_end_s, r.max_replay_error_m, r.max_replay_heading_error_rad);
   std::printf("%s sampling: %zu samples, max spacing %.3f s\n", verdict(r.sampling_ok),
               plan.trajectory.size(), r.max_sample_spacing_s);
-  std::printf("%s contact: %d violations, smallest disc clearance %.4f m\n", verdict(r.contact_ok),
-              r.contact_violations,
+  std::printf("%s contact: %d violations, smallest disc clearance %.4f m (planned %.4f m)\n",
+              verdict(r.contact_ok), r.contact_violations,
               // Within the check's 1 µm tolerance a disc touching an edge is shown as touching.
-              std::fabs(r.min_clearance_m) < 1e-6 ? 0.0 : r.min_clearance_m);
+              std::fabs(r.min_clearance_m) < 1e-6 ? 0.0 : r.min_clearance_m, plan.clearance_m);
   if (plan.rotation_in_place)
     std::printf("ok   turning: turns in place allowed (%d segments turn tighter than radius L)\n",
                 r.turns_in_place);
@@ -118,6 +126,12 @@ int RunCheck(const CheckArgs& a) {
   for (size_t k = 0; k < r.pass_coverage_ratio.size(); ++k)
     std::printf(", pass %zu %.2f %%", k + 1, 100.0 * r.pass_coverage_ratio[k]);
   std::printf(" (need %.2f %% per pass)\n", 100.0 * a.min_coverage);
+  std::printf("     reachable %.3f m2 (slab less %.3g m, rows %.3g m apart); uncovered",
+              r.reachable_area_m2, r.margin_m, r.coverage_row_spacing_m);
+  for (size_t k = 0; k < r.passes.size(); ++k)
+    std::printf("%s pass %zu %.3f m2", k == 0 ? "" : ",", k + 1, r.passes[k].uncovered_area_m2);
+  std::printf("\n");
+  for (const std::string& problem : r.problems) std::printf("problem: %s\n", problem.c_str());
   if (!r.first_violation.empty()) std::printf("first problem: %s\n", r.first_violation.c_str());
   std::printf("%s\n", r.ok() ? "plan OK" : "plan FAILED");
   return r.ok() ? 0 : 3;
@@ -155,6 +169,8 @@ void AddCheckCommand(CLI::App& app) {
       "check", "Verify a plan by replaying it: coverage, contact, replay, sampling");
   cmd->add_option("site", args->site_path, "Site GeoJSON")->required();
   cmd->add_option("plan", args->plan_path, "Plan JSON")->required();
+  cmd->add_option("--machine", args->machine_path,
+                  "Machine profile JSON to replay with (default: the one the plan embeds)");
   cmd->add_option("--min-coverage", args->min_coverage,
                   "Coverage each pass must reach (default 0.995)");
   cmd->callback([args] {

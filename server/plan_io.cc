@@ -105,6 +105,16 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
   // Plans written before the option existed turned in place as they pleased.
   record.rotation_in_place =
       !plan.options().has_rotation_in_place() || plan.options().rotation_in_place().value();
+  // The planned clearance, a margin off the reachable region; plans written before the option
+  // existed were made for 0.01 m.
+  const Fields& options = object_of(options_json);
+  if (const auto found = options.find("clearance_m"); found != options.end()) {
+    if (!found->second.has_number_value())
+      throw CommandError(source + ": options: \"clearance_m\" must be a number");
+    record.clearance_m = finite(found->second.number_value(), "clearance_m", "options: ");
+    if (record.clearance_m < 0.0 || record.clearance_m > 1.0)
+      throw CommandError(source + ": options: clearance_m must be between 0 and 1 m");
+  }
   if (!(record.step_s > 0.0) || record.passes < 1 || record.passes > 32)
     throw CommandError(source + ": options: step_s must be positive and passes between 1 and 32");
   double replay_steps = 0.0;

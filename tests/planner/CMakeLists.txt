@@ -6,3 +6,4 @@ trowel_add_test(planner_ordering_test SOURCES ordering_test.cc LIBS trowel_plann
 trowel_add_test(planner_plan_test SOURCES plan_test.cc LIBS trowel_planner)
 trowel_add_test(planner_check_test SOURCES check_test.cc LIBS trowel_planner)
 trowel_add_test(plan_cli_test SOURCES plan_cli_test.cc LIBS trowel_planner)
+trowel_add_test(planner_check_geometry_test SOURCES check_geometry_test.cc LIBS trowel_planner)

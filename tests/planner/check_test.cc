@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "planner/plan.h"
 #include "tests/coverage/test_sites.h"
 
@@ -27,10 +29,168 @@ class CheckTest : public ::testing::Test {
 coverage::Site* CheckTest::site_ = nullptr;
 Plan* CheckTest::plan_ = nullptr;
 
+// The index of a sample in the middle of the longest segment (a lane's cruise), between its
+// boundaries.
+size_t MidSegmentSample(const PlanRecord& record) {
+  size_t longest = 0;
+  for (size_t i = 0; i < record.segments.size(); ++i)
+    if (record.segments[i].duration_s > record.segments[longest].duration_s) longest = i;
+  const double mid = record.segments[longest].start_s + 0.5 * record.segments[longest].duration_s;
+  size_t k = 0;
+  while (record.trajectory[k].t_s < mid) ++k;
+  return k;
+}
+
 TEST_F(CheckTest, AGoodPlanPasses) {
-  const CheckReport r = CheckPlan(*site_, RecordOf(*plan_));
+  const PlanRecord record = RecordOf(*plan_);
+  // The planner's plans start at rest at the first segment's start, as the replay needs.
+  EXPECT_EQ(record.trajectory.front().t_s, record.segments.front().start_s);
+  EXPECT_EQ(record.trajectory.front().state.u_mps, 0.0);
+  EXPECT_EQ(record.trajectory.front().state.w_mps, 0.0);
+  EXPECT_EQ(record.trajectory.front().state.omega_radps, 0.0);
+  const CheckReport r = CheckPlan(*site_, record);
   EXPECT_TRUE(r.ok()) << r.first_violation;
+  EXPECT_TRUE(r.problems.empty());
+  // Every sample compared with the chained replay, and none differs at all: the replay steps as
+  // the simulator that made them.
+  EXPECT_EQ(r.samples_compared, static_cast<int>(record.trajectory.size()));
   EXPECT_EQ(r.max_replay_error_m, 0.0);
+  EXPECT_EQ(r.max_replay_heading_error_rad, 0.0);
+  EXPECT_DOUBLE_EQ(r.commands_end_s, record.trajectory.back().t_s);
+  // The slab less the 1 cm margin, less corners no disc reaches: about 600 − 1.0 − 4 (4 − π)ρ²/4.
+  EXPECT_NEAR(r.reachable_area_m2, 600.0 - 0.9996 - (4.0 - M_PI) * 0.81, 0.05);
+  ASSERT_EQ(r.passes.size(), 1u);
+  EXPECT_NEAR(r.passes[0].covered_area_m2 + r.passes[0].uncovered_area_m2, r.reachable_area_m2,
+              1e-6);
+  EXPECT_GE(r.min_clearance_m, 0.0);
+}
+
+TEST(Check, APlanWithoutTurnsInPlacePasses) {
+  const coverage::Site site = coverage::testing::LoadMap("rectangle");
+  PlanOptions options;
+  options.passes = 1;
+  options.rotation_in_place = false;
+  const PlanRecord record = RecordOf(PlanSite(site, dynamics::Machine{}, options));
+  const CheckReport r = CheckPlan(site, record);
+  EXPECT_TRUE(r.ok()) << r.first_violation;
+  EXPECT_EQ(r.turns_in_place, 0);
+  EXPECT_EQ(r.max_replay_error_m, 0.0);
+}
+
+// A sample between two segment boundaries, moved by 5 cm: the old check compared only at the
+// boundaries and passed it.
+TEST_F(CheckTest, AMovedSampleInTheMiddleOfASegmentFails) {
+  PlanRecord record = RecordOf(*plan_);
+  const size_t k = MidSegmentSample(record);
+  record.trajectory[k].state.y_m += 0.05;
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.samples_differing, 1);
+  EXPECT_NEAR(r.max_replay_error_m, 0.05, 1e-9);
+  EXPECT_NE(r.first_violation.find("trajectory[" + std::to_string(k) + "]"), std::string::npos)
+      << r.first_violation;
+  EXPECT_NE(r.first_violation.find("differs from the replay by 0.05 m"), std::string::npos)
+      << r.first_violation;
+}
+
+// Commands that never move the machine, the original samples kept: the replay stays at the
+// start, and coverage, taken from the replay rather than the samples, is nearly nothing.
+TEST_F(CheckTest, IdleCommandsWithTheOriginalSamplesFail) {
+  PlanRecord record = RecordOf(*plan_);
+  for (PlanSegment& s : record.segments) s.command.theta1_rad = s.command.theta2_rad = 0.0;
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_FALSE(r.coverage_ok);
+  ASSERT_EQ(r.pass_coverage_ratio.size(), 1u);
+  EXPECT_LT(r.pass_coverage_ratio[0], 0.01);
+  EXPECT_GT(r.samples_differing, static_cast<int>(record.trajectory.size()) / 2);
+  EXPECT_NE(r.first_violation.find("differs from the replay"), std::string::npos)
+      << r.first_violation;
+  ASSERT_EQ(r.problems.size(), 2u);
+  EXPECT_NE(r.problems[1].find("pass 1 covers"), std::string::npos) << r.problems[1];
+}
+
+// The same commands on another machine (softer mortar, lighter machine) drive elsewhere.
+TEST_F(CheckTest, AnotherMachineFailsAtTheFirstDifferingSample) {
+  PlanRecord record = RecordOf(*plan_);
+  record.machine.mortar.friction = 0.25;
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_GT(r.max_replay_error_m, 0.01);
+  EXPECT_EQ(r.first_violation.rfind("trajectory[", 0), 0u) << r.first_violation;
+}
+
+TEST_F(CheckTest, SamplesBeyondTheLastCommandAreRefused) {
+  PlanRecord record = RecordOf(*plan_);
+  dynamics::Sample extra = record.trajectory.back();
+  extra.t_s += 0.05;
+  record.trajectory.push_back(extra);
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_NE(
+      r.first_violation.find("trajectory[" + std::to_string(record.trajectory.size() - 1) + "]"),
+      std::string::npos)
+      << r.first_violation;
+  EXPECT_NE(r.first_violation.find("beyond the end of the last command"), std::string::npos)
+      << r.first_violation;
+}
+
+TEST_F(CheckTest, SamplesOutOfTimeOrderAndAStartOffTheFirstSegmentAreRefused) {
+  PlanRecord record = RecordOf(*plan_);
+  std::swap(record.trajectory[10], record.trajectory[11]);
+  CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_NE(r.first_violation.find("trajectory[11]"), std::string::npos) << r.first_violation;
+  EXPECT_NE(r.first_violation.find("is not after the sample before it"), std::string::npos)
+      << r.first_violation;
+
+  record = RecordOf(*plan_);
+  record.trajectory.front().state.u_mps = 0.3;
+  r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_NE(r.first_violation.find("does not start at rest"), std::string::npos)
+      << r.first_violation;
+}
+
+// Segments must follow one another: a segment made longer leaves a gap before the next.
+TEST_F(CheckTest, SegmentsThatDoNotFollowOnAreRefused) {
+  PlanRecord record = RecordOf(*plan_);
+  record.segments[5].duration_s *= 1.5;
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_NE(r.first_violation.find("segments[6] starts at"), std::string::npos)
+      << r.first_violation;
+}
+
+// A sample between two simulator steps is compared with a part step from the step before it:
+// the simulator's own state at that time, not an interpolation.
+TEST_F(CheckTest, ASampleBetweenStepsIsComparedWithAPartStep) {
+  PlanRecord record = RecordOf(*plan_);
+  const size_t k = MidSegmentSample(record);
+  const dynamics::Sample& before = record.trajectory[k];
+  const PlanSegment* segment = nullptr;
+  for (const PlanSegment& s : record.segments)
+    if (s.start_s <= before.t_s && before.t_s < s.start_s + s.duration_s) segment = &s;
+  ASSERT_NE(segment, nullptr);
+  dynamics::Sample between = before;
+  between.t_s = before.t_s + 0.0037;  // 0.37 of a step on
+  between.state =
+      dynamics::Propagate(record.machine, before.state, segment->command, 0.0037, record.step_s);
+  record.trajectory.insert(record.trajectory.begin() + static_cast<long>(k) + 1, between);
+  CheckReport r = CheckPlan(*site_, record);
+  EXPECT_TRUE(r.replay_ok) << r.first_violation;
+  // To rounding: the part step is taken as the sample's time less the step's, not 0.0037 s.
+  EXPECT_LT(r.max_replay_error_m, 1e-12);
+  EXPECT_EQ(r.samples_compared, static_cast<int>(record.trajectory.size()));
+  // And it is compared: 3 mm off fails a 2 mm tolerance.
+  record.trajectory[k + 1].state.x_m += 0.003;
+  CheckOptions strict;
+  strict.replay_tolerance_m = 0.002;
+  r = CheckPlan(*site_, record, strict);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_NE(r.first_violation.find("trajectory[" + std::to_string(k + 1) + "]"), std::string::npos)
+      << r.first_violation;
 }
 
 // A plan that turns in place, judged as one made without turns in place, fails on turning.
