@@ -1411,8 +1411,14 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
 }
 
 PlanRecord RecordOf(const Plan& plan) {
-  return {plan.machine,    plan.options.step_s, plan.options.passes,           plan.segments,
-          plan.trajectory, plan.sample_pass,    plan.options.rotation_in_place};
+  return {plan.machine,
+          plan.options.step_s,
+          plan.options.passes,
+          plan.segments,
+          plan.trajectory,
+          plan.sample_pass,
+          plan.options.rotation_in_place,
+          plan.options.clearance_m};
 }
 
 }  // namespace trowel::planner

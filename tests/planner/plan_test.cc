@@ -32,8 +32,10 @@ TEST_P(PlanOnMap, PassesTheIndependentCheck) {
   EXPECT_TRUE(r.contact_ok) << r.first_violation;
   ASSERT_EQ(r.pass_coverage_ratio.size(), 2u);
   for (double ratio : r.pass_coverage_ratio) EXPECT_GE(ratio, 0.995);
-  // The plan's own metrics agree with the check.
-  EXPECT_NEAR(plan.metrics.coverage_ratio, r.coverage_ratio, 1e-9);
+  // The plan's own metrics (the planner's raster of its samples over its reachable region) and
+  // the check's (its own replay, on its own rows, over the slab less the planned clearance) are
+  // measured apart: they agree to within half a percent.
+  EXPECT_NEAR(plan.metrics.coverage_ratio, r.coverage_ratio, 0.005);
   EXPECT_GT(plan.metrics.duration_s, plan.metrics.lower_bound_duration_s * 0.5);
   RecordProperty("duration_over_lower_bound",
                  std::to_string(plan.metrics.duration_s / plan.metrics.lower_bound_duration_s));
