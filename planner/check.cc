@@ -247,6 +247,19 @@ void Replay::Run() {
     }
     if (!dynamics::ValidateCommand(m_, seg.command, &why))
       ReplayProblem(Format("segments[%zu] (t = %.3f s): %s", i, t, why.c_str()));
+    // The commands carry the disc speeds, so the replay alone would not see a machine whose
+    // discs run at other speeds than those the plan was made for.
+    auto other = [](double commanded, double machine) {
+      return std::fabs(commanded - machine) > 1e-9 * std::max(1.0, std::fabs(machine));
+    };
+    if (options_.require_machine_disc_speeds &&
+        (other(seg.command.omega1_radps, m_.disc_speed_radps[0]) ||
+         other(seg.command.omega2_radps, m_.disc_speed_radps[1])))
+      ReplayProblem(
+          Format("segments[%zu] (t = %.3f s) runs the discs at (%.6g, %.6g) rad/s, not "
+                 "at the machine's (%.6g, %.6g) rad/s",
+                 i, t, seg.command.omega1_radps, seg.command.omega2_radps, m_.disc_speed_radps[0],
+                 m_.disc_speed_radps[1]));
     const long steps = StepCount(seg.duration_s, plan_.step_s);
     const double seg_t0 = t;
     for (long n = 0; n < steps; ++n) {
@@ -384,11 +397,10 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
     if (f.coverage_ratio < options.min_coverage_ratio) {
       r.coverage_ok = false;
       if (coverage_problem.empty()) {
-        coverage_problem = Format(
-            "pass %zu covers %.2f %% of the reachable region (%.3f of %.3f "
-            "m2; %.3f m2 left",
-            p + 1, 100.0 * f.coverage_ratio, f.covered_area_m2, figures.reachable_area_m2,
-            f.uncovered_area_m2);
+        coverage_problem =
+            Format("pass %zu covers %.2f %% of the reachable region (%.3f of %.3f m2; %.3f m2 left",
+                   p + 1, 100.0 * f.coverage_ratio, f.covered_area_m2, figures.reachable_area_m2,
+                   f.uncovered_area_m2);
         if (!f.widest_gaps.empty()) {
           const auto& g = f.widest_gaps.front();
           coverage_problem += Format(", the widest gap %.3f m at y = %.3f m, x %.3f to %.3f m",

@@ -9,8 +9,9 @@
 //    segments must follow each other without gaps. Every sample is compared with the replay at
 //    its time (a sample between two steps with a part step from the one before), in position
 //    (`replay_tolerance_m`) and heading (`replay_heading_tolerance_rad`); samples before the
-//    start, out of time order or after the last command are refused. Samples must be no more
-//    than 0.1 s apart, with one at every segment boundary (contracts.md);
+//    start, out of time order or after the last command are refused, and so are commands whose
+//    disc speeds are not the machine's. Samples must be no more than 0.1 s apart, with one at
+//    every segment boundary (contracts.md);
 //  - contact: at every step of the replay, and along the straight move between steps, both
 //    discs (radius R2) stay on the slab (inside the pour, off its blockouts) and off every
 //    obstacle grown by its clearance; circles are judged as circles. Only actual touching fails
@@ -55,6 +56,9 @@ struct CheckOptions {
   double replay_tolerance_m = 0.01;
   double replay_heading_tolerance_rad = 0.01;
   double max_sample_spacing_s = 0.1;
+  // Every command must run the discs at the machine's disc_speed_radps (the speeds its profile
+  // says the discs turn at; the planner's commands always do).
+  bool require_machine_disc_speeds = true;
   // Segments must start where the one before ends, and the first at the first sample, to this.
   double time_tolerance_s = 1e-6;
   // Coverage rows: 2 mm apart (the area is exact along a row, so the error is in y only: at

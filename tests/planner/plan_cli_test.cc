@@ -1,6 +1,7 @@
 // `trowel plan` and `trowel check` through the real binary on real files.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/run_trowel.h"
@@ -84,6 +85,115 @@ TEST(PlanCli, CheckRejectsATamperedPlan) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find("FAIL"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("plan FAILED"), std::string::npos) << r.out;
+}
+
+// A one-pass plan of the rectangle in dir/plan.json, read back.
+json PlanTheRectangle(const TempDir& dir) {
+  const auto r = RunTrowel(
+      {"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1", "-o", dir.File("plan.json")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return json::parse(ReadFile(dir.File("plan.json")));
+}
+
+testing::RunResult CheckEdited(TempDir& dir, const json& plan,
+                               const std::vector<std::string>& extra = {}) {
+  dir.Write("edited.json", plan.dump());
+  std::vector<std::string> args = {"check", SourcePath("maps/rectangle.geojson"),
+                                   dir.File("edited.json")};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return RunTrowel(args);
+}
+
+// A sample in the middle of a lane, between two segment boundaries, moved by 5 cm.
+TEST(PlanCli, CheckNamesASampleMovedInTheMiddleOfASegment) {
+  TempDir dir;
+  json plan = PlanTheRectangle(dir);
+  size_t longest = 0;
+  for (size_t i = 0; i < plan["segments"].size(); ++i)
+    if (plan["segments"][i]["duration_s"].get<double>() >
+        plan["segments"][longest]["duration_s"].get<double>())
+      longest = i;
+  const json& lane = plan["segments"][longest];
+  const double mid = lane["start_s"].get<double>() + 0.5 * lane["duration_s"].get<double>();
+  size_t k = 0;
+  while (plan["trajectory"][k]["t_s"].get<double>() < mid) ++k;
+  plan["trajectory"][k]["y_m"] = plan["trajectory"][k]["y_m"].get<double>() + 0.05;
+  const auto r = CheckEdited(dir, plan);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("FAIL replay"), std::string::npos) << r.out;
+  char when[32];
+  std::snprintf(when, sizeof when, "%.3f", plan["trajectory"][k]["t_s"].get<double>());
+  EXPECT_NE(r.out.find("first problem: trajectory[" + std::to_string(k) + "] (t = " + when +
+                       " s) differs from the replay by 0.05 m"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("plan FAILED"), std::string::npos) << r.out;
+}
+
+// Commands that never move the machine, with the samples of the real plan kept: the check plays
+// the commands, so it sees both that the samples are not their outcome and that nothing is
+// covered.
+TEST(PlanCli, CheckFailsIdleCommandsUnderTheOriginalSamples) {
+  TempDir dir;
+  json plan = PlanTheRectangle(dir);
+  for (json& segment : plan["segments"]) segment["theta1_rad"] = segment["theta2_rad"] = 0.0;
+  const auto r = CheckEdited(dir, plan);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("FAIL replay"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL coverage"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("problem: pass 1 covers 0."), std::string::npos) << r.out;
+}
+
+TEST(PlanCli, CheckReplaysWithTheMachineItIsGiven) {
+  TempDir dir;
+  const json plan = PlanTheRectangle(dir);
+  // The plan's own machine, from a file: the same replay.
+  dir.Write("same.json", plan["machine"].dump());
+  auto r = CheckEdited(dir, plan, {"--machine", dir.File("same.json")});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("max error 0 m, 0 rad"), std::string::npos) << r.out;
+  // Wetter mortar (less friction): the same commands drive elsewhere.
+  json wet = plan["machine"];
+  wet["name"] = "wet";
+  wet["mortar"]["friction"] = 0.25;
+  dir.Write("wet.json", wet.dump());
+  r = CheckEdited(dir, plan, {"--machine", dir.File("wet.json")});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("machine: wet (from " + dir.File("wet.json")), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL replay"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("first problem: trajectory["), std::string::npos) << r.out;
+  // Discs that turn slower than the commands say.
+  json slow = plan["machine"];
+  slow["disc_speed_radps"] = {2.5, -2.5};
+  dir.Write("slow.json", slow.dump());
+  r = CheckEdited(dir, plan, {"--machine", dir.File("slow.json")});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("first problem: segments[0] (t = 0.000 s) runs the discs at (3.14159, "
+                       "-3.14159) rad/s, not at the machine's (2.5, -2.5) rad/s"),
+            std::string::npos)
+      << r.out;
+  // A profile that is not one: refused as `trowel plan` refuses it.
+  dir.Write("bad.json", "{\"mass_kg\": 1}");
+  r = CheckEdited(dir, plan, {"--machine", dir.File("bad.json")});
+  EXPECT_NE(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err.rfind("error: " + dir.File("bad.json") + ": machine profile key", 0), 0u)
+      << r.err;
+}
+
+TEST(PlanCli, CheckRefusesSamplesBeyondTheLastCommand) {
+  TempDir dir;
+  json plan = PlanTheRectangle(dir);
+  json extra = plan["trajectory"].back();
+  extra["t_s"] = extra["t_s"].get<double>() + 0.05;
+  plan["trajectory"].push_back(extra);
+  const auto r = CheckEdited(dir, plan);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("first problem: trajectory[" +
+                       std::to_string(plan["trajectory"].size() - 1) + "]"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("is beyond the end of the last command"), std::string::npos) << r.out;
 }
 
 struct BadCase {
