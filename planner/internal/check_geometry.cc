@@ -468,10 +468,32 @@ void CapsuleChain::Flush() {
 }
 
 void CapsuleChain::Emit() {
-  double deviation = 0.0;
-  for (const Point2& q : inner_)
-    deviation = std::max(deviation, PointSegmentDistance(q, start_, end_));
-  out_->push_back({start_, end_, radius_m_ - deviation, pass_});
+  // The chain's centres, split where they deviate from a long chord (see the header).
+  points_.clear();
+  points_.push_back(start_);
+  points_.insert(points_.end(), inner_.begin(), inner_.end());
+  points_.push_back(end_);
+  const double budget = max_dev_m_ * kLossLength_m;
+  ranges_.clear();
+  ranges_.push_back({0, points_.size() - 1});
+  while (!ranges_.empty()) {
+    const auto [i, j] = ranges_.back();
+    ranges_.pop_back();
+    double deviation = 0.0;
+    size_t worst = i;
+    for (size_t k = i + 1; k < j; ++k) {
+      const double d = PointSegmentDistance(points_[k], points_[i], points_[j]);
+      if (d > deviation) deviation = d, worst = k;
+    }
+    const double length =
+        std::hypot(points_[j].x_m - points_[i].x_m, points_[j].y_m - points_[i].y_m);
+    if (worst > i && deviation * length > budget) {
+      ranges_.push_back({worst, j});  // the later half after the earlier, for the order
+      ranges_.push_back({i, worst});
+      continue;
+    }
+    out_->push_back({points_[i], points_[j], radius_m_ - deviation, pass_});
+  }
   // The next chain starts where this one ends.
   start_ = end_;
   max_r_ = 0.0;

@@ -182,7 +182,10 @@ struct Capsule {
 // lies inside the union of the per-step capsules it replaces: every point of the chord has a
 // point of the centres' polyline within that deviation (the polyline runs from one end of the
 // chord to the other, so its projection covers the chord, and its distance to the chord's line
-// is at most its vertices').
+// is at most its vertices'). What that gives up is a strip of the deviation's width along the
+// capsule, so a chord is split (at its farthest centre, as Douglas and Peucker simplify lines)
+// until its deviation times its length is at most max_deviation_m × 5 cm: a turn's short chords
+// keep up to the full deviation, a lane's long straight run next to none.
 class CapsuleChain {
  public:
   CapsuleChain(double disc_radius_m, double max_deviation_m, std::vector<Capsule>* out);
@@ -206,6 +209,9 @@ class CapsuleChain {
   Point2 ref_;                  // unit reference direction of the wedge
   double lo_ = 0.0, hi_ = 0.0;  // allowed angles about ref_
   std::vector<Point2> inner_;   // centres between start and end
+  static constexpr double kLossLength_m = 0.05;
+  std::vector<Point2> points_;                     // for Emit
+  std::vector<std::pair<size_t, size_t>> ranges_;  // for Emit
 };
 
 // A run of one row left uncovered.

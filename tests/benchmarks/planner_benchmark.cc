@@ -1,10 +1,12 @@
 // The whole planner on the 72 × 48 m warehouse bay with 15 columns (maps/warehouse_bay.geojson):
-// coverage, routes, cell order, lag-realised commands, simulation and verification.
+// coverage, routes, cell order, lag-realised commands, simulation and verification; and the
+// independent check of its plan (`trowel check` less reading the file).
 #include <benchmark/benchmark.h>
 
 #include <stdexcept>
 
 #include "coverage/site.h"
+#include "planner/check.h"
 #include "planner/plan.h"
 
 namespace trowel::planner {
@@ -29,6 +31,29 @@ void BM_PlanWarehouseBayTwoPasses(benchmark::State& state) {
   state.counters["duration_over_lower_bound"] = duration;
 }
 BENCHMARK(BM_PlanWarehouseBayTwoPasses)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// The check of the bay's two-pass plan (about 8,000 s of commands): the chained replay at the
+// 0.01 s step with contact at every step, and the scanline coverage on 2 mm rows; the argument
+// is CheckOptions::merge_deviation_m in µm (the default 1000, and a finer one for comparison).
+void BM_CheckWarehouseBayTwoPasses(benchmark::State& state) {
+  const coverage::Site site = Bay();
+  const PlanRecord record = RecordOf(PlanSite(site, dynamics::Machine{}, PlanOptions{}));
+  CheckOptions options;
+  options.merge_deviation_m = 1e-6 * static_cast<double>(state.range(0));
+  double coverage = 0.0;
+  for (auto _ : state) {
+    const CheckReport r = CheckPlan(site, record, options);
+    if (!r.ok()) throw std::runtime_error("the bay's plan fails the check: " + r.first_violation);
+    coverage = r.coverage_ratio;
+  }
+  state.counters["commands_s"] = record.segments.back().start_s + record.segments.back().duration_s;
+  state.counters["coverage_ratio"] = coverage;
+}
+BENCHMARK(BM_CheckWarehouseBayTwoPasses)
+    ->Arg(1000)
+    ->Arg(250)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 }  // namespace
 }  // namespace trowel::planner
