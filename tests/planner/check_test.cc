@@ -65,6 +65,22 @@ TEST_F(CheckTest, AGoodPlanPasses) {
   EXPECT_GE(r.min_clearance_m, 0.0);
 }
 
+// The same plan on a slab 2 cm wider than it was made for: its discs never come nearer the new
+// edge than 3.3 cm, so the reachable region grows by a strip 2 cm wide along the 20 m edge
+// (less the margin at its ends), and all of it is left uncovered.
+TEST_F(CheckTest, ASlabWiderThanThePlanLeavesAStripThatTheMeasureSees) {
+  coverage::Site wider = *site_;
+  for (auto& p : wider.pour.outer.points)
+    if (p.x_m == 30.0) p.x_m = 30.02;
+  const CheckReport a = CheckPlan(*site_, RecordOf(*plan_));
+  const CheckReport b = CheckPlan(wider, RecordOf(*plan_));
+  const double strip = 0.02 * (20.0 - 2 * 0.01);
+  EXPECT_NEAR(b.reachable_area_m2 - a.reachable_area_m2, strip, 0.01 * strip);
+  ASSERT_EQ(b.passes.size(), 1u);
+  EXPECT_NEAR(b.passes[0].uncovered_area_m2 - a.passes[0].uncovered_area_m2, strip, 0.03 * strip);
+  EXPECT_NEAR(b.passes[0].covered_area_m2, a.passes[0].covered_area_m2, 0.03 * strip);
+}
+
 TEST(Check, APlanWithoutTurnsInPlacePasses) {
   const coverage::Site site = coverage::testing::LoadMap("rectangle");
   PlanOptions options;
