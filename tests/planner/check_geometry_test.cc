@@ -54,6 +54,8 @@ TEST(CheckGeometry, TheReachableRegionOfARectangleIsItsRoundedInset) {
       const RowGrid grid = GridFor(site.pour.outer.points);
       const double area = Area(ReachableRows(outline, grid, kReach, margin), grid);
       const double exact = (6.0 - 2 * margin) * (4.0 - 2 * margin) - (4.0 - kPi) * kReach * kReach;
+      std::printf("angle %.2f, margin %.2f: reachable %.5f m2, exact %.5f m2 (%+.4f %%)\n", angle,
+                  margin, area, exact, 100.0 * (area - exact) / exact);
       EXPECT_NEAR(area, exact, 1e-3 * exact) << "angle " << angle << ", margin " << margin;
     }
   }
@@ -77,6 +79,8 @@ TEST(CheckGeometry, ObstaclesAreCutOutGrownByClearanceAndMargin) {
   const double area = Area(ReachableRows(outline, grid, kReach, m), grid);
   const double exact = (10.0 - 2 * m) * (8.0 - 2 * m) - (4.0 - kPi) * kReach * kReach -
                        kPi * (0.55 + m) * (0.55 + m) - (0.16 + 4 * 0.4 * g + kPi * g * g);
+  std::printf("reachable %.5f m2, exact %.5f m2 (%+.4f %%)\n", area, exact,
+              100.0 * (area - exact) / exact);
   EXPECT_NEAR(area, exact, 1e-3 * exact);
 }
 
