@@ -6,3 +6,25 @@ trowel_add_test(planner_ordering_test SOURCES ordering_test.cc LIBS trowel_plann
 trowel_add_test(planner_plan_test SOURCES plan_test.cc LIBS trowel_planner)
 trowel_add_test(planner_check_test SOURCES check_test.cc LIBS trowel_planner)
 trowel_add_test(plan_cli_test SOURCES plan_cli_test.cc LIBS trowel_planner)
+
+# The corpus (tests/data/real, tests/data/random): every site in both modes through the real
+# binary. All its tests are labelled `corpus`; a few quick sites also `corpus_quick`, the rest
+# `corpus_full`, which the sanitizer run of scripts/setup.sh leaves out (minutes of planning there
+# would check the planner's speed under ASan, not its memory safety; the quick ones still run).
+set(corpus_quick_filter
+    "Sites/Corpus.*/real_eth_cleaning_polygon_*:Sites/Corpus.*/real_eth_example_l_*:Sites/Corpus.*/random_08_small_*")
+add_executable(planner_corpus_test corpus_test.cc)
+target_link_libraries(planner_corpus_test PRIVATE nlohmann_json::nlohmann_json trowel_test_support
+                                                  GTest::gtest_main)
+add_dependencies(planner_corpus_test trowel)
+trowel_target_warnings(planner_corpus_test)
+# Two labels each: PROPERTIES cannot carry a list through gtest_discover_tests, so the labels are
+# set by a script CTest reads after the discovered tests (TEST_LIST names them).
+gtest_discover_tests(planner_corpus_test DISCOVERY_TIMEOUT 120 TEST_FILTER "${corpus_quick_filter}"
+                     TEST_LIST corpus_quick_tests PROPERTIES TIMEOUT 600)
+gtest_discover_tests(planner_corpus_test DISCOVERY_TIMEOUT 120 TEST_FILTER "-${corpus_quick_filter}"
+                     TEST_LIST corpus_full_tests PROPERTIES TIMEOUT 600)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/corpus_labels.cmake
+     "set_tests_properties(\${corpus_quick_tests} PROPERTIES LABELS \"corpus;corpus_quick\")\n"
+     "set_tests_properties(\${corpus_full_tests} PROPERTIES LABELS \"corpus;corpus_full\")\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/corpus_labels.cmake)
