@@ -20,7 +20,7 @@ What it does to each outline (README.md lists the sources and what was done to e
     coordinates' precision). The count of dropped vertices is printed for README.md.
   * outer rings counter-clockwise, holes clockwise (RFC 7946), closed.
   * added features: an entry on some sites (2.5 m in from the middle of the longest outer edge,
-    heading along that edge) and, on the parking deck, a synthetic column grid.
+    heading along that edge, or the nearest point along the edges with 2 m all round) and, on the parking deck, a synthetic column grid.
 """
 import json
 import math
@@ -137,20 +137,27 @@ def finish(rings, scale, stats):
 # --- added features -------------------------------------------------------------------------
 
 def entry_for(outer, holes, inset_m=2.5):
-    """A set-down pose inset_m in from the middle of the longest outer edge, heading along it."""
+    """A set-down pose inset_m in from an outer edge, heading along it: the middle of the longest
+    edge if it is more than 2 m from every edge, hole and column, else the first such point at
+    other fractions of that edge, then of the next longest edges."""
     n = len(outer)
-    best = max(range(n), key=lambda i: math.dist(outer[i], outer[(i + 1) % n]))
-    a, b = outer[best], outer[(best + 1) % n]
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    length = math.hypot(dx, dy)
-    # Counter-clockwise outer ring: the interior is to the left of each edge.
-    nx, ny = -dy / length, dx / length
-    p = [round((a[0] + b[0]) / 2 + nx * inset_m, 3), round((a[1] + b[1]) / 2 + ny * inset_m, 3)]
     rings = [outer] + holes
-    clearance = min(distance_to_segment(p, r[i], r[(i + 1) % len(r)]) for r in rings for i in range(len(r)))
-    assert inside(p, outer) and not any(inside(p, h) for h in holes), p
-    assert clearance > 2.0, (p, clearance)
-    return p, round(math.atan2(dy, dx), 6)
+    edges = sorted(range(n), key=lambda i: -math.dist(outer[i], outer[(i + 1) % n]))
+    for e in edges:
+        a, b = outer[e], outer[(e + 1) % n]
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        length = math.hypot(dx, dy)
+        # Counter-clockwise outer ring: the interior is to the left of each edge.
+        nx, ny = -dy / length, dx / length
+        for t in (0.5, 0.4, 0.6, 0.3, 0.7, 0.2, 0.8):
+            p = [round(a[0] + t * dx + nx * inset_m, 3), round(a[1] + t * dy + ny * inset_m, 3)]
+            if not inside(p, outer) or any(inside(p, h) for h in holes):
+                continue
+            clearance = min(distance_to_segment(p, r[i], r[(i + 1) % len(r)])
+                            for r in rings for i in range(len(r)))
+            if clearance > 2.0:
+                return p, round(math.atan2(dy, dx), 6)
+    raise SystemExit("no room for an entry")
 
 
 def column_grid(outer, spacing_m, side_m, margin_m):
@@ -220,7 +227,7 @@ OSM_SITES = [
     ("osm_alta_east_courtyard.geojson", "relation/11171165", 1.0, True,
      "Alta East Apartments, Atlanta: block with a courtyard (OSM relation 11171165)"),
     ("osm_marta_station.geojson", "way/270355840", 1.0, False,
-     "Inman Park / Reynoldstown MARTA station, Atlanta: long curved building (OSM way 270355840)"),
+     "Inman Park / Reynoldstown MARTA station, Atlanta: long, stepped outline (OSM way 270355840)"),
     ("osm_warehouse_atlanta.geojson", "way/270876240", 1.0, True,
      "Warehouse, Atlanta (OSM way 270876240)"),
     ("osm_industrial_atlanta.geojson", "way/270491438", 1.0, False,
@@ -232,19 +239,19 @@ OSM_SITES = [
     ("osm_old_tech_high.geojson", "way/271015902", 1.0, True,
      "Old Tech High, Atlanta: school with many setbacks (OSM way 271015902)"),
     ("osm_parking_deck_atlanta.geojson", "way/812914214", 1.0, False,
-     "Multi-storey parking, Atlanta: one deck, outline only (OSM way 812914214)"),
+     "Multi-storey parking, Atlanta: one deck, outline only, short steps (OSM way 812914214)"),
     ("osm_university_hall_budapest.geojson", "way/94551367", 1.0, False,
-     "University common room, Budapest: curved walls (OSM way 94551367)"),
+     "University common room, Budapest: rectilinear, many short walls (OSM way 94551367)"),
     ("osm_kaiser_garage_oakland.geojson", "way/22942652", 0.6, True,
-     "Kaiser Permanente parking garage, Oakland, at 0.6 scale (OSM way 22942652)"),
+     "Kaiser Permanente parking garage, Oakland, at 0.6 scale: a notch, at an angle to the axes (OSM way 22942652)"),
     ("osm_abs_cbn_studios.geojson", "way/27261639", 1.0, False,
-     "ABS-CBN Studios, Quezon City: slanted walls (OSM way 27261639)"),
+     "ABS-CBN Studios, Quezon City: rectilinear with a step, at an angle to the axes (OSM way 27261639)"),
 ]
 
 # The parking deck with a column grid: a real deck outline, synthetic columns.
 DECK = ("osm_parking_deck_columns.geojson", "way/750913942",
-        "Multi-storey parking, Atlanta (OSM way 750913942) with a synthetic 8.1 m column grid")
-DECK_SPACING_M, DECK_COLUMN_M, DECK_MARGIN_M = 8.1, 0.7, 1.5
+        "Multi-storey parking, Atlanta (OSM way 750913942) at 0.7 scale, with a synthetic 7 m column grid")
+DECK_SCALE, DECK_SPACING_M, DECK_COLUMN_M, DECK_MARGIN_M = 0.7, 7.0, 0.7, 1.5
 
 # ETH polygon_coverage_planning polygons (raw/eth_polygons.json): name, scale, entry, title.
 ETH_SITES = [
@@ -284,7 +291,7 @@ def main():
     filename, element, title = DECK
     stats = {"duplicates": 0, "collinear": 0}
     rings, _ = project(osm[element]["lonlat"])
-    rings = finish(rings, 1.0, stats)
+    rings = finish(rings, DECK_SCALE, stats)
     columns = column_grid(rings[0], DECK_SPACING_M, DECK_COLUMN_M, DECK_MARGIN_M)
     extra = [feature("obstacle", {"type": "Polygon", "coordinates": [closed(c)]},
                      "column %d,%d" % key) for key, c in columns]
