@@ -12,7 +12,7 @@ trowel_add_test(plan_cli_test SOURCES plan_cli_test.cc LIBS trowel_planner)
 # `corpus_full`, which the sanitizer run of scripts/setup.sh leaves out (minutes of planning there
 # would check the planner's speed under ASan, not its memory safety; the quick ones still run).
 set(corpus_quick_filter
-    "Sites/Corpus.*/real_eth_cleaning_polygon_*:Sites/Corpus.*/real_eth_example_l_*:Sites/Corpus.*/random_08_small_*")
+    "Sites/Corpus.*/real_eth_cleaning_polygon_*:Sites/Corpus.*/real_osm_kaiser_garage_oakland_*:Sites/Corpus.*/random_07_narrow_*")
 add_executable(planner_corpus_test corpus_test.cc)
 target_link_libraries(planner_corpus_test PRIVATE nlohmann_json::nlohmann_json trowel_test_support
                                                   GTest::gtest_main)

@@ -95,9 +95,10 @@ TEST_P(Corpus, PlanIsWholeAndTheCheckAgrees) {
       << "plan exited " << plan_run.exit_code << ", check exited " << check.exit_code << ":\n"
       << check.out << check.err;
 
-  // "ok   contact: 0 violations, smallest disc clearance 0.0200 m" (or FAIL ...).
+  // "ok   contact: 0 violations, smallest disc clearance 0.0200 m" (or FAIL ...); "inf" when
+  // the trajectory has no disc position to measure (an empty plan).
   static const std::regex contact(
-      R"(contact: (\d+) violations?, smallest disc clearance (-?[0-9.]+) m)");
+      R"(contact: (\d+) violations?, smallest disc clearance (-?[0-9.]+|inf) m)");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(check.out, m, contact)) << check.out;
   EXPECT_EQ(std::stoi(m[1].str()), 0) << check.out;
