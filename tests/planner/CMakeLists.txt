@@ -14,6 +14,11 @@ trowel_add_test(plan_cli_test SOURCES plan_cli_test.cc LIBS trowel_planner)
 set(corpus_quick_filter
     "Sites/Corpus.*/real_eth_cleaning_polygon_*:Sites/Corpus.*/real_osm_kaiser_garage_oakland_*:Sites/Corpus.*/random_07_narrow_*")
 add_executable(planner_corpus_test corpus_test.cc)
+# The test finds the site files when it runs; a site added or removed re-runs CMake (the glob),
+# and the object's dependence on the files rebuilds the program, whose cases are then listed anew.
+file(GLOB corpus_sites CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/data/real/*.geojson
+     ${PROJECT_SOURCE_DIR}/tests/data/random/*.geojson)
+set_property(SOURCE corpus_test.cc APPEND PROPERTY OBJECT_DEPENDS ${corpus_sites})
 target_link_libraries(planner_corpus_test PRIVATE nlohmann_json::nlohmann_json trowel_test_support
                                                   GTest::gtest_main)
 add_dependencies(planner_corpus_test trowel)

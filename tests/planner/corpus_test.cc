@@ -1,7 +1,7 @@
 // Properties of `trowel plan` on every site of the corpus (tests/data/real: outlines from public
 // sources; tests/data/random: seeded random sites), in both modes, judged by `trowel check`
-// through the real binary. The site files are found in the source tree when the test runs, so a
-// file added there is a new test case after the next configure.
+// through the real binary. The site files are found in the source tree when the program runs; a
+// file added there is a new case after the next build (tests/planner/CMakeLists.txt).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -25,7 +25,7 @@ using testing::RunTrowelWithin;
 using testing::SourcePath;
 using testing::TempDir;
 
-// The margin the planner keeps from edges and obstacles when the plan does not say.
+// The margin a plan keeps from edges and obstacles when its options name none (clearance_m).
 constexpr double kDefaultMarginM = 0.01;
 // A plan of a corpus site that takes longer than this is a hang, not a slow plan.
 constexpr double kPlanLimitS = 300.0;
