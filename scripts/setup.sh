@@ -57,9 +57,10 @@ if [[ $job == test ]]; then
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   echo "== running the test suite under the sanitizers"
   # Tests labelled `timing` assert wall-clock latencies (cancellation within 200 ms) that the
-  # sanitizers' slowdown, not the code, would break; they run in the normal build above. So does
-  # the corpus of sites (tests/data/real, tests/data/random) but for its `corpus_quick` few: the
-  # rest, `corpus_full`, is minutes of planning in the normal build and many times that here.
+  # sanitizers' slowdown, not the code, would break; they run in the normal build above. The
+  # corpus of sites (tests/data/real, tests/data/random) runs there in full and here only its
+  # `corpus_quick` few: the rest, `corpus_full`, is minutes of planning in the normal build and
+  # many times that here.
   (cd build-sanitize && ctest --output-on-failure -j"$jobs" -LE 'timing|corpus_full')
   echo "== fuzzing each target for 60 s over its corpus"
   bash tests/fuzz/run.sh build-sanitize 60 "$jobs"
