@@ -202,6 +202,25 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
+// How many corners an edging run that is stuck goes back to find one where it can turn.
+constexpr size_t kStuckBacktrack = 6;
+
+// Whether a quarter turn either way fits where the machine is (tried, then taken back).
+bool CanTurn(Executor& ex, int pass) {
+  const Executor::Mark here = ex.mark();
+  for (const double quarter : {0.5 * dynamics::kPi, -0.5 * dynamics::kPi}) {
+    bool fits = true;
+    try {
+      ex.RotateBy(quarter, SegmentRole::kTurn, pass);
+    } catch (const NoTurnHere&) {
+      fits = false;
+    }
+    ex.Rollback(here);
+    if (fits) return true;
+  }
+  return false;
+}
+
 // How many times a route's leg that strays is split in two and driven again (see `leg`).
 constexpr int kLegSplits = 3;
 
@@ -366,18 +385,29 @@ std::string SeveralPieces(const coverage::Region& admissible) {
          "only the piece it starts on is planned, and the others are left out";
 }
 
-// Sets the plan's status (plan.h, PlanStatus) at the very end: one issue per pass short of
-// options.min_coverage (how much, where, why; folded into the pass's "not planned" issue where
-// there is one), and the check's first failure if it fails.
+// Sets the plan's status (plan.h, PlanStatus) at the very end. Each pass is judged by the
+// check's own measure of its coverage (CheckPlan with options.min_coverage; the planner's raster
+// is shown beside it): one issue per pass short of it (how much, where, why; folded into the
+// pass's "has no lanes" issue where there is one), and one for any other failure of the check.
 void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose>& poses,
                const coverage::Footprint& footprint, const std::vector<std::string>& short_why,
                const std::vector<int>& not_planned_issue, Plan* plan) {
   const PlanMetrics& m = plan->metrics;
   const double need = plan->options.min_coverage;
+  CheckOptions check_options;
+  check_options.min_coverage_ratio = need;
+  const CheckReport report = CheckPlan(site, RecordOf(*plan), check_options);
   std::vector<std::string> shortfalls;
+  if (plan->segments.empty()) {
+    const std::string none = "the plan has no segment: the machine is not driven at all";
+    plan->issues.push_back({-1, -1, none});
+    shortfalls.push_back(none);
+  }
   for (const PassMetrics& p : m.passes) {
-    if (p.coverage_ratio >= need) continue;
     const int k = p.pass;
+    const bool checked = k < static_cast<int>(report.pass_coverage_ratio.size());
+    const double ratio = checked ? report.pass_coverage_ratio[k] : p.coverage_ratio;
+    if (ratio >= need) continue;  // the check's measure decides
     // What the pass leaves, from its own trajectory on its own.
     std::vector<coverage::TimedPose> own;
     for (const coverage::TimedPose& q : poses)
@@ -399,7 +429,7 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     }
     std::stable_sort(patches.begin(), patches.end(),
                      [](const auto& a, const auto& b) { return a.first > b.first; });
-    std::string where;
+    std::string where = ", in slivers under 0.02 m2 each";
     if (!patches.empty()) {
       where = ", " + std::to_string(patches.size()) + " patch" + (patches.size() == 1 ? "" : "es") +
               " of at least 0.02 m2 (";
@@ -413,16 +443,16 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     }
     char message[400];
     std::snprintf(message, sizeof message,
-                  "pass %d covers %.2f %% of the reachable slab, short of the %.2f %% asked: "
-                  "%.2f m2 not covered%s",
-                  k, 100.0 * p.coverage_ratio, 100.0 * need,
-                  std::max(0.0, m.reachable_area_m2 - p.covered_area_m2), where.c_str());
+                  "pass %d covers %.2f %% of the reachable slab (the planner's raster: %.2f %%), "
+                  "short of the %.2f %% asked: %.2f m2 not covered%s",
+                  k, 100.0 * ratio, 100.0 * p.coverage_ratio, 100.0 * need,
+                  std::max(0.0, (1.0 - ratio) * m.reachable_area_m2), where.c_str());
     std::string text = message;
     bool others = false;
     for (const PlanIssue& issue : plan->issues) others |= issue.pass == k;
     if (k < static_cast<int>(not_planned_issue.size()) && not_planned_issue[k] >= 0) {
       PlanIssue& issue = plan->issues[not_planned_issue[k]];
-      issue.message += "; " + text.substr(text.find(':') + 2);
+      issue.message += "; it " + text.substr(text.find("covers"));
       shortfalls.push_back(issue.message);
       continue;
     }
@@ -435,25 +465,16 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     plan->issues.push_back({k, -1, text});
     shortfalls.push_back(text);
   }
-  if (plan->segments.empty()) {
-    const std::string none = "the plan has no segment: the machine is not driven at all";
-    plan->issues.push_back({-1, -1, none});
-    shortfalls.insert(shortfalls.begin(), none);
-  }
-  CheckOptions check_options;
-  check_options.min_coverage_ratio = need;
-  const CheckReport report = CheckPlan(site, RecordOf(*plan), check_options);
-  if (!report.ok()) {
+  // Coverage is judged above, pass by pass; any other failure of the check is one more issue
+  // (but for a plan without segments, which is said already).
+  const bool other_failure =
+      !plan->segments.empty() &&
+      !(report.replay_ok && report.sampling_ok && report.contact_ok && report.turning_ok);
+  if (other_failure || (!report.ok() && shortfalls.empty())) {
     std::string failed = "the check fails it";
-    if (!report.first_violation.empty())
-      failed += ": " + report.first_violation;
-    else if (!report.coverage_ok)
-      failed += ": a pass covers less than asked";
-    // The coverage shortfalls are already issues; anything else the check finds is one more.
-    if (!report.first_violation.empty() || shortfalls.empty()) {
-      plan->issues.push_back({-1, -1, failed});
-      shortfalls.push_back(failed);
-    }
+    if (!report.first_violation.empty()) failed += ": " + report.first_violation;
+    plan->issues.push_back({-1, -1, failed});
+    shortfalls.push_back(failed);
   }
   if (shortfalls.empty()) {
     plan->status = PlanStatus::kComplete;
@@ -792,7 +813,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
 
   const int pass_count = static_cast<int>(plan.coverage.passes.size());
   // For each pass, why it may fall short of options.min_coverage, where the planner knows
-  // (empty: it does not), and the issue already saying the pass is not planned, if any; the
+  // (empty: it does not), and the issue already saying the pass has no lanes, if any; the
   // shortfall itself is judged once, at the end, on the plan's own trajectory.
   std::vector<std::string> short_why(pass_count);
   std::vector<int> not_planned_issue(pass_count, -1);
@@ -1256,6 +1277,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         };
         Executor::Mark approach = ex.mark();  // before the move onto the corner the machine is at
         size_t at_corner = from;
+        int missed = 0;                     // corners in a row left out
+        std::vector<Executor::Mark> trail;  // before the move onto each corner reached
         for (size_t i = 1; i <= n; ++i) {
           const size_t j = (from + i) % n;
           const Executor::Mark before = ex.mark();
@@ -1293,6 +1316,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           }
           if (reached) {
             at_corner = j;
+            missed = 0;
+            trail.push_back(approach);
           } else {
             // The corner r[j] is left out: back on the corner the machine was at, as it came
             // there (the approach is laid again, deterministically, if a moved one replaced it),
@@ -1303,7 +1328,23 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             } else {
               ex.Rollback(before);
             }
+            // Two corners in a row out of reach: the machine is stuck where it is (in a neck
+            // too narrow to turn in), and every later move would fail from there. The run ends
+            // a corner back, where it last turned, and what it did not drive is left to the
+            // lanes and the mop-up, or reported.
+            if (++missed >= 2 && at_corner != from) {
+              // Back corner by corner (at most kStuckBacktrack of them) to one where a quarter
+              // turn either way fits.
+              for (size_t back = 0; back < kStuckBacktrack && !trail.empty(); ++back) {
+                ex.Rollback(trail.back());
+                trail.pop_back();
+                if (CanTurn(ex, k)) break;
+              }
+              break;
+            }
+            continue;
           }
+          missed = 0;
         }
       };
       // The edging run first, from the ring's corner nearest the machine, round and back to it.
@@ -1391,21 +1432,18 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
               follow(to_hole, SegmentRole::kTransit, k, v_max);
               edging_run(r, best_vertex);
               // Without turns in place a run may end in a pocket between a column and its
-              // neighbours, facing along the ring, with no room to turn either way: every later
-              // move would fail from there. Such a run is not kept.
-              if (!options.rotation_in_place) {
+              // neighbours, facing along the ring, with no room to turn: every later move would
+              // fail from there. A run is kept only if the machine can drive from its end to the
+              // first lane of the pass (tried, then taken back).
+              if (!options.rotation_in_place && !inner_strips.tour_ways.empty()) {
                 const Executor::Mark run_end = ex.mark();
-                bool can_leave = false;
-                for (const double quarter : {0.5 * dynamics::kPi, -0.5 * dynamics::kPi}) {
-                  try {
-                    ex.RotateBy(quarter, SegmentRole::kTurn, k);
-                    can_leave = true;
-                  } catch (const NoTurnHere&) {
-                  }
-                  ex.Rollback(run_end);
-                  if (can_leave) break;
-                }
-                if (!can_leave) throw NoTurnHere("no room to leave the edging run");
+                const TourPose lane = inner_strips.tour_ways.front().entry.front();
+                const Route away =
+                    router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                {lane.x_m, lane.y_m, lane.heading_rad}, false);
+                if (!away.found) throw NoTurnHere("no way on from the edging run");
+                follow(away, SegmentRole::kTransit, k, v_max);  // throws where it has no room
+                ex.Rollback(run_end);
               }
             } catch (const NoTurnHere&) {
               ex.Rollback(before_hole);
@@ -1427,6 +1465,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
     // Without turns in place and with no headland pass, a corridor can still be shuttled.
     if (!options.rotation_in_place && driven.lanes == 0) {
+      // What the headland layout did drive (an edging run that got part of the way round) is
+      // kept if the shuttle does not apply: a pass is never dropped for what it could not do.
+      const Executor headland_end = ex;
+      const double headland_ratio = ratio;
       start_over(before_pass);
       bool shuttled = false;
       try {
@@ -1444,10 +1486,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
               "the rest (a corridor's ends, which need the machine square to them) cannot be "
               "reached without turning in place, and is left for the edger";
       } else {
-        ex = before_pass;
+        ex = headland_end;
+        ratio = headland_ratio;
         not_planned_issue[k] = static_cast<int>(plan.issues.size());
         plan.issues.push_back({k, -1,
-                               "pass " + std::to_string(k) + " is not planned: " + no_headland +
+                               "pass " + std::to_string(k) + " has no lanes: " + no_headland +
                                    "; nor is the slab a corridor to shuttle along"});
       }
     }
@@ -1543,8 +1586,14 @@ double LowerBoundDuration_s(const dynamics::Machine& machine, double area_m2, in
 }
 
 PlanRecord RecordOf(const Plan& plan) {
-  return {plan.machine,    plan.options.step_s, plan.options.passes,           plan.segments,
-          plan.trajectory, plan.sample_pass,    plan.options.rotation_in_place};
+  return {plan.machine,
+          plan.options.step_s,
+          plan.options.passes,
+          plan.segments,
+          plan.trajectory,
+          plan.sample_pass,
+          plan.options.rotation_in_place,
+          plan.options.clearance_m};
 }
 
 }  // namespace trowel::planner

@@ -1,6 +1,7 @@
 // `trowel plan` and `trowel check` through the real binary on real files.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/run_trowel.h"
@@ -68,7 +69,7 @@ TEST(PlanCli, WithoutRotationInPlaceTheCheckJudgesTurning) {
 // A plan that cannot finish its passes is still written, every file of it, with its issues on
 // stdout, one line each, "incomplete" in the file, and exit status 4 (not 0, and not 1: nothing
 // was wrong with the input). Without rotation in place the narrow strip is shuttled and its two
-// ends are left (about 96 % per pass, measured 96.17 and 96.18 %); `trowel check` fails it too.
+// ends are left (about 97 % per pass, measured 97.40 and 97.41 % by the check); `trowel check` fails it too.
 TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
   TempDir dir;
   const std::string site = SourcePath("maps/narrow_strip.geojson");
@@ -77,7 +78,7 @@ TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   for (int k = 0; k < 2; ++k) {
-    const std::string line = "\nnot covered: pass " + std::to_string(k) + " covers 96.";
+    const std::string line = "\nnot covered: pass " + std::to_string(k) + " covers 97.";
     const auto at = r.out.find(line);
     ASSERT_NE(at, std::string::npos) << r.out;
     const std::string rest = r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);
@@ -94,7 +95,7 @@ TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
   EXPECT_NE(r.out.find("\nplan incomplete: pass 0 covers"), std::string::npos) << r.out;
   const json plan = json::parse(ReadFile(dir.File("plan.json")));
   EXPECT_EQ(plan["status"], "incomplete");
-  EXPECT_EQ(plan["status_message"].get<std::string>().rfind("incomplete: pass 0 covers 96.", 0), 0u)
+  EXPECT_EQ(plan["status_message"].get<std::string>().rfind("incomplete: pass 0 covers 97.", 0), 0u)
       << plan["status_message"];
   ASSERT_EQ(plan["issues"].size(), 2u);
   EXPECT_GT(plan["segments"].size(), 10u);
@@ -117,7 +118,7 @@ TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
       RunTrowel({"check", site, dir.File("lenient.json"), "--min-coverage", "0.95"}).exit_code, 0);
 }
 
-// A 3 m square slab leaves no room for a three-point turn and is no corridor: without rotation
+// A 2.4 m square slab leaves no room for a three-point turn and is no corridor: without rotation
 // in place no pass is planned, and the plan has no segment at all. It used to be written with
 // exit status 0; now it is written, incomplete, with exit status 4.
 TEST(PlanCli, AnEmptyPlanIsIncomplete) {
@@ -125,12 +126,12 @@ TEST(PlanCli, AnEmptyPlanIsIncomplete) {
   const std::string site = dir.Write(
       "square.geojson",
       R"({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {"role":
-          "pour"}, "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [3, 0], [3, 3],
-          [0, 3], [0, 0]]]}}]})");
+          "pour"}, "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [2.4, 0], [2.4, 2.4],
+          [0, 2.4], [0, 0]]]}}]})");
   const auto r = RunTrowel({"plan", site, "--no-rotation-in-place", "-o", dir.File("p.json")});
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
   EXPECT_NE(r.out.find("\nnot covered: the plan has no segment"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\nnot covered: pass 0 is not planned"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nnot covered: pass 0 has no lanes"), std::string::npos) << r.out;
   const json plan = json::parse(ReadFile(dir.File("p.json")));
   EXPECT_EQ(plan["status"], "incomplete");
   EXPECT_TRUE(plan["segments"].empty());
@@ -181,6 +182,115 @@ TEST(PlanCli, CheckRejectsATamperedPlan) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.out.find("FAIL"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("plan FAILED"), std::string::npos) << r.out;
+}
+
+// A one-pass plan of the rectangle in dir/plan.json, read back.
+json PlanTheRectangle(const TempDir& dir) {
+  const auto r = RunTrowel(
+      {"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1", "-o", dir.File("plan.json")});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return json::parse(ReadFile(dir.File("plan.json")));
+}
+
+testing::RunResult CheckEdited(TempDir& dir, const json& plan,
+                               const std::vector<std::string>& extra = {}) {
+  dir.Write("edited.json", plan.dump());
+  std::vector<std::string> args = {"check", SourcePath("maps/rectangle.geojson"),
+                                   dir.File("edited.json")};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return RunTrowel(args);
+}
+
+// A sample in the middle of a lane, between two segment boundaries, moved by 5 cm.
+TEST(PlanCli, CheckNamesASampleMovedInTheMiddleOfASegment) {
+  TempDir dir;
+  json plan = PlanTheRectangle(dir);
+  size_t longest = 0;
+  for (size_t i = 0; i < plan["segments"].size(); ++i)
+    if (plan["segments"][i]["duration_s"].get<double>() >
+        plan["segments"][longest]["duration_s"].get<double>())
+      longest = i;
+  const json& lane = plan["segments"][longest];
+  const double mid = lane["start_s"].get<double>() + 0.5 * lane["duration_s"].get<double>();
+  size_t k = 0;
+  while (plan["trajectory"][k]["t_s"].get<double>() < mid) ++k;
+  plan["trajectory"][k]["y_m"] = plan["trajectory"][k]["y_m"].get<double>() + 0.05;
+  const auto r = CheckEdited(dir, plan);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("FAIL replay"), std::string::npos) << r.out;
+  char when[32];
+  std::snprintf(when, sizeof when, "%.3f", plan["trajectory"][k]["t_s"].get<double>());
+  EXPECT_NE(r.out.find("first problem: trajectory[" + std::to_string(k) + "] (t = " + when +
+                       " s) differs from the replay by 0.05 m"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("plan FAILED"), std::string::npos) << r.out;
+}
+
+// Commands that never move the machine, with the samples of the real plan kept: the check plays
+// the commands, so it sees both that the samples are not their outcome and that nothing is
+// covered.
+TEST(PlanCli, CheckFailsIdleCommandsUnderTheOriginalSamples) {
+  TempDir dir;
+  json plan = PlanTheRectangle(dir);
+  for (json& segment : plan["segments"]) segment["theta1_rad"] = segment["theta2_rad"] = 0.0;
+  const auto r = CheckEdited(dir, plan);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("FAIL replay"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL coverage"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("problem: pass 1 covers 0."), std::string::npos) << r.out;
+}
+
+TEST(PlanCli, CheckReplaysWithTheMachineItIsGiven) {
+  TempDir dir;
+  const json plan = PlanTheRectangle(dir);
+  // The plan's own machine, from a file: the same replay.
+  dir.Write("same.json", plan["machine"].dump());
+  auto r = CheckEdited(dir, plan, {"--machine", dir.File("same.json")});
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("max error 0 m, 0 rad"), std::string::npos) << r.out;
+  // Wetter mortar (less friction): the same commands drive elsewhere.
+  json wet = plan["machine"];
+  wet["name"] = "wet";
+  wet["mortar"]["friction"] = 0.25;
+  dir.Write("wet.json", wet.dump());
+  r = CheckEdited(dir, plan, {"--machine", dir.File("wet.json")});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("machine: wet (from " + dir.File("wet.json")), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL replay"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("first problem: trajectory["), std::string::npos) << r.out;
+  // Discs that turn slower than the commands say.
+  json slow = plan["machine"];
+  slow["disc_speed_radps"] = {2.5, -2.5};
+  dir.Write("slow.json", slow.dump());
+  r = CheckEdited(dir, plan, {"--machine", dir.File("slow.json")});
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("first problem: segments[0] (t = 0.000 s) runs the discs at (3.14159, "
+                       "-3.14159) rad/s, not at the machine's (2.5, -2.5) rad/s"),
+            std::string::npos)
+      << r.out;
+  // A profile that is not one: refused as `trowel plan` refuses it.
+  dir.Write("bad.json", "{\"mass_kg\": 1}");
+  r = CheckEdited(dir, plan, {"--machine", dir.File("bad.json")});
+  EXPECT_NE(r.exit_code, 0) << r.out << r.err;
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err.rfind("error: " + dir.File("bad.json") + ": machine profile key", 0), 0u)
+      << r.err;
+}
+
+TEST(PlanCli, CheckRefusesSamplesBeyondTheLastCommand) {
+  TempDir dir;
+  json plan = PlanTheRectangle(dir);
+  json extra = plan["trajectory"].back();
+  extra["t_s"] = extra["t_s"].get<double>() + 0.05;
+  plan["trajectory"].push_back(extra);
+  const auto r = CheckEdited(dir, plan);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("first problem: trajectory[" +
+                       std::to_string(plan["trajectory"].size() - 1) + "]"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("is beyond the end of the last command"), std::string::npos) << r.out;
 }
 
 struct BadCase {

@@ -160,7 +160,7 @@ TEST(Plan, WithoutRotationInPlaceNoCommandTurnsOnTheSpotAndTheCheckPasses) {
 // Without rotation in place, a corridor too narrow for a three-point turn (the narrow strip's
 // admissible centres are 0.8 m wide) is shuttled: two lines along its sides, forward one way,
 // backing the other, with a sidestep between them. Its ends need the machine square to them,
-// so each pass finishes about 96 % (measured 96.17 and 96.18 %), and the plan says so: one issue
+// so each pass finishes about 97 % (measured 97.40 and 97.41 % by the check), and the plan says so: one issue
 // per pass (how much, where: the two ends, why), and the plan is incomplete.
 TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
   const coverage::Site site = LoadMap("narrow_strip");
@@ -178,7 +178,7 @@ TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
     EXPECT_NE(message.find("2 patches of at least 0.02 m2"), std::string::npos) << message;
   }
   EXPECT_EQ(plan.status, PlanStatus::kIncomplete);
-  EXPECT_EQ(plan.status_message.rfind("incomplete: pass 0 covers 96.", 0), 0u)
+  EXPECT_EQ(plan.status_message.rfind("incomplete: pass 0 covers 97.", 0), 0u)
       << plan.status_message;
   const CheckReport r = CheckPlan(site, RecordOf(plan));
   EXPECT_TRUE(r.replay_ok);

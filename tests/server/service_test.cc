@@ -131,7 +131,7 @@ TEST_F(Service, PlanCoverageWithoutRotationInPlaceIsTheCliPlan) {
 
 // An incomplete plan is a result, not an error: the call succeeds and the plan says
 // "incomplete", with its shortfalls among the issues, as the CLI's file does (which exits 4).
-// Without rotation in place the narrow strip's two ends are left, about 96 % per pass; asking
+// Without rotation in place the narrow strip's two ends are left, about 97 % per pass; asking
 // for 95 % per pass (min_coverage) the same plan is complete.
 TEST_F(Service, AnIncompletePlanIsReturnedWithItsStatus) {
   TempDir dir;
@@ -146,7 +146,7 @@ TEST_F(Service, AnIncompletePlanIsReturnedWithItsStatus) {
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
   ASSERT_TRUE(call.plan.has_value());
   EXPECT_EQ(call.plan->status(), v1::Plan::incomplete);
-  EXPECT_EQ(call.plan->status_message().rfind("incomplete: pass 0 covers 96.", 0), 0u)
+  EXPECT_EQ(call.plan->status_message().rfind("incomplete: pass 0 covers 97.", 0), 0u)
       << call.plan->status_message();
   ASSERT_EQ(call.plan->issues_size(), 2);
   EXPECT_NE(call.plan->issues(1).message().find("short of the 99.50 % asked"), std::string::npos)
@@ -780,7 +780,7 @@ TEST_F(Service, ThePythonClientSavesTheCliPlan) {
                            "--no-rotation-in-place", "-o", dir.File("short.json")},
                           {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
   EXPECT_EQ(short_of.exit_code, 4) << short_of.out << short_of.err;
-  EXPECT_NE(short_of.out.find("not covered: pass 1 covers 96."), std::string::npos) << short_of.out;
+  EXPECT_NE(short_of.out.find("not covered: pass 1 covers 97."), std::string::npos) << short_of.out;
   EXPECT_EQ(MessageFromJsonFile<v1::Plan>(dir.File("short.json")).status(), v1::Plan::incomplete);
 #endif
 }
