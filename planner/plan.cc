@@ -467,9 +467,8 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
   }
   // Coverage is judged above, pass by pass; any other failure of the check is one more issue
   // (but for a plan without segments, which is said already).
-  const bool other_failure =
-      !plan->segments.empty() &&
-      !(report.replay_ok && report.sampling_ok && report.contact_ok && report.turning_ok);
+  const bool other_failure = !plan->segments.empty() && !(report.replay_ok && report.sampling_ok &&
+                                                          report.contact_ok && report.turning_ok);
   if (other_failure || (!report.ok() && shortfalls.empty())) {
     std::string failed = "the check fails it";
     if (!report.first_violation.empty()) failed += ": " + report.first_violation;

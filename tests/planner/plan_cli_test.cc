@@ -69,7 +69,8 @@ TEST(PlanCli, WithoutRotationInPlaceTheCheckJudgesTurning) {
 // A plan that cannot finish its passes is still written, every file of it, with its issues on
 // stdout, one line each, "incomplete" in the file, and exit status 4 (not 0, and not 1: nothing
 // was wrong with the input). Without rotation in place the narrow strip is shuttled and its two
-// ends are left (about 97 % per pass, measured 97.40 and 97.41 % by the check); `trowel check` fails it too.
+// ends are left (about 97 % per pass, measured 97.40 and 97.41 % by the check); `trowel check`
+// fails it too.
 TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
   TempDir dir;
   const std::string site = SourcePath("maps/narrow_strip.geojson");

@@ -160,8 +160,8 @@ TEST(Plan, WithoutRotationInPlaceNoCommandTurnsOnTheSpotAndTheCheckPasses) {
 // Without rotation in place, a corridor too narrow for a three-point turn (the narrow strip's
 // admissible centres are 0.8 m wide) is shuttled: two lines along its sides, forward one way,
 // backing the other, with a sidestep between them. Its ends need the machine square to them,
-// so each pass finishes about 97 % (measured 97.40 and 97.41 % by the check), and the plan says so: one issue
-// per pass (how much, where: the two ends, why), and the plan is incomplete.
+// so each pass finishes about 97 % (measured 97.40 and 97.41 % by the check), and the plan says so:
+// one issue per pass (how much, where: the two ends, why), and the plan is incomplete.
 TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
   const coverage::Site site = LoadMap("narrow_strip");
   PlanOptions options;
