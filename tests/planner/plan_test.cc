@@ -68,7 +68,7 @@ class PlanBound : public ::testing::TestWithParam<std::tuple<std::string, bool>>
 // The lower bound is one: no complete plan takes less, and on these maps no incomplete one
 // either (planned in 0.3–10 s a map and mode, 25 s in all, so one test per map and mode). It is
 // positive on every (non-empty) site, and below the ideal, which a plan may beat (the narrow
-// strip without rotation in place, in 0.81 of it).
+// strip without rotation in place, in 0.82 of it).
 TEST_P(PlanBound, NoPlanTakesLessThanTheLowerBound) {
   const auto& [map, rotation_in_place] = GetParam();
   const coverage::Site site = LoadMap(map);

@@ -166,7 +166,7 @@ TEST_F(Service, AnIncompletePlanIsReturnedWithItsStatus) {
 }
 
 // With lanes at 30° to the site's x axis (along the strip, which runs at 30°) the first pass of
-// the narrow strip covers only 90.16 % (measured; `trowel check` fails it too), so the CLI exits
+// the narrow strip covers only 90.44 % (measured; `trowel check` fails it too), so the CLI exits
 // 4, and the served plan is the same incomplete plan.
 TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
   TempDir dir;
