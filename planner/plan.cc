@@ -373,23 +373,20 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     m << "lane speed " << lane_speed << " m/s exceeds the machine's v_max = " << v_max << " m/s";
     throw std::invalid_argument(m.str());
   }
-  // Progress at each stage; `poll` re-asks at most every 20 ms from inner loops, so that a
-  // cancellation (a deadline, a client gone) stops the planner promptly.
+  // Progress at each stage, and `poll` from the loops inside them (the units of work of
+  // PlanProgress in plan.h). Every poll asks `progress`, with no clock in between: the polls of a
+  // plan depend on its inputs alone, so a cancellation (a deadline, a client gone) stops the
+  // planner after an amount of work that tests can count rather than time.
   double last_fraction = 0.0;
   std::string last_stage;
-  auto last_call = std::chrono::steady_clock::now();
   auto report = [&](double fraction, const std::string& stage) {
     // Never backwards, though a pass may be driven more than once.
     fraction = std::max(fraction, last_fraction);
     last_fraction = fraction;
     last_stage = stage;
-    last_call = std::chrono::steady_clock::now();
     if (progress && !progress(fraction, stage)) throw PlanCancelled();
   };
-  auto poll = [&]() {
-    if (progress && std::chrono::steady_clock::now() - last_call > std::chrono::milliseconds(20))
-      report(last_fraction, last_stage);
-  };
+  auto poll = [&]() { report(last_fraction, last_stage); };
 
   Plan plan;
   plan.site_name = site.name;

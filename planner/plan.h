@@ -104,6 +104,16 @@ struct Plan {
 };
 
 // Progress of a long plan: fraction in [0, 1] and the stage. Return false to cancel.
+//
+// PlanSite calls it at the start of each stage ("coverage", "routes", "pass k of n",
+// "simulation", "verification", "done") and polls it again before each unit of work inside
+// them: each sweep direction coverage decomposes and each pass it lays lanes on
+// (CoverageOptions::checkpoint), each route-time query of cell ordering and of strip joining,
+// each stop of a pass's tour, each lane driven, each mop-up target, each update of a pass's
+// coverage raster. Every poll is a call (no clock decides), so the sequence of calls depends on
+// the inputs alone. The call that returns false is the last: PlanSite throws PlanCancelled from
+// it, before any further unit of work. Not polled inside: the reachable region, the route
+// graph's construction and the final verification raster, each one step of its stage.
 using PlanProgress = std::function<bool(double fraction, const std::string& stage)>;
 
 class PlanCancelled : public std::runtime_error {

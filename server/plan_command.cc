@@ -36,6 +36,11 @@ class ProgressBar {
   }
   bool Update(double fraction, const std::string& stage) {
     if (!enabled_) return true;
+    // The planner polls thousands of times a plan (planner/plan.h): redraw on a change only.
+    const long percent = std::lround(fraction * 100);
+    if (drawn_ && percent == percent_ && stage == stage_) return true;
+    percent_ = percent;
+    stage_ = stage;
     const int width = 30, filled = static_cast<int>(std::lround(fraction * width));
     std::fprintf(stderr, "\r[%s%s] %3d%% %-24s", std::string(filled, '#').c_str(),
                  std::string(width - filled, ' ').c_str(),
@@ -48,6 +53,8 @@ class ProgressBar {
  private:
   bool enabled_;
   bool drawn_ = false;
+  long percent_ = -1;
+  std::string stage_;
 };
 
 void RunPlan(const PlanArgs& a) {

@@ -4,5 +4,6 @@ trowel_add_test(planner_lag_propagation_test SOURCES lag_propagation_test.cc LIB
 trowel_add_test(planner_primitives_test SOURCES primitives_test.cc LIBS trowel_planner)
 trowel_add_test(planner_ordering_test SOURCES ordering_test.cc LIBS trowel_planner)
 trowel_add_test(planner_plan_test SOURCES plan_test.cc LIBS trowel_planner)
+trowel_add_test(planner_cancellation_test SOURCES cancellation_test.cc LIBS trowel_planner)
 trowel_add_test(planner_check_test SOURCES check_test.cc LIBS trowel_planner)
 trowel_add_test(plan_cli_test SOURCES plan_cli_test.cc LIBS trowel_planner)
