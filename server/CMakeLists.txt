@@ -70,6 +70,7 @@ add_library(trowel_cli STATIC
   calibrate_command.cc
   coverage_command.cc
   service.cc
+  calls_in_flight.cc
   unix_socket.cc
   serve_command.cc
 )

@@ -7,8 +7,12 @@
 // one), block SIGINT and SIGTERM in every thread (so gRPC's threads never take them), start the
 // server with the socket created 0660, then wait for a signal in the main thread (sigwait: no
 // async-signal-safety concerns). On the signal: health turns NOT_SERVING, new calls are
-// refused, calls in flight get --grace-s to finish, then gRPC cancels them; a cancelled coverage
-// plan stops within one planner poll. The socket file is removed and the process exits 0.
+// refused (UNAVAILABLE), calls in flight get --grace-s to finish, and only once none is left (or
+// the grace is over) does gRPC's Shutdown send its GOAWAY: sent earlier, it would have gRPC
+// close a connection as soon as its last call's last frame is written, while the client may
+// still be reading it (calls_in_flight.h). Calls left after the grace are cancelled; a cancelled
+// coverage plan stops at the planner's next poll. The socket file is removed and the process
+// exits 0.
 #include <grpc/grpc.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
@@ -17,6 +21,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -24,7 +29,9 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
+#include "server/calls_in_flight.h"
 #include "server/commands.h"
 #include "server/output.h"
 #include "server/service.h"
@@ -75,9 +82,13 @@ void RunServe(const ServeArgs& a) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   server::PlanningService service(limits);
+  server::CallsInFlight calls;
   grpc::ServerBuilder builder;
   builder.AddListeningPort("unix:" + a.socket, grpc::InsecureServerCredentials());
   builder.RegisterService(&service);
+  std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> counters;
+  counters.push_back(calls.Counter());
+  builder.experimental().SetInterceptorCreators(std::move(counters));
   builder.SetMaxReceiveMessageSize(a.max_message_bytes);
   // The socket is created by bind() inside BuildAndStart with mode 0777 & ~umask: 0660 from the
   // start, so there is no moment at which others may connect.
@@ -96,10 +107,22 @@ void RunServe(const ServeArgs& a) {
   std::fprintf(stderr,
                "trowel serve: %s: finishing calls in flight (cancelling those left after %g s)\n",
                signal_number == SIGINT ? "SIGINT" : "SIGTERM", a.grace_s);
+  // Refusing first: a client that sees NOT_SERVING knows new calls are turned away.
+  service.RefuseNewCalls();
   grpc_server->GetHealthCheckService()->Shutdown();
-  const auto grace = std::chrono::duration_cast<std::chrono::system_clock::duration>(
-      std::chrono::duration<double>(a.grace_s));
-  grpc_server->Shutdown(std::chrono::system_clock::now() + grace);
+  const auto grace_end = std::chrono::system_clock::now() +
+                         std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                             std::chrono::duration<double>(a.grace_s));
+  if (calls.WaitForNone(grace_end)) {
+    // Every call is over at this end: the GOAWAY follows the last response. The time left is
+    // for the goodbye (a ping each client answers once it has read all before it), at least 1 s.
+    grpc_server->Shutdown(
+        std::max(grace_end, std::chrono::system_clock::now() + std::chrono::seconds(1)));
+  } else {
+    std::fprintf(stderr, "trowel serve: %d call(s) still running after %g s: cancelling them\n",
+                 calls.count(), a.grace_s);
+    grpc_server->Shutdown(std::chrono::system_clock::now());
+  }
   grpc_server->Wait();
   if (server::FileIdentity(a.socket) == socket_identity) ::unlink(a.socket.c_str());
   std::fprintf(stderr, "trowel serve: stopped\n");

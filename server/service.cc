@@ -88,6 +88,11 @@ grpc::Status Guarded(const char* method, const CallState& call, Body&& body) {
   }
 }
 
+// A call that arrives after the server began to stop.
+grpc::Status ShuttingDown(const char* method) {
+  return {grpc::StatusCode::UNAVAILABLE, std::string(method) + ": the server is shutting down"};
+}
+
 std::string Format(const char* format, double a, double b) {
   char buffer[200];
   std::snprintf(buffer, sizeof buffer, format, a, b);
@@ -219,6 +224,7 @@ PlanningService::PlanningService(const ServiceLimits& limits)
 grpc::Status PlanningService::PlanCoverage(grpc::ServerContext* context,
                                            const v1::PlanCoverageRequest* request,
                                            grpc::ServerWriter<v1::PlanCoverageUpdate>* writer) {
+  if (refusing_) return ShuttingDown("PlanCoverage");
   const CallState call(context);
   return Guarded("PlanCoverage", call, [&]() -> grpc::Status {
     // The order of `trowel plan`: site, machine, options.
@@ -250,6 +256,7 @@ grpc::Status PlanningService::PlanCoverage(grpc::ServerContext* context,
 
 grpc::Status PlanningService::PlanRoute(grpc::ServerContext* context,
                                         const v1::PlanRouteRequest* request, v1::Route* response) {
+  if (refusing_) return ShuttingDown("PlanRoute");
   const CallState call(context);
   return Guarded("PlanRoute", call, [&]() -> grpc::Status {
     CheckPose(request->start(), "start");
@@ -289,6 +296,7 @@ grpc::Status PlanningService::PlanRoute(grpc::ServerContext* context,
 grpc::Status PlanningService::Simulate(grpc::ServerContext* context,
                                        const v1::SimulateRequest* request,
                                        v1::SimulateResponse* response) {
+  if (refusing_) return ShuttingDown("Simulate");
   const CallState call(context);
   return Guarded("Simulate", call, [&]() -> grpc::Status {
     const dynamics::Machine machine =
@@ -345,6 +353,7 @@ grpc::Status PlanningService::Simulate(grpc::ServerContext* context,
 grpc::Status PlanningService::Calibrate(grpc::ServerContext* context,
                                         const v1::CalibrateRequest* request,
                                         v1::CalibrateResponse* response) {
+  if (refusing_) return ShuttingDown("Calibrate");
   const CallState call(context);
   return Guarded("Calibrate", call, [&]() -> grpc::Status {
     // The order of `trowel calibrate`: profile, options, logs.

@@ -11,11 +11,12 @@
 // burst of clients is queued, not refused, and the machine is not oversubscribed.
 //
 // Deadlines and cancellation: a coverage plan polls, through the planner's progress callback
-// (planner/plan.h: at every stage, and every 20 ms inside the loops of routes and passes),
-// whether its call was cancelled (the client went away, the server is shutting down) or its
-// deadline passed, and stops with CANCELLED or DEADLINE_EXCEEDED. The planner's first stage
-// (coverage::PlanCoverage: cells and lanes) is not polled inside, so a cancel during it waits for
-// its end. A call waiting for a slot gives up as soon as it is cancelled. Routes and simulations
+// (planner/plan.h, PlanProgress: at every stage and before each unit of work inside it, a sweep
+// direction, a route query, a lane...), whether its call was cancelled (the client went away,
+// the server is shutting down) or its deadline passed, and stops at that poll with CANCELLED or
+// DEADLINE_EXCEEDED. What the planner does not poll inside (the reachable region, the route
+// graph, the final verification) runs to its end first. A call waiting for a slot gives up as
+// soon as it is cancelled. Routes and simulations
 // are bounded by the limits below and checked before and after; a calibration (Ceres, no
 // callback) runs to its end.
 //
@@ -26,6 +27,7 @@
 
 #include <grpcpp/grpcpp.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -106,7 +108,12 @@ class PlanningService final : public v1::Planning::Service {
   grpc::Status Calibrate(grpc::ServerContext* context, const v1::CalibrateRequest* request,
                          v1::CalibrateResponse* response) override;
 
+  // From now on every new call gets UNAVAILABLE; calls already in a method carry on. `trowel
+  // serve` calls it on SIGTERM/SIGINT, then waits for the calls in flight (calls_in_flight.h).
+  void RefuseNewCalls() { refusing_ = true; }
+
  private:
+  std::atomic<bool> refusing_{false};
   ServiceLimits limits_;
   WorkerSlots slots_;
   RoutePlannerCache routes_{8};

@@ -14,10 +14,12 @@ if(TROWEL_SANITIZE)
 endif()
 
 # trowel_add_test(NAME [SERIAL] [TIMING gtest-filter] SOURCES a.cc b.cc LIBS lib1 lib2)
-# SERIAL: the tests measure latencies (cancellation within 200 ms), so they run alone rather than
-# beside another test on the 2-core CI machine.
+# SERIAL: the tests run alone rather than beside another test on the 2-core CI machine.
 # TIMING: the tests that match the filter assert wall-clock bounds; they get the CTest label
 # `timing`, which the sanitizer run of scripts/setup.sh leaves out (its slowdown is not the code's).
+# No test uses either now: cancellation is bounded by the planner's polls, which are counted
+# (tests/planner/cancellation_test.cc), and its latency is a benchmark figure
+# (tests/benchmarks/server_benchmark.cc). They stay for a test that cannot be written otherwise.
 function(trowel_add_test name)
   cmake_parse_arguments(T "SERIAL" "TIMING" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})

@@ -4,14 +4,9 @@ add_library(trowel_server_test_support STATIC serve_process.cc client.cc)
 target_link_libraries(trowel_server_test_support PUBLIC trowel_proto trowel_test_support gRPC::grpc++)
 trowel_target_warnings(trowel_server_test_support)
 
-# SigtermFinishesTheCallInFlightThenExits failed once under ASan with the suite running beside it
-# (the client's call ended "Broken pipe" as the server shut down after finishing it) and passed
-# six times out of six alone; the race is not understood yet, so it runs only in the Release tree.
-trowel_add_test(server_serve_command_test
-                TIMING "Serve.SigintCancelsACallLeftAfterTheGracePeriod:Serve.SigtermFinishesTheCallInFlightThenExits"
-                SOURCES serve_command_test.cc
+trowel_add_test(server_serve_command_test SOURCES serve_command_test.cc
                 LIBS trowel_server_test_support)
-trowel_add_test(server_service_test SERIAL TIMING "OneSlot.*" SOURCES service_test.cc
+trowel_add_test(server_service_test SOURCES service_test.cc
                 LIBS trowel_server_test_support trowel_planner nlohmann_json::nlohmann_json)
 if(TROWEL_HAVE_PYTHON_STUBS)
   target_compile_definitions(server_service_test PRIVATE

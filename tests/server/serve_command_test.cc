@@ -19,7 +19,6 @@ namespace {
 using testing::Connect;
 using testing::CoverageRequest;
 using testing::FileExists;
-using testing::Now;
 using testing::ServeProcess;
 using testing::TempDir;
 
@@ -73,32 +72,63 @@ TEST(Serve, SigtermFinishesTheCallInFlightThenExits) {
   EXPECT_NE(server.Stderr().find("SIGTERM"), std::string::npos) << server.Stderr();
 }
 
+// SIGTERM while a long plan is in flight: as soon as health says NOT_SERVING a new call is
+// refused with UNAVAILABLE, while the plan in flight goes on and is delivered whole.
+TEST(Serve, SigtermRefusesNewCallsWhileTheCallInFlightFinishes) {
+  TempDir dir;
+  ServeProcess server(dir.File("t.sock"), {"--grace-s", "120"});
+  ASSERT_TRUE(server.WaitServing()) << server.Stderr();
+  const auto stub = v1::Planning::NewStub(Connect(server.socket()));
+  int health_after_signal = -1;
+  grpc::Status refused;
+  v1::PlanCoverageRequest request = CoverageRequest("maps/warehouse_bay.geojson");
+  const testing::PlanCall call = testing::PlanCoverage(
+      *stub, request, 300.0, [&](const v1::PlanProgress&, grpc::ClientContext&) {
+        if (health_after_signal != -1) return;
+        server.Signal(SIGTERM);
+        // A new connection, as a new client would open.
+        const auto other = Connect(server.socket());
+        do health_after_signal = testing::HealthStatus(other, 5.0);
+        while (health_after_signal == 1);
+        v1::PlanRouteRequest route;
+        route.set_site_geojson(testing::ReadFile(testing::SourcePath("maps/rectangle.geojson")));
+        grpc::ClientContext context;
+        v1::Route response;
+        refused = v1::Planning::NewStub(other)->PlanRoute(&context, route, &response);
+      });
+  EXPECT_EQ(health_after_signal, 2);  // NOT_SERVING
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::UNAVAILABLE) << refused.error_message();
+  EXPECT_EQ(refused.error_message(), "PlanRoute: the server is shutting down");
+  EXPECT_TRUE(call.status.ok()) << call.status.error_message();
+  EXPECT_TRUE(call.plan.has_value());
+  EXPECT_EQ(server.WaitExit(30.0), 0) << server.Stderr();
+  EXPECT_FALSE(FileExists(server.socket()));
+}
+
 // SIGINT while a long plan is in flight: past the grace period the call is cancelled, the
-// planner stops, and the server exits 0 soon after.
+// planner stops, and the server exits 0. (How soon after the signal is a figure of
+// tests/benchmarks/server_benchmark.cc; the 30 s here only keeps a hang from passing.)
 TEST(Serve, SigintCancelsACallLeftAfterTheGracePeriod) {
   TempDir dir;
   ServeProcess server(dir.File("t.sock"), {"--grace-s", "0.2"});
   ASSERT_TRUE(server.WaitServing()) << server.Stderr();
   const auto stub = v1::Planning::NewStub(Connect(server.socket()));
-  double signalled_at = 0.0;
+  bool signalled = false;
   const testing::PlanCall call =
-      testing::PlanCoverage(*stub, CoverageRequest("maps/warehouse_bay.geojson"), 60.0,
+      testing::PlanCoverage(*stub, CoverageRequest("maps/warehouse_bay.geojson"), 300.0,
                             [&](const v1::PlanProgress& p, grpc::ClientContext&) {
-                              if (signalled_at == 0.0 && p.stage().rfind("pass", 0) == 0) {
-                                signalled_at = Now();
+                              if (!signalled && p.stage().rfind("pass", 0) == 0) {
+                                signalled = true;
                                 server.Signal(SIGINT);
                               }
                             });
-  ASSERT_GT(signalled_at, 0.0);
+  ASSERT_TRUE(signalled);
   EXPECT_FALSE(call.status.ok());
   EXPECT_FALSE(call.plan.has_value());
-  EXPECT_EQ(server.WaitExit(10.0), 0) << server.Stderr();
-  const double exit_s = Now() - signalled_at;
-  std::printf(
-      "SIGINT with a plan in flight, grace 0.2 s: call ended with %d (%s), server exited "
-      "%.0f ms after the signal\n",
-      call.status.error_code(), call.status.error_message().c_str(), 1e3 * exit_s);
-  EXPECT_LT(exit_s, 1.0);
+  EXPECT_EQ(server.WaitExit(30.0), 0) << server.Stderr();
+  EXPECT_NE(server.Stderr().find("1 call(s) still running after 0.2 s: cancelling them"),
+            std::string::npos)
+      << server.Stderr();
   EXPECT_FALSE(FileExists(server.socket()));
 }
 

@@ -566,9 +566,11 @@ double RouteLatency(v1::Planning::Stub& stub) {
   return Now() - start;
 }
 
-// With one worker slot, a route asked right after a coverage plan ends can only run once the
-// planner has let go of the slot: its latency over the idle latency bounds how long the planner
-// ran on after the plan's call ended.
+// With one worker slot a call computes only once the call before it has let go of the slot, so
+// each test below ends with a route, which is answered only if the plan before it, cancelled or
+// out of time, released the slot. Nothing here is timed: how much work the planner does after a
+// cancel is counted in tests/planner/cancellation_test.cc (it stops at its next poll), and how
+// long that takes on this machine is a figure of tests/benchmarks/server_benchmark.cc.
 class OneSlot : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -576,91 +578,68 @@ class OneSlot : public ::testing::Test {
                                              std::vector<std::string>{"--threads", "1"});
     ASSERT_TRUE(server_->WaitServing()) << server_->Stderr();
     stub_ = v1::Planning::NewStub(Connect(server_->socket()));
-    idle_s_ = 1e9;
-    for (int i = 0; i < 3; ++i) idle_s_ = std::min(idle_s_, RouteLatency(*stub_));
   }
   TempDir dir_;
   std::unique_ptr<ServeProcess> server_;
   std::unique_ptr<v1::Planning::Stub> stub_;
-  double idle_s_ = 0.0;
 };
 
-// Cancels a plan of `site` at the first progress update of a stage; returns how long after the
-// cancel the planner let go of the slot.
-double StopAfterCancel(v1::Planning::Stub& stub, double idle_s, const std::string& site,
-                       const std::string& stage) {
-  double cancelled_at = 0.0;
-  const testing::PlanCall call =
-      testing::PlanCoverage(stub, CoverageRequest(site), 60.0,
-                            [&](const v1::PlanProgress& p, grpc::ClientContext& context) {
-                              if (cancelled_at == 0.0 && p.stage().rfind(stage, 0) == 0) {
-                                cancelled_at = Now();
-                                context.TryCancel();
-                              }
-                            });
-  EXPECT_EQ(call.status.error_code(), grpc::StatusCode::CANCELLED);
-  EXPECT_GT(cancelled_at, 0.0) << "no stage " << stage;
-  EXPECT_FALSE(call.plan.has_value());
-  RouteLatency(stub);
-  const double stopped_s = Now() - cancelled_at - idle_s;
-  std::printf(
-      "%s cancelled at stage \"%s\": the slot was free %.1f ms after the cancel (idle "
-      "route %.1f ms)\n",
-      site.c_str(), stage.c_str(), 1e3 * stopped_s, 1e3 * idle_s);
-  return stopped_s;
+// The bay plans for seconds (two passes), long after a cancel at the start of any stage.
+TEST_F(OneSlot, ACoveragePlanCancelledInAnyStageEndsCancelledAndFreesTheSlot) {
+  for (const char* stage : {"coverage", "routes", "pass 1", "pass 2"}) {
+    bool cancelled = false;
+    const testing::PlanCall call =
+        testing::PlanCoverage(*stub_, CoverageRequest("maps/warehouse_bay.geojson"), 300.0,
+                              [&](const v1::PlanProgress& p, grpc::ClientContext& context) {
+                                if (!cancelled && p.stage().rfind(stage, 0) == 0) {
+                                  cancelled = true;
+                                  context.TryCancel();
+                                }
+                              });
+    EXPECT_TRUE(cancelled) << "no stage " << stage;
+    EXPECT_EQ(call.status.error_code(), grpc::StatusCode::CANCELLED) << stage;
+    EXPECT_FALSE(call.plan.has_value()) << stage;
+    RouteLatency(*stub_);  // the one slot is free again
+  }
 }
 
-// Each polled stage of the planner, on the deck (~1 s of planning).
-TEST_F(OneSlot, ACoveragePlanCancelledInAnyPolledStageStopsWithin200Ms) {
-  for (const char* stage : {"routes", "pass", "simulation", "verification"})
-    EXPECT_LT(StopAfterCancel(*stub_, idle_s_, "maps/deck_with_holes.geojson", stage), 0.2)
-        << stage;
-}
-
-// The coverage stage (cells and lanes, ~0.8 s on this site) checks for cancellation before each
-// sweep direction it tries and each pass (coverage::CoverageOptions::checkpoint).
-TEST_F(OneSlot, ACoveragePlanCancelledInTheCoverageStageStopsWithin200Ms) {
-  EXPECT_LT(StopAfterCancel(*stub_, idle_s_, "maps/warehouse_bay.geojson", "coverage"), 0.2);
-}
-
-TEST_F(OneSlot, AnExpiredDeadlineStopsThePlanner) {
-  // Four passes on the bay: ~0.6 s of coverage stage, then ~1.5 s of passes, where the deadline
-  // falls. (Four on the deck now plan in about a second, too close to the deadline.)
+// Four passes on the bay take seconds; the 1 s deadline falls while the planner works (or, on a
+// machine too loaded to start it in time, while the call waits: either way DEADLINE_EXCEEDED).
+TEST_F(OneSlot, AnExpiredDeadlineEndsThePlanAndFreesTheSlot) {
   v1::PlanCoverageRequest request = CoverageRequest("maps/warehouse_bay.geojson");
   request.mutable_options()->mutable_passes()->set_value(4);
-  const double start = Now();
   const testing::PlanCall call = testing::PlanCoverage(*stub_, request, 1.0);
-  const double ended = Now();
   EXPECT_EQ(call.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   EXPECT_FALSE(call.plan.has_value());
-  EXPECT_LT(ended - start, 1.2);
   RouteLatency(*stub_);
-  const double stopped_s = Now() - ended - idle_s_;
-  const std::string stage = call.progress.empty() ? "" : call.progress.back().stage();
-  std::printf("deadline 1 s: status after %.3f s in stage \"%s\", slot free %.1f ms later\n",
-              ended - start, stage.c_str(), 1e3 * stopped_s);
-  if (stage.rfind("pass", 0) != 0)
-    GTEST_SKIP() << "the machine is too loaded for the deadline to fall in the passes";
-  EXPECT_LT(stopped_s, 0.2);
 }
 
+// A call queued behind a busy slot gives up at its deadline without ever planning; the busy plan
+// is still running then (it is cancelled only once the queued call has returned), and after it
+// the slot serves the next call.
 TEST_F(OneSlot, ACallWaitingForASlotHonoursItsDeadline) {
-  std::atomic<bool> has_slot{false};
-  std::thread busy([&] {
-    testing::PlanCoverage(*stub_, CoverageRequest("maps/warehouse_bay.geojson"), 2.0,
-                          [&](const v1::PlanProgress&, grpc::ClientContext&) { has_slot = true; });
+  std::atomic<bool> has_slot{false}, waited{false};
+  testing::PlanCall busy;
+  std::thread busy_client([&] {
+    busy = testing::PlanCoverage(*stub_, CoverageRequest("maps/warehouse_bay.geojson"), 300.0,
+                                 [&](const v1::PlanProgress&, grpc::ClientContext& context) {
+                                   has_slot = true;
+                                   if (waited) context.TryCancel();
+                                 });
   });
   // The plan reports progress only once it holds the one slot.
-  for (int i = 0; i < 2000 && !has_slot; ++i)
+  for (int i = 0; i < 60000 && !has_slot; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_TRUE(has_slot);
-  const double start = Now();
   const testing::PlanCall waiting =
       testing::PlanCoverage(*stub_, CoverageRequest("maps/narrow_strip.geojson"), 0.5);
+  waited = true;
+  busy_client.join();
   EXPECT_EQ(waiting.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
-  EXPECT_TRUE(waiting.progress.empty());
-  EXPECT_LT(Now() - start, 1.0);
-  busy.join();
+  EXPECT_TRUE(waiting.progress.empty()) << "it never held the slot";
+  EXPECT_EQ(busy.status.error_code(), grpc::StatusCode::CANCELLED) << busy.status.error_message();
+  EXPECT_FALSE(busy.plan.has_value());
+  RouteLatency(*stub_);
 }
 
 TEST_F(Service, SixteenConcurrentClientsAreAllAnswered) {
