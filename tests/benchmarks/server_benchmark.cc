@@ -1,7 +1,7 @@
 // Latency of `trowel serve` under concurrent clients, and the server's peak memory.
 //
 //   build/tests/benchmarks/trowel_server_benchmark [--clients 8] [--route-calls 400]
-//       [--plan-calls 48] [--threads N]
+//       [--plan-calls 48] [--threads N] [--cancel-calls 5] [--shutdowns 3]
 //
 // Starts the real server on a temporary socket (--threads worker slots, default: one per core),
 // then runs, each with `--clients` client threads on their own channels:
@@ -11,9 +11,18 @@
 //      reachable region and the visibility graph;
 //   3. plans: PlanCoverage of maps/narrow_strip.geojson (94 m², ~0.1 s of planning).
 // and prints p50 / p99 / max latency per call, the calls per second, and VmHWM of the server
-// process (its peak resident set). Percentiles need every sample, so this is a plain program
+// process (its peak resident set). Then, one client at a time:
+//   4. cancel latency: on a server with one worker slot, a plan of maps/warehouse_bay.geojson
+//      cancelled at the first progress update of a stage; the figure is the time from the cancel
+//      to the answer of a route asked right after it (which waits for the slot the planner
+//      holds until its next poll), less the route's latency on an idle server;
+//   5. shutdown: SIGINT to a server (--grace-s 0.2) with a bay plan in its passes, to the
+//      server's exit.
+// These are the wall-clock figures the tests do not assert (tests/planner/cancellation_test.cc
+// counts the planner's polls instead). Percentiles need every sample, so this is a plain program
 // rather than a Google Benchmark one.
 #include <grpcpp/grpcpp.h>
+#include <signal.h>
 
 #include <algorithm>
 #include <atomic>
@@ -38,7 +47,9 @@ struct Options {
   int clients = 8;
   int route_calls = 400;  // in all, shared among the clients
   int plan_calls = 48;
-  int threads = 0;  // server worker slots; 0: the server's default
+  int threads = 0;       // server worker slots; 0: the server's default
+  int cancel_calls = 5;  // per stage
+  int shutdowns = 3;
 };
 
 // Peak resident set of a process, from /proc/<pid>/status (VmHWM), in MiB.
@@ -86,6 +97,90 @@ void Measure(const char* name, const std::string& socket, int clients, int calls
       1e3 * Percentile(latencies, 1.0), calls / wall, failures.load());
 }
 
+// A route across maps/rectangle.geojson: its latency, or -1 if it failed.
+double RouteSeconds(v1::Planning::Stub& stub) {
+  v1::PlanRouteRequest request;
+  request.set_site_geojson(testing::ReadFile(testing::SourcePath("maps/rectangle.geojson")));
+  request.mutable_start()->set_x_m(2);
+  request.mutable_start()->set_y_m(2);
+  request.mutable_goal()->set_x_m(25);
+  request.mutable_goal()->set_y_m(15);
+  const double start = testing::Now();
+  grpc::ClientContext context;
+  v1::Route route;
+  const bool ok = stub.PlanRoute(&context, request, &route).ok() && route.found();
+  return ok ? testing::Now() - start : -1.0;
+}
+
+// 4. above, for each stage.
+void MeasureCancel(const testing::TempDir& dir, int calls) {
+  testing::ServeProcess server(dir.File("one.sock"), {"--threads", "1"});
+  if (!server.WaitServing()) {
+    std::fprintf(stderr, "one-slot server did not start: %s\n", server.Stderr().c_str());
+    return;
+  }
+  const auto stub = v1::Planning::NewStub(testing::Connect(server.socket()));
+  double idle_s = 1e9;
+  for (int i = 0; i < 5; ++i) idle_s = std::min(idle_s, RouteSeconds(*stub));
+  const v1::PlanCoverageRequest bay = testing::CoverageRequest("maps/warehouse_bay.geojson");
+  for (const char* stage : {"coverage", "routes", "pass 1", "pass 2"}) {
+    std::vector<double> stopped;
+    int failures = 0;
+    for (int i = 0; i < calls; ++i) {
+      double cancelled_at = 0.0;
+      const testing::PlanCall call = testing::PlanCoverage(
+          *stub, bay, 300.0, [&](const v1::PlanProgress& p, grpc::ClientContext& context) {
+            if (cancelled_at == 0.0 && p.stage().rfind(stage, 0) == 0) {
+              cancelled_at = testing::Now();
+              context.TryCancel();
+            }
+          });
+      const double route_s = RouteSeconds(*stub);
+      if (call.status.error_code() != grpc::StatusCode::CANCELLED || route_s < 0) {
+        ++failures;
+        continue;
+      }
+      stopped.push_back(testing::Now() - cancelled_at - idle_s);
+    }
+    std::printf(
+        "cancel at \"%s\" (bay, 1 slot) %5d calls  p50 %8.1f ms  max %8.1f ms  (idle route "
+        "%.1f ms)  failures %d\n",
+        stage, calls, 1e3 * Percentile(stopped, 0.5), 1e3 * Percentile(stopped, 1.0), 1e3 * idle_s,
+        failures);
+  }
+}
+
+// 5. above.
+void MeasureShutdown(const testing::TempDir& dir, int runs) {
+  std::vector<double> exits;
+  int failures = 0;
+  const v1::PlanCoverageRequest bay = testing::CoverageRequest("maps/warehouse_bay.geojson");
+  for (int i = 0; i < runs; ++i) {
+    testing::ServeProcess server(dir.File("stop.sock"), {"--grace-s", "0.2"});
+    if (!server.WaitServing()) {
+      ++failures;
+      continue;
+    }
+    const auto stub = v1::Planning::NewStub(testing::Connect(server.socket()));
+    double signalled_at = 0.0;
+    testing::PlanCoverage(*stub, bay, 300.0, [&](const v1::PlanProgress& p, grpc::ClientContext&) {
+      if (signalled_at == 0.0 && p.stage().rfind("pass", 0) == 0) {
+        signalled_at = testing::Now();
+        server.Signal(SIGINT);
+      }
+    });
+    if (signalled_at == 0.0 || server.WaitExit(60.0) != 0) {
+      ++failures;
+      continue;
+    }
+    exits.push_back(testing::Now() - signalled_at);
+  }
+  std::printf(
+      "SIGINT, bay plan in flight, grace 0.2 s %3d runs  p50 %8.1f ms  max %8.1f ms to exit"
+      "  failures %d\n",
+      runs, 1e3 * Percentile(exits, 0.5), 1e3 * Percentile(exits, 1.0), failures);
+}
+
 int Main(int argc, char** argv) {
   Options o;
   for (int i = 1; i + 1 < argc; i += 2) {
@@ -99,6 +194,10 @@ int Main(int argc, char** argv) {
       o.plan_calls = value;
     else if (flag == "--threads")
       o.threads = value;
+    else if (flag == "--cancel-calls")
+      o.cancel_calls = value;
+    else if (flag == "--shutdowns")
+      o.shutdowns = value;
     else {
       std::fprintf(stderr, "unknown flag %s\n", argv[i]);
       return 2;
@@ -160,6 +259,8 @@ int Main(int argc, char** argv) {
   Measure("PlanCoverage narrow_strip, 1 client", server.socket(), 1, o.plan_calls / 4, plan);
   Measure("PlanCoverage narrow_strip", server.socket(), o.clients, o.plan_calls, plan);
   std::printf("server peak RSS (VmHWM): %.1f MiB\n", PeakRssMiB(server.pid()));
+  MeasureCancel(dir, o.cancel_calls);
+  MeasureShutdown(dir, o.shutdowns);
   return 0;
 }
 
