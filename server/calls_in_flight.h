@@ -9,7 +9,10 @@
 // Calling Shutdown only once no call is in flight puts the GOAWAY, and the ping gRPC's graceful
 // GOAWAY waits an answer to, after the last response on the wire: the client answers the ping
 // only once it has read everything before it, so the connection closes after the call is
-// complete at both ends.
+// complete at both ends. (gRPC 1.51 as Debian ships it, src/core/ext/transport/chttp2/transport/
+// chttp2_transport.cc: remove_stream closes the transport, "Last stream closed after sending
+// GOAWAY", once its last stream ends after the final GOAWAY; the class GracefulGoaway sends that
+// final GOAWAY when the client answers its ping.)
 //
 // A call is counted from the moment gRPC hands it to the server to the destruction of its
 // context, which comes after its status has been handed to the transport: the count is made by
