@@ -56,8 +56,8 @@ if [[ $job == test ]]; then
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   echo "== running the test suite under the sanitizers"
-  # Tests labelled `timing` would assert wall-clock bounds that the sanitizers' slowdown, not the
-  # code, could break; they run in the normal build above. None is labelled so at present.
+  # Tests labelled `timing` assert wall-clock latencies (cancellation within 200 ms) that the
+  # sanitizers' slowdown, not the code, would break; they run in the normal build above.
   (cd build-sanitize && ctest --output-on-failure -j"$jobs" -LE timing)
   echo "== fuzzing each target for 60 s over its corpus"
   bash tests/fuzz/run.sh build-sanitize 60 "$jobs"
