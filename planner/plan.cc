@@ -1158,10 +1158,16 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           follow(around, SegmentRole::kTransit, k, v_max);
           return true;
         };
-        Executor::Mark approach = ex.mark();  // before the move onto the corner the machine is at
+        const Executor::Mark start = ex.mark();
+        Executor::Mark approach = start;  // before the move onto the corner the machine is at
         size_t at_corner = from;
-        int missed = 0;                     // corners in a row left out
-        std::vector<Executor::Mark> trail;  // before the move onto each corner reached
+        int missed = 0;  // corners in a row left out
+        // Each corner reached: the mark before the move onto it, and the corner it came from.
+        struct Reached {
+          Executor::Mark before;
+          size_t came_from;
+        };
+        std::vector<Reached> trail;
         for (size_t i = 1; i <= n; ++i) {
           const size_t j = (from + i) % n;
           const Executor::Mark before = ex.mark();
@@ -1198,9 +1204,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             }
           }
           if (reached) {
+            trail.push_back({approach, at_corner});
             at_corner = j;
             missed = 0;
-            trail.push_back(approach);
           } else {
             // The corner r[j] is left out: back on the corner the machine was at, as it came
             // there (the approach is laid again, deterministically, if a moved one replaced it),
@@ -1211,19 +1217,20 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             } else {
               ex.Rollback(before);
             }
-            // Two corners in a row out of reach: the machine is stuck where it is (in a neck
-            // too narrow to turn in), and every later move would fail from there. The run ends
-            // a corner back, where it last turned, and what it did not drive is left to the
-            // lanes and the mop-up, or reported.
+            // Two corners in a row out of reach: the machine is stuck where it is (in a bay or
+            // a neck too narrow to turn in), and every later move would fail from there. The
+            // run goes back corner by corner (at most kStuckBacktrack of them) to one where a
+            // quarter turn either way fits, and goes on from there to the corners after the
+            // ones it could not reach: the bay is left to the lanes and the mop-up, or reported.
             if (++missed >= 2 && at_corner != from) {
-              // Back corner by corner (at most kStuckBacktrack of them) to one where a quarter
-              // turn either way fits.
               for (size_t back = 0; back < kStuckBacktrack && !trail.empty(); ++back) {
-                ex.Rollback(trail.back());
+                ex.Rollback(trail.back().before);
+                at_corner = trail.back().came_from;
                 trail.pop_back();
+                approach = trail.empty() ? start : trail.back().before;
                 if (CanTurn(ex, k)) break;
               }
-              break;
+              missed = 0;
             }
             continue;
           }
