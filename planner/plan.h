@@ -6,6 +6,7 @@
 //     for each cell: transit (route) → lanes, with turns between them // primitives.h Executor
 //   trajectory = dynamics::Simulate(segments from the start pose)
 //   metrics    = coverage::VerifyCoverage(trajectory) ...
+//   status     = complete iff every pass covers options.min_coverage and CheckPlan passes
 //
 // The commands are the plan; the trajectory is their outcome under the model's simulator, so a
 // plan is checked by replaying it, not by trusting it (`trowel check`).
@@ -52,8 +53,11 @@ struct PlanOptions {
   // only the headland layout is planned, so the slab's admissible centres must be one piece
   // (holes are fine: each gets an edging run; a slab in pieces is refused). A pass with no room
   // for the turns it needs is shuttled where the admissible centres are a corridor, and is
-  // otherwise not planned; `issues` says so, and names any pass left short of 99.5 %.
+  // otherwise not planned; `issues` says so.
   bool rotation_in_place = true;
+  // Each pass must cover at least this fraction of the reachable region, in (0, 1]; a plan that
+  // does not, or that `CheckPlan` (with this as its min_coverage_ratio) fails, is incomplete.
+  double min_coverage = 0.995;
   // Planned clearance: the least distance every disc keeps from the slab's edges, its blockouts
   // and every obstacle grown by its own clearance, in [0.01, 0.5] m. The machine's centres are
   // kept on the admissible centres inset by it (coverage::ReachableRegion's margin_m), so
@@ -85,19 +89,36 @@ struct PlanMetrics {
   double duration_s = 0.0;
   int lane_count = 0;
   int turn_count = 0;
+  // A true lower bound on the duration of any complete plan (each pass sweeping min_coverage of
+  // the reachable region): per pass, (min_coverage × reachable area − the discs' standing
+  // footprint) / (2·R2·S), S the bound on the disc centres' speed sum
+  // (dynamics::DiscSpeedSumBound); summed over passes. README, "Ideal and lower bound".
   double lower_bound_duration_s = 0.0;
+  // Overlap-aware ideal: reachable area / (lane spacing × v_max) per pass, summed; an estimate
+  // of a good plan's duration, not a bound (a plan may beat it: an edging run sweeps a full
+  // swath, not a half-overlapped one).
+  double ideal_duration_s = 0.0;
   double planning_time_s = 0.0;
 };
 
 // A part of the site the plan leaves out, and why.
 struct PlanIssue {
-  int pass = 0;
+  int pass = 0;   // −1: about the whole plan (the check's verdict)
   int cell = -1;  // −1: not about one cell
   std::string message;
 };
 
+// Whether a plan does what it was asked: complete iff it has at least one segment, every pass
+// covers at least PlanOptions::min_coverage of the reachable region, and CheckPlan with that
+// threshold passes it. An incomplete plan is still a plan (written, returned); its `issues` say
+// what falls short.
+enum class PlanStatus { kComplete, kIncomplete };
+const char* PlanStatusName(PlanStatus s);  // "complete", "incomplete"
+
 struct Plan {
   std::string site_name;
+  PlanStatus status = PlanStatus::kIncomplete;
+  std::string status_message;  // one line: why complete, or the first shortfall and their count
   dynamics::Machine machine;
   PlanOptions options;
   double lane_speed_mps = 0.0;  // in force
@@ -137,6 +158,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
 
 // What `CheckPlan` (check.h) needs of a plan, taken from the plan itself.
 PlanRecord RecordOf(const Plan& plan);
+
+// PlanMetrics::lower_bound_duration_s: no plan of this machine sweeps `area_m2` (the part of the
+// reachable region each pass must cover) `passes` times in less (0 if the speed bound is not
+// finite).
+double LowerBoundDuration_s(const dynamics::Machine& machine, double area_m2, int passes);
 
 // Coverage footprint of a machine.
 coverage::Footprint CoverageFootprintOf(const dynamics::Machine& machine);
