@@ -392,18 +392,32 @@ std::string SeveralPieces(const coverage::Region& admissible) {
 void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose>& poses,
                const coverage::Footprint& footprint, const std::vector<std::string>& short_why,
                const std::vector<int>& not_planned_issue, Plan* plan) {
-  const PlanMetrics& m = plan->metrics;
+  PlanMetrics& m = plan->metrics;
   const double need = plan->options.min_coverage;
   CheckOptions check_options;
   check_options.min_coverage_ratio = need;
   const CheckReport report = CheckPlan(site, RecordOf(*plan), check_options);
+  // The coverage figures a plan claims are the check's, measured on its own replay of the
+  // commands against its own reachable region (exact along rows 2 mm apart): the planner's
+  // raster (5 cm cells) guides the mop-up, but cannot see the strip a disc kept off an edge
+  // leaves, so it is kept only in the issues below.
+  const PlanMetrics raster = m;
+  if (report.passes.size() == m.passes.size()) {
+    m.reachable_area_m2 = report.reachable_area_m2;
+    m.covered_area_m2 = report.covered_area_m2;
+    m.coverage_ratio = report.coverage_ratio;
+    for (size_t k = 0; k < m.passes.size(); ++k) {
+      m.passes[k].covered_area_m2 = report.passes[k].covered_area_m2;
+      m.passes[k].coverage_ratio = report.passes[k].coverage_ratio;
+    }
+  }
   std::vector<std::string> shortfalls;
   if (plan->segments.empty()) {
     const std::string none = "the plan has no segment: the machine is not driven at all";
     plan->issues.push_back({-1, -1, none});
     shortfalls.push_back(none);
   }
-  for (const PassMetrics& p : m.passes) {
+  for (const PassMetrics& p : raster.passes) {
     const int k = p.pass;
     const bool checked = k < static_cast<int>(report.pass_coverage_ratio.size());
     const double ratio = checked ? report.pass_coverage_ratio[k] : p.coverage_ratio;
@@ -1557,12 +1571,13 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     m.path_length_m += std::hypot(plan.trajectory[i].state.x_m - plan.trajectory[i - 1].state.x_m,
                                   plan.trajectory[i].state.y_m - plan.trajectory[i - 1].state.y_m);
   m.duration_s = plan.trajectory.empty() ? 0.0 : plan.trajectory.back().t_s;
-  m.ideal_duration_s = pass_count * m.reachable_area_m2 / (lane_spacing * v_max);
-  m.lower_bound_duration_s =
-      LowerBoundDuration_s(machine, options.min_coverage * m.reachable_area_m2, pass_count);
 
   report(0.95, "check");
   SetStatus(site, poses, footprint, short_why, not_planned_issue, &plan);
+  // On the reachable area as the check measured it, as the coverage figures are.
+  m.ideal_duration_s = pass_count * m.reachable_area_m2 / (lane_spacing * v_max);
+  m.lower_bound_duration_s =
+      LowerBoundDuration_s(machine, options.min_coverage * m.reachable_area_m2, pass_count);
   m.planning_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   report(1.0, "done");
