@@ -285,6 +285,10 @@ coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Poi
 constexpr double kMopUpPatch_m2 = 0.25;
 constexpr double kMopUpNoise_m2 = 0.02;
 constexpr double kMopUpTargetRatio = 0.997;
+// Larger patches get a mop-up target every reach across them, not only at their centre (about
+// what one full turn in place finishes of a patch it is in: half the disc of radius L + R2 on the
+// reference machine).
+constexpr double kMopUpOneTurn_m2 = 1.25;
 
 // Whether a way of driving a pass (its coverage ratio and the time it ends) beats another: one
 // that finishes the pass (kMopUpTargetRatio) beats one that does not; of two that do, the faster;
@@ -931,11 +935,26 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       const double smallest =
           pass_cover.coverage_ratio < kMopUpTargetRatio ? kMopUpNoise_m2 : kMopUpPatch_m2;
       for (const coverage::PolygonWithHoles& patch : pass_cover.uncovered) {
-        if (coverage::Area(patch) < smallest) continue;
+        const double area = coverage::Area(patch);
+        if (area < smallest) continue;
         coverage::Point2 centre{0, 0};
         for (const auto& q : patch.outer.points) centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
         const double n = static_cast<double>(patch.outer.points.size());
         targets.push_back(NearestAdmissible(admissible, {centre.x_m / n, centre.y_m / n}));
+        // A patch larger than a full turn finishes (a bay no lane of the pass runs into) gets
+        // a target every reach across it too, each at the admissible centre nearest to it.
+        if (area > kMopUpOneTurn_m2) {
+          double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
+          for (const auto& q : patch.outer.points) {
+            x0 = std::min(x0, q.x_m), x1 = std::max(x1, q.x_m);
+            y0 = std::min(y0, q.y_m), y1 = std::max(y1, q.y_m);
+          }
+          const double step = footprint.reach_m();
+          for (double x = x0 + 0.5 * step; x < x1; x += step)
+            for (double y = y0 + 0.5 * step; y < y1; y += step)
+              if (coverage::Contains(coverage::Region{patch}, {x, y}))
+                targets.push_back(NearestAdmissible(admissible, {x, y}));
+        }
       }
       *ratio = pass_cover.coverage_ratio;
       return targets;
