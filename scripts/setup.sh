@@ -56,8 +56,9 @@ if [[ $job == test ]]; then
   export ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   echo "== running the test suite under the sanitizers"
-  # Tests labelled `timing` assert wall-clock latencies (cancellation within 200 ms) that the
-  # sanitizers' slowdown, not the code, would break; they run in the normal build above. The
+  # A test labelled `timing` would assert a wall-clock latency that the sanitizers' slowdown, not
+  # the code, would break, and run in the normal build above only (none is labelled so now:
+  # cancellation is bounded by polls, and latencies are measured in tests/benchmarks). The
   # corpus of sites (tests/data/real, tests/data/random) runs there in full and here only its
   # `corpus_quick` few: the rest, `corpus_full`, is minutes of planning in the normal build and
   # many times that here.
