@@ -202,6 +202,26 @@ std::string CellName(int pass, int cell) {
   return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
 }
 
+// A ring's corner v between a and b: the unit normal to the left of the edge a→v, and the unit
+// bisector of the left normals of a→v and v→b (the way into a counter-clockwise ring); none
+// where an edge has no length or the ring folds back on itself at v.
+struct Corner {
+  coverage::Point2 normal_in, bisector;
+};
+std::optional<Corner> CornerAt(coverage::Point2 a, coverage::Point2 v, coverage::Point2 b) {
+  auto left_normal = [](coverage::Point2 p, coverage::Point2 q) -> std::optional<coverage::Point2> {
+    const double l = std::hypot(q.x_m - p.x_m, q.y_m - p.y_m);
+    if (!(l > 1e-12)) return std::nullopt;
+    return coverage::Point2{-(q.y_m - p.y_m) / l, (q.x_m - p.x_m) / l};
+  };
+  const std::optional<coverage::Point2> n1 = left_normal(a, v), n2 = left_normal(v, b);
+  if (!n1 || !n2) return std::nullopt;
+  const coverage::Point2 m{n1->x_m + n2->x_m, n1->y_m + n2->y_m};
+  const double l = std::hypot(m.x_m, m.y_m);
+  if (!(l > 1e-9)) return std::nullopt;
+  return Corner{*n1, {m.x_m / l, m.y_m / l}};
+}
+
 // How many corners an edging run that is stuck goes back to find one where it can turn.
 constexpr size_t kStuckBacktrack = 6;
 
@@ -1246,16 +1266,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         for (size_t i = 0; i < r.size(); ++i) {
           const coverage::Point2 a = r[(i + r.size() - 1) % r.size()], v = r[i],
                                  b = r[(i + 1) % r.size()];
-          auto left_normal = [](coverage::Point2 p, coverage::Point2 q) {
-            const double l = std::hypot(q.x_m - p.x_m, q.y_m - p.y_m);
-            return coverage::Point2{-(q.y_m - p.y_m) / l, (q.x_m - p.x_m) / l};
-          };
-          const coverage::Point2 n1 = left_normal(a, v), n2 = left_normal(v, b);
-          coverage::Point2 n{n1.x_m + n2.x_m, n1.y_m + n2.y_m};
-          const double ln = std::hypot(n.x_m, n.y_m);
-          if (!(ln > 1e-9)) continue;
-          n = {n.x_m / ln, n.y_m / ln};
-          const double along = edge_inset_m / std::max(0.2, n.x_m * n1.x_m + n.y_m * n1.y_m);
+          const std::optional<Corner> c = CornerAt(a, v, b);
+          if (!c) continue;
+          const coverage::Point2 n = c->bisector;
+          const double along =
+              edge_inset_m / std::max(0.2, n.x_m * c->normal_in.x_m + n.y_m * c->normal_in.y_m);
           const coverage::Point2 q{v.x_m + along * n.x_m, v.y_m + along * n.y_m};
           if (coverage::Contains(admissible, q)) out.push_back(q);
         }
@@ -1272,16 +1287,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       auto edging_run = [&](const std::vector<coverage::Point2>& r, size_t from) {
         const size_t n = r.size();
         auto inward = [&](size_t j) {
-          const coverage::Point2 a = r[(j + n - 1) % n], v = r[j], b = r[(j + 1) % n];
-          auto left_normal = [](coverage::Point2 p, coverage::Point2 q) {
-            const double l = std::hypot(q.x_m - p.x_m, q.y_m - p.y_m);
-            return l > 1e-9 ? coverage::Point2{-(q.y_m - p.y_m) / l, (q.x_m - p.x_m) / l}
-                            : coverage::Point2{0.0, 0.0};
-          };
-          const coverage::Point2 n1 = left_normal(a, v), n2 = left_normal(v, b);
-          const coverage::Point2 m{n1.x_m + n2.x_m, n1.y_m + n2.y_m};
-          const double l = std::hypot(m.x_m, m.y_m);
-          return l > 1e-9 ? coverage::Point2{m.x_m / l, m.y_m / l} : n1;
+          const std::optional<Corner> c = CornerAt(r[(j + n - 1) % n], r[j], r[(j + 1) % n]);
+          return c ? c->bisector : coverage::Point2{0.0, 0.0};
         };
         // Turns towards q where the machine is and drives there (NoTurnHere if the turn has no
         // room); false if q cannot be reached at all.
