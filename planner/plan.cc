@@ -546,7 +546,7 @@ bool PlanOptions::IsValid(std::string* error) const {
   if (!std::isfinite(min_coverage) || !(min_coverage > 0.0) || min_coverage > 1.0)
     return fail("min_coverage must be in (0, 1]");
   if (!std::isfinite(clearance_m) || clearance_m < 0.01 || clearance_m > 0.5)
-    return fail("clearance must be between 0.01 and 0.5 m");
+    return fail("clearance_m must be in [0.01, 0.5] m");
   dynamics::SimulationOptions sim{step_s, sample_period_s};
   std::string why;
   if (!sim.IsValid(&why)) return fail(why);

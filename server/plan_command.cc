@@ -24,6 +24,7 @@ struct PlanArgs {
   std::optional<double> lane_speed_mps;
   bool no_rotation_in_place = false;
   double min_coverage = 0.995;
+  double clearance_m = 0.01;
   unsigned long long seed = 1;
   std::string out_json, out_svg, out_geojson;
 };
@@ -70,6 +71,14 @@ int RunPlan(const PlanArgs& a) {
                   a.min_coverage);
     throw CommandError(message);
   }
+  if (!std::isfinite(a.clearance_m) || a.clearance_m < 0.01 || a.clearance_m > 0.5) {
+    char message[200];
+    std::snprintf(message, sizeof message,
+                  "--clearance-m %g: must be in [0.01, 0.5], the least distance every disc keeps "
+                  "from the slab's edges and obstacles",
+                  a.clearance_m);
+    throw CommandError(message);
+  }
   const coverage::Site site = LoadSite(a.site_path);
   const dynamics::Machine machine = LoadMachine(a.machine_path);
   planner::PlanOptions options;
@@ -79,6 +88,7 @@ int RunPlan(const PlanArgs& a) {
   options.lane_speed_mps = a.lane_speed_mps;
   options.rotation_in_place = !a.no_rotation_in_place;
   options.min_coverage = a.min_coverage;
+  options.clearance_m = a.clearance_m;
   options.seed = a.seed;
   CheckPlanOptions(options, machine);
   planner::Plan plan;
@@ -176,8 +186,11 @@ void AddPlanCommand(CLI::App& app) {
   cmd->add_option("--lane-speed-mps", args->lane_speed_mps,
                   "Cruise speed on lanes (default: v_max)");
   cmd->add_flag("--no-rotation-in-place", args->no_rotation_in_place,
-                "Never turn on the spot: three-point turns, pivot U-turns and sidesteps only (a "
-                "slab the machine can reach only in separate pieces is refused)");
+                "Never turn on the spot: three-point turns, pivot U-turns and sidesteps only (on "
+                "a slab the machine can reach only in separate pieces, the piece it starts on)");
+  cmd->add_option("--clearance-m", args->clearance_m,
+                  "Least distance every disc keeps from the slab's edges, blockouts and grown "
+                  "obstacles, in [0.01, 0.5] m (default 0.01)");
   cmd->add_option("--min-coverage", args->min_coverage,
                   "Fraction of the reachable region each pass must cover, in (0, 1] (default "
                   "0.995); short of it, or failing the check, the plan is written but incomplete "
