@@ -166,8 +166,9 @@ TEST_F(Service, AnIncompletePlanIsReturnedWithItsStatus) {
 }
 
 // With lanes at 30° to the site's x axis (along the strip, which runs at 30°) the first pass of
-// the narrow strip covers only 90.44 % (measured; `trowel check` fails it too), so the CLI exits
-// 4, and the served plan is the same incomplete plan.
+// the narrow strip lays no lane across it and is finished by the mop-up, a full turn every reach
+// along the strip (measured 99.91 and 99.80 % per pass): the CLI exits 0, and the served plan is
+// the same complete plan.
 TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
   TempDir dir;
   dynamics::Machine heavy;
@@ -177,7 +178,7 @@ TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
   ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/narrow_strip.geojson"), "--machine", profile,
                        "--angle-deg", "30", "-o", dir.File("cli.json")})
                 .exit_code,
-            4);
+            0);
   v1::PlanCoverageRequest request = CoverageRequest("maps/narrow_strip.geojson");
   *request.mutable_machine() = MessageFromJsonFile<v1::Machine>(profile);
   request.mutable_options()->mutable_sweep_angle_rad()->set_value(30 * kPi / 180.0);
@@ -186,7 +187,7 @@ TEST_F(Service, PlanCoverageWithAProfileAndAnAngleIsTheCliPlan) {
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
   ASSERT_TRUE(call.plan.has_value());
   EXPECT_EQ(call.plan->machine().name(), "heavier");
-  EXPECT_EQ(call.plan->status(), v1::Plan::incomplete);
+  EXPECT_EQ(call.plan->status(), v1::Plan::complete);
   EXPECT_EQ(PlanDifferences(*call.plan, MessageFromJsonFile<v1::Plan>(dir.File("cli.json"))), "");
 }
 
