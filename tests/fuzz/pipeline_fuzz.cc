@@ -118,9 +118,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::fprintf(stderr, "check: replay %d (%g m), sampling %d (%g s), contact %d: %s\n",
                  report.replay_ok, report.max_replay_error_m, report.sampling_ok,
                  report.max_sample_spacing_s, report.contact_ok, report.first_violation.c_str());
-  Require(report.replay_ok, "the commands replay to the trajectory");
-  Require(report.sampling_ok, "samples at most 0.1 s apart and at every boundary");
-  Require(report.contact_ok, "no disc leaves the slab or touches an obstacle");
+  // A plan with no segment (a machine set down where, without turning in place, no move fits)
+  // has nothing for the check to replay, and it must say it is incomplete; its start pose is an
+  // entry the planner has already found admissible (or it would have been refused above).
+  Require(!plan.segments.empty() || plan.status == trowel::planner::PlanStatus::kIncomplete,
+          "a plan without segments is incomplete");
+  Require(plan.segments.empty() || report.replay_ok, "the commands replay to the trajectory");
+  Require(plan.segments.empty() || report.sampling_ok,
+          "samples at most 0.1 s apart and at every boundary");
+  Require(plan.segments.empty() || report.contact_ok,
+          "no disc leaves the slab or touches an obstacle");
   Require(report.turning_ok, "no turn in place in a plan made without them");
   // A complete plan is one the check passes (with the plan's own threshold, the default here).
   Require(plan.status != trowel::planner::PlanStatus::kComplete || report.ok(),
