@@ -94,15 +94,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     plan = trowel::planner::PlanSite(*site, machine, options);
   } catch (const std::invalid_argument& e) {
-    // The refusals a valid site can still get: an entry where this machine does not fit, a
-    // slab where it fits nowhere, or (without rotation in place) one with no headland layout.
+    // The refusals a valid site can still get: an entry where this machine does not fit, or a
+    // slab where it fits nowhere. (Without rotation in place a slab in pieces is planned on the
+    // piece the machine starts on, not refused.)
     const std::string why = e.what();
-    Require(why.find("entry") != std::string::npos ||
-                why.find("fits nowhere") != std::string::npos ||
-                (!options.rotation_in_place &&
-                 why.find("rotation in place is not allowed") != std::string::npos),
-            "a valid site is refused only for its entry, for having no room for the machine, or "
-            "for having no headland layout when it may not turn in place");
+    Require(why.find("entry") != std::string::npos || why.find("fits nowhere") != std::string::npos,
+            "a valid site is refused only for its entry or for having no room for the machine");
     return 0;
   }
 
