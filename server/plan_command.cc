@@ -63,22 +63,18 @@ class ProgressBar {
 // incomplete one (planner/plan.h, PlanStatus).
 int RunPlan(const PlanArgs& a) {
   // Named here, before any input is read, so the message names the flag.
-  if (!std::isfinite(a.min_coverage) || !(a.min_coverage > 0.0) || a.min_coverage > 1.0) {
+  auto require = [](bool ok, const char* flag, double value, const char* must) {
+    if (ok) return;
     char message[200];
-    std::snprintf(message, sizeof message,
-                  "--min-coverage %g: must be in (0, 1], the fraction of the reachable region "
-                  "each pass must cover",
-                  a.min_coverage);
+    std::snprintf(message, sizeof message, "%s %g: must be in %s", flag, value, must);
     throw CommandError(message);
-  }
-  if (!std::isfinite(a.clearance_m) || a.clearance_m < 0.01 || a.clearance_m > 0.5) {
-    char message[200];
-    std::snprintf(message, sizeof message,
-                  "--clearance-m %g: must be in [0.01, 0.5], the least distance every disc keeps "
-                  "from the slab's edges and obstacles",
-                  a.clearance_m);
-    throw CommandError(message);
-  }
+  };
+  require(std::isfinite(a.min_coverage) && a.min_coverage > 0.0 && a.min_coverage <= 1.0,
+          "--min-coverage", a.min_coverage,
+          "(0, 1], the fraction of the reachable region each pass must cover");
+  require(std::isfinite(a.clearance_m) && a.clearance_m >= 0.01 && a.clearance_m <= 0.5,
+          "--clearance-m", a.clearance_m,
+          "[0.01, 0.5], the least distance every disc keeps from the slab's edges and obstacles");
   const coverage::Site site = LoadSite(a.site_path);
   const dynamics::Machine machine = LoadMachine(a.machine_path);
   planner::PlanOptions options;
