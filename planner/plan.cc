@@ -900,9 +900,14 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         const Route probe =
             times.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
         if (!probe.message.empty() && !probe.found) {
-          st.issues.push_back({k, c,
-                               CellName(k, c) + " cannot be reached from the machine's position: " +
-                                   probe.message});
+          // Once per cell, naming the first of its strips that cannot be reached.
+          const bool said = std::any_of(st.issues.begin(), st.issues.end(),
+                                        [&](const PlanIssue& issue) { return issue.cell == c; });
+          if (!said)
+            st.issues.push_back(
+                {k, c,
+                 CellName(k, c) +
+                     " cannot be reached from the machine's position: " + probe.message});
           continue;
         }
         CellWays tw;
