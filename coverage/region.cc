@@ -121,4 +121,13 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint, doubl
   return out;
 }
 
+Region ReachableFrom(const Region& centres, const Region& reachable, const Footprint& footprint) {
+  std::string error;
+  if (!footprint.IsValid(&error)) throw std::invalid_argument("ReachableFrom: " + error);
+  if (centres.empty() || reachable.empty()) return {};
+  const Region grown = internal::MinkowskiSum(
+      centres, CirclePolygon({0.0, 0.0}, footprint.reach_m(), kDiscSides, true));
+  return internal::Intersection(grown, reachable);
+}
+
 }  // namespace trowel::coverage

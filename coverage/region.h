@@ -67,4 +67,10 @@ struct Reachability {
 // is negative or not finite.
 Reachability ReachableRegion(const Site& site, const Footprint& footprint, double margin_m = 0.0);
 
+// The part of `reachable` (a Reachability's) that a disc finishes from the admissible centres
+// `centres`, one piece of that Reachability's admissible_centres, say: the centres grown by the
+// reach as ReachableRegion grows them, clipped to `reachable`.
+// @throws std::invalid_argument if the footprint is not valid.
+Region ReachableFrom(const Region& centres, const Region& reachable, const Footprint& footprint);
+
 }  // namespace trowel::coverage

@@ -375,6 +375,10 @@ void TrajectoryCoverage::Extend(const std::vector<TimedPose>& poses) {
     const Point2 at[2] = {discs.first, discs.second};
     for (int d = 0; d < 2; ++d) {
       DiscRun& run = m.runs[d];
+      if (q.set_down && run.open) {
+        m.Flush(run, &m.raster);
+        run.open = false;
+      }
       if (run.Continues(at[d])) {
         run.end = at[d];
       } else if (run.open) {
@@ -478,7 +482,8 @@ CoverageReport VerifyCoverageExact(const Region& reachable,
   std::vector<Region> swept(static_cast<size_t>(passes));
   for (size_t k = 0; k < trajectory.size(); ++k) {
     const TimedPose& p = trajectory[k];
-    const TimedPose& q = trajectory[std::min(k + 1, trajectory.size() - 1)];
+    const TimedPose& next = trajectory[std::min(k + 1, trajectory.size() - 1)];
+    const TimedPose& q = next.set_down ? p : next;  // nothing swept into a set-down pose
     const auto [a1, a2] = Discs(p.x_m, p.y_m, p.heading_rad, l);
     const auto [b1, b2] = Discs(q.x_m, q.y_m, q.heading_rad, l);
     swept[static_cast<size_t>(p.pass)].push_back({CapsulePolygon(a1, b1, r, 48), {}});

@@ -32,6 +32,9 @@ struct TimedPose {
   double y_m = 0.0;
   double heading_rad = 0.0;
   int pass = 0;  // 0-based; at most 32 passes
+  // Set down here (a lift, or the first pose of a pass taken up again elsewhere): nothing is
+  // swept from the pose before.
+  bool set_down = false;
 };
 
 struct RasterOptions {

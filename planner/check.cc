@@ -54,6 +54,7 @@ void JudgeTurning(const PlanRecord& plan, const dynamics::Machine& m, CheckRepor
                   std::string* problem) {
   r->min_turn_radius_m = kInf;
   for (size_t i = 0; i < plan.segments.size(); ++i) {
+    if (plan.segments[i].role == SegmentRole::kLift) continue;  // off the slab: no turn
     std::string why;
     if (!dynamics::ValidateCommand(m, plan.segments[i].command, &why)) continue;  // replay says
     const double radius = std::fabs(dynamics::SteadyStateOf(m, plan.segments[i].command).radius_m);
@@ -100,6 +101,9 @@ class Replay {
     if (replay_problem_.empty()) replay_problem_ = what;
   }
   void Compare(size_t k, const dynamics::State& replayed);
+  // A lift (segments[i], starting at t with the machine in state `from`): the machine must be at
+  // rest, and is set down where its discs touch nothing; the sweep starts afresh there.
+  void Lift(size_t i, const dynamics::State& from, double t);
   // Contact and sweep of the step from `from` to `to`, ending at t.
   void Step(const dynamics::State& from, const dynamics::State& to, double t, int pass);
 
@@ -112,6 +116,7 @@ class Replay {
   std::vector<geo::Capsule> capsules_;
   geo::CapsuleChain left_, right_;
   bool left_free_ = false, right_free_ = false;
+  dynamics::State s_before_lift_;  // the state a lift starts from, for a sample at its start
   std::string replay_problem_, sampling_problem_, contact_problem_;
 };
 
@@ -157,6 +162,35 @@ void Replay::Step(const dynamics::State& from, const dynamics::State& to, double
   }
   left_.Add(discs_to[0], pass);
   right_.Add(discs_to[1], pass);
+}
+
+void Replay::Lift(size_t i, const dynamics::State& from, double t) {
+  const PlanSegment& seg = plan_.segments[i];
+  s_before_lift_ = from;
+  const dynamics::State& to = seg.set_down;
+  if (!(seg.duration_s > 0.0))
+    ReplayProblem(Format("segments[%zu] (t = %.3f s): a lift takes no time", i, t));
+  if (!Finite(to)) {
+    ReplayProblem(Format("segments[%zu] (t = %.3f s): the lift's set-down pose is not finite", i, t));
+    return;
+  }
+  // A machine still moving is not lifted: a rest-to-rest move ends at rest.
+  constexpr double kAtRest = 1e-3;  // m/s, rad/s
+  if (std::fabs(from.u_mps) > kAtRest || std::fabs(from.w_mps) > kAtRest ||
+      std::fabs(from.omega_radps) > kAtRest)
+    ReplayProblem(Format("segments[%zu] (t = %.3f s) lifts the machine while it moves (u = %.3g "
+                         "m/s, w = %.3g m/s, omega = %.3g rad/s)",
+                         i, t, from.u_mps, from.w_mps, from.omega_radps));
+  left_.Flush();
+  right_.Flush();
+  const auto discs = dynamics::DiscCentresAt(m_, to.x_m, to.y_m, to.heading_rad);
+  left_.Restart({discs.left_x_m, discs.left_y_m}, seg.pass);
+  right_.Restart({discs.right_x_m, discs.right_y_m}, seg.pass);
+  // Set down: its contact judged afresh, nothing known of where the discs were.
+  left_free_ = right_free_ = false;
+  dynamics::State down = to;
+  down.u_mps = down.w_mps = down.omega_radps = 0.0;
+  Step(down, down, t + seg.duration_s, seg.pass);
 }
 
 void Replay::Run() {
@@ -245,6 +279,34 @@ void Replay::Run() {
       diverged = true;
       break;
     }
+    if (seg.role == SegmentRole::kLift) {
+      Lift(i, s, t);
+      if (!Finite(seg.set_down)) {
+        diverged = true;
+        break;
+      }
+      s = seg.set_down;
+      s.u_mps = s.w_mps = s.omega_radps = 0.0;
+      const double t_to = t + seg.duration_s;
+      // No sample while the machine is in the air; the one at the end is the set-down pose.
+      for (; k < samples.size() && samples[k].t_s <= t_to + kSameTime_s; ++k) {
+        if (!in_order[k]) continue;
+        if (samples[k].t_s < t - kSameTime_s)
+          ReplayProblem(Format("trajectory[%zu] (t = %.6f s) is before the start (t = %.6f s)", k,
+                               samples[k].t_s, t0));
+        else if (samples[k].t_s <= t + kSameTime_s)
+          Compare(k, s_before_lift_);
+        else if (samples[k].t_s < t_to - kSameTime_s)
+          ReplayProblem(Format("trajectory[%zu] (t = %.6f s) is during the lift of segments[%zu]: "
+                               "the machine is off the slab from t = %.6f to %.6f s",
+                               k, samples[k].t_s, i, t, t_to));
+        else
+          Compare(k, s);
+      }
+      t = t_to;
+      if (!boundary_sample(t)) ++missing_boundaries;
+      continue;
+    }
     if (!dynamics::ValidateCommand(m_, seg.command, &why))
       ReplayProblem(Format("segments[%zu] (t = %.3f s): %s", i, t, why.c_str()));
     // The commands carry the disc speeds, so the replay alone would not see a machine whose
@@ -323,9 +385,21 @@ void Replay::Run() {
 
   // Sampling (contracts.md): no more than 0.1 s apart, the last at the end, one at every
   // segment boundary.
+  // (A lift's time has no samples: the gap from its start to its end is not a spacing.)
+  auto over_a_lift = [&](double from_s, double to_s) {
+    for (const PlanSegment& seg : segments)
+      if (seg.role == SegmentRole::kLift && from_s >= seg.start_s - kSameTime_s &&
+          to_s <= seg.start_s + seg.duration_s + kSameTime_s)
+        return true;
+    return false;
+  };
   for (size_t j = 1; j < samples.size(); ++j)
-    r_.max_sample_spacing_s =
-        std::max(r_.max_sample_spacing_s, samples[j].t_s - samples[j - 1].t_s);
+    if (samples[j].t_s - samples[j - 1].t_s > options_.max_sample_spacing_s &&
+        over_a_lift(samples[j - 1].t_s, samples[j].t_s))
+      continue;
+    else
+      r_.max_sample_spacing_s =
+          std::max(r_.max_sample_spacing_s, samples[j].t_s - samples[j - 1].t_s);
   r_.max_sample_spacing_s = std::max(r_.max_sample_spacing_s, t - samples.back().t_s);
   if (r_.max_sample_spacing_s > options_.max_sample_spacing_s + 1e-9) {
     r_.sampling_ok = false;

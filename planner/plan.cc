@@ -310,6 +310,10 @@ constexpr double kMopUpTargetRatio = 0.997;
 // reference machine).
 constexpr double kMopUpOneTurn_m2 = 1.25;
 
+// What a lift from one piece of the slab to another (Executor::Lift) costs in the plan's
+// duration: an estimate of a crew or a crane setting the machine down elsewhere, not a measure.
+constexpr double kLift_s = 300.0;
+
 // Whether a way of driving a pass (its coverage ratio and the time it ends) beats another: one
 // that finishes the pass (kMopUpTargetRatio) beats one that does not; of two that do, the faster;
 // of two that do not, the one that covers more.
@@ -401,14 +405,6 @@ std::optional<Corridor> CorridorOf(const coverage::Region& admissible) {
   return c;
 }
 
-// What a plan without turns in place leaves of a slab whose admissible centres are several
-// pieces: it has a layout for one piece only.
-std::string SeveralPieces(const coverage::Region& admissible) {
-  return "the machine's admissible centres are " + std::to_string(admissible.size()) +
-         " pieces, apart where the slab is narrower than the machine; without turns in place "
-         "only the piece it starts on is planned, and the others are left out";
-}
-
 // Sets the plan's status (plan.h, PlanStatus) at the very end. Each pass is judged by the
 // check's own measure of its coverage (CheckPlan with options.min_coverage; the planner's raster
 // is shown beside it): one issue per pass short of it (how much, where, why; folded into the
@@ -447,9 +443,14 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     const double ratio = checked ? report.pass_coverage_ratio[k] : p.coverage_ratio;
     if (ratio >= need) continue;  // the check's measure decides
     // What the pass leaves, from its own trajectory on its own.
+    // (A pass driven piece by piece is taken up again where the machine is set down.)
     std::vector<coverage::TimedPose> own;
-    for (const coverage::TimedPose& q : poses)
-      if (q.pass == k) own.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, 0});
+    for (size_t i = 0; i < poses.size(); ++i) {
+      const coverage::TimedPose& q = poses[i];
+      if (q.pass != k) continue;
+      const bool resumed = q.set_down || (i > 0 && poses[i - 1].pass != k && !own.empty());
+      own.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, 0, resumed});
+    }
     // Patches above raster noise (kMopUpNoise_m2), the largest three named by their centre.
     const coverage::Region left =
         own.empty()
@@ -631,58 +632,78 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   if (site.entry && !coverage::Contains(admissible, {site.entry->x_m, site.entry->y_m}))
     throw std::invalid_argument(EntryNotAdmissible(site, footprint));
 
-  // The headland layout, for a slab whose admissible centres are one piece (with at most
-  // kMaxHeadlandHoles holes, or any number without turns in place): each pass drives once round
-  // the edge of the admissible centres and round each of their holes (the edging runs: their
-  // swath finishes the slab's edge, or an obstacle's, and the reach beside it), and its lanes
-  // are those coverage lays on the admissible centres as if they were the slab, so they stop a
-  // reach short of every edge and leave room to U-turn at speed between them. Planned alongside
-  // the layout above, pass by pass, and kept where it is faster and finishes the pass.
-  // Without turns in place only the headland layout is planned, on one piece of the admissible
-  // centres: the one the machine is set down on, or without an entry the largest. Any other
-  // piece (beyond a gap narrower than the machine) is left out and said, as unreachable cells
-  // are in the standard layout.
-  size_t piece = 0;
-  if (!options.rotation_in_place && admissible.size() > 1) {
+  // A slab whose admissible centres are several pieces (apart where the slab is narrower than
+  // the machine, or an obstacle closes a gap) is planned piece by piece: all passes on the piece
+  // the machine is set down on (the entry's, or without an entry the largest), then it is
+  // lifted (Executor::Lift) to the nearest piece not yet done, and so on. No drive joins two
+  // pieces, so a lift is the only way there; each costs kLift_s in the plan's duration.
+  std::vector<size_t> pieces;
+  {
+    std::vector<char> done(admissible.size(), 0);
+    size_t first = 0;
     double largest = -1.0;
     for (size_t i = 0; i < admissible.size(); ++i) {
       const bool holds_entry = site.entry && coverage::Contains(coverage::Region{admissible[i]},
                                                                 {site.entry->x_m, site.entry->y_m});
       const double area = coverage::Area(admissible[i]);
       if (holds_entry || (!site.entry && area > largest)) {
-        piece = i;
+        first = i;
         largest = area;
         if (holds_entry) break;
       }
     }
-  }
-  const coverage::PolygonWithHoles& headland_piece = admissible[piece];
-  std::optional<coverage::CoveragePlan> inner;
-  if ((admissible.size() == 1 || !options.rotation_in_place) &&
-      (headland_piece.holes.size() <= kMaxHeadlandHoles || !options.rotation_in_place) &&
-      !plan.coverage.passes.empty()) {
-    // The admissible centres' outline and holes already keep a reach from every blockout and
-    // obstacle, so the slab's own holes are left out, and the admissible centres' holes are the
-    // virtual slab's blockouts: each gets an edging run of its own, and the lanes stop a reach
-    // short of it. The obstacles stay, harmlessly (they lie inside those holes).
-    coverage::Site headland_site = site;
-    headland_site.pour = headland_piece;
-    coverage::CoverageOptions ico = co;
-    ico.clearance_m = 0.0;  // the virtual slab, the admissible centres, keeps the clearance already
-    ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
-    try {
-      inner = coverage::PlanCoverage(headland_site, footprint, ico);
-      if (inner->passes.size() != plan.coverage.passes.size()) inner.reset();
-    } catch (const PlanCancelled&) {
-      throw;
-    } catch (const std::exception&) {
-      inner.reset();  // nothing left inside the edging run, or geometry CGAL will not take
+    auto centre_of = [&](size_t i) {
+      const coverage::Box2 b = coverage::Bounds(coverage::Region{admissible[i]});
+      return coverage::Point2{0.5 * (b.min_x_m + b.max_x_m), 0.5 * (b.min_y_m + b.max_y_m)};
+    };
+    for (size_t next = first; pieces.size() < admissible.size();) {
+      pieces.push_back(next);
+      done[next] = 1;
+      const coverage::Point2 at = centre_of(next);
+      double nearest = kInf;
+      for (size_t i = 0; i < admissible.size(); ++i) {
+        if (done[i]) continue;
+        const coverage::Point2 c = centre_of(i);
+        const double d = std::hypot(c.x_m - at.x_m, c.y_m - at.y_m);
+        if (d < nearest) nearest = d, next = i;
+      }
     }
   }
 
-  if (!options.rotation_in_place && admissible.size() > 1)
-    for (int k = 0; k < static_cast<int>(plan.coverage.passes.size()); ++k)
-      plan.issues.push_back({k, -1, SeveralPieces(admissible)});
+  // The headland layout of a piece of the admissible centres (with at most kMaxHeadlandHoles
+  // holes, or any number without turns in place): each pass drives once round the edge of the
+  // piece and round each of its holes (the edging runs: their swath finishes the slab's edge,
+  // or an obstacle's, and the reach beside it), and its lanes are those coverage lays on the
+  // piece as if it were the slab, so they stop a reach short of every edge and leave room to
+  // U-turn at speed between them. Planned alongside the standard layout, pass by pass, and kept
+  // where it is faster and finishes the pass. Without turns in place it is the only layout.
+  auto headland_of = [&](const coverage::PolygonWithHoles& piece_centres) {
+    std::optional<coverage::CoveragePlan> inner;
+    if ((piece_centres.holes.size() <= kMaxHeadlandHoles || !options.rotation_in_place) &&
+        !plan.coverage.passes.empty()) {
+      // The admissible centres' outline and holes already keep a reach from every blockout and
+      // obstacle, so the slab's own holes are left out, and the admissible centres' holes are
+      // the virtual slab's blockouts: each gets an edging run of its own, and the lanes stop a
+      // reach short of it. The obstacles stay, harmlessly (they lie inside those holes).
+      coverage::Site headland_site = site;
+      headland_site.pour = piece_centres;
+      coverage::CoverageOptions ico = co;
+      ico.clearance_m = 0.0;  // the virtual slab, the admissible centres, keeps the clearance
+      ico.sweep_angle_rad = plan.coverage.passes.front().sweep_angle_rad;
+      try {
+        inner = coverage::PlanCoverage(headland_site, footprint, ico);
+        if (inner->passes.size() != plan.coverage.passes.size()) inner.reset();
+      } catch (const PlanCancelled&) {
+        throw;
+      } catch (const std::exception&) {
+        inner.reset();  // nothing left inside the edging run, or geometry CGAL will not take
+      }
+    }
+    return inner;
+  };
+  size_t piece = pieces.front();
+  coverage::PolygonWithHoles headland_piece = admissible[piece];
+  std::optional<coverage::CoveragePlan> inner = headland_of(headland_piece);
 
   report(0.15, "routes");
   RouteOptions ro;
@@ -705,45 +726,57 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     return StopTurnGoTime({{a.x_m, a.y_m}, {b.x_m, b.y_m}}, a.heading_rad, b.heading_rad, true, ro);
   };
 
-  // Start: the entry pose, or the first lane of the first pass.
+  // Where the machine is set down on a piece of the admissible centres without an entry there:
+  // at the first lane of the first pass on the piece, or, without turns in place, on the
+  // headland layout's edging run.
+  auto set_down_on = [&](const coverage::PolygonWithHoles& piece_centres,
+                         const std::optional<coverage::CoveragePlan>& piece_inner) {
+    dynamics::State at;
+    if (!options.rotation_in_place && piece_inner) {
+      // Without turns in place every pass begins with the edging run round the piece (the
+      // headland layout), and a three-point turn needs room ahead or behind, which a corner of
+      // the centres does not leave: the machine is set down in the middle of their longest outer
+      // edge, on the edging run's line, facing along the run (the outer ring runs
+      // counter-clockwise, the centres on its left).
+      const auto& r = piece_centres.outer.points;
+      size_t longest = 0;
+      auto length_of = [&](size_t i) {
+        const coverage::Point2 a = r[i], b = r[(i + 1) % r.size()];
+        return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+      };
+      for (size_t i = 1; i < r.size(); ++i)
+        if (length_of(i) > length_of(longest)) longest = i;
+      const coverage::Point2 a = r[longest], b = r[(longest + 1) % r.size()];
+      const double len = length_of(longest);
+      const double ux = (b.x_m - a.x_m) / len, uy = (b.y_m - a.y_m) / len;
+      at.x_m = 0.5 * (a.x_m + b.x_m) - kEdgeInsetThreePoint_m * uy;
+      at.y_m = 0.5 * (a.y_m + b.y_m) + kEdgeInsetThreePoint_m * ux;
+      at.heading_rad = std::atan2(uy, ux);
+      return at;
+    }
+    // Where no pass has a lane on the piece, anywhere the machine fits: next to a corner of it.
+    const coverage::Region centres{piece_centres};
+    const coverage::Point2 somewhere = NearestAdmissible(centres, piece_centres.outer.points.front());
+    at.x_m = somewhere.x_m;
+    at.y_m = somewhere.y_m;
+    for (const auto& p : plan.coverage.passes)
+      for (const coverage::Lane& lane : p.lanes)
+        if (admissible.size() == 1 || WithinRegion(centres, lane.start, kStrayTolerance_m)) {
+          at.x_m = lane.start.x_m;
+          at.y_m = lane.start.y_m;
+          at.heading_rad = lane.heading_rad();
+          return at;
+        }
+    return at;
+  };
+  // Start: the entry pose, or set down on the first piece.
   dynamics::State start;
   if (site.entry) {
     start.x_m = site.entry->x_m;
     start.y_m = site.entry->y_m;
     start.heading_rad = site.entry->heading_rad;
-  } else if (!options.rotation_in_place && inner) {
-    // Without turns in place every pass begins with the edging run round the admissible centres
-    // (the headland layout), and a three-point turn needs room ahead or behind, which a corner
-    // of the centres does not leave: the machine is set down in the middle of their longest
-    // outer edge, on the edging run's line, facing along the run (the outer ring runs
-    // counter-clockwise, the centres on its left).
-    const auto& r = headland_piece.outer.points;
-    size_t longest = 0;
-    auto length_of = [&](size_t i) {
-      const coverage::Point2 a = r[i], b = r[(i + 1) % r.size()];
-      return std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
-    };
-    for (size_t i = 1; i < r.size(); ++i)
-      if (length_of(i) > length_of(longest)) longest = i;
-    const coverage::Point2 a = r[longest], b = r[(longest + 1) % r.size()];
-    const double len = length_of(longest);
-    const double ux = (b.x_m - a.x_m) / len, uy = (b.y_m - a.y_m) / len;
-    start.x_m = 0.5 * (a.x_m + b.x_m) - kEdgeInsetThreePoint_m * uy;
-    start.y_m = 0.5 * (a.y_m + b.y_m) + kEdgeInsetThreePoint_m * ux;
-    start.heading_rad = std::atan2(uy, ux);
   } else {
-    // Where no pass has a lane, anywhere the machine fits: next to a corner of its centres.
-    const coverage::Point2 somewhere =
-        NearestAdmissible(admissible, admissible.front().outer.points.front());
-    start.x_m = somewhere.x_m;
-    start.y_m = somewhere.y_m;
-    for (const auto& p : plan.coverage.passes)
-      if (!p.lanes.empty()) {
-        start.x_m = p.lanes.front().start.x_m;
-        start.y_m = p.lanes.front().start.y_m;
-        start.heading_rad = p.lanes.front().heading_rad();
-        break;
-      }
+    start = set_down_on(headland_piece, inner);
   }
   plan.start = start;
   Executor ex(machine, start, options.step_s);
@@ -851,11 +884,41 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   // shortfall itself is judged once, at the end, on the plan's own trajectory.
   std::vector<std::string> short_why(pass_count);
   std::vector<int> not_planned_issue(pass_count, -1);
-  // An empty raster of the reachable region, copied for each pass verified as it is driven.
-  const coverage::TrajectoryCoverage blank(plan.coverage.region.reachable, footprint);
+  // An empty raster of the piece's reachable region, copied for each pass verified as it is
+  // driven.
+  const size_t piece_count = pieces.size();
+  coverage::TrajectoryCoverage blank(plan.coverage.region.reachable, footprint);
+  // Progress through the piece's pass k, `done` of the way.
+  auto pass_progress = [&](size_t piece_index, int k, double done) {
+    return 0.2 + 0.6 * (static_cast<double>(piece_index) + (k + done) / pass_count) /
+                     static_cast<double>(piece_count);
+  };
+  for (size_t piece_index = 0; piece_index < piece_count; ++piece_index) {
+  if (piece_index > 0) {
+    piece = pieces[piece_index];
+    headland_piece = admissible[piece];
+    inner = headland_of(headland_piece);
+    const dynamics::State to = set_down_on(headland_piece, inner);
+    const Executor::Mark before_lift = ex.mark();
+    try {
+      ex.Lift(to, kLift_s, 0);
+      ++plan.metrics.lift_count;
+    } catch (const NoTurnHere& e) {
+      ex.Rollback(before_lift);
+      for (int k = 0; k < pass_count; ++k)
+        plan.issues.push_back({k, -1, "a piece of the slab about (" +
+                                          std::to_string(to.x_m) + ", " + std::to_string(to.y_m) +
+                                          ") is left out: " + e.what()});
+      continue;
+    }
+  }
+  if (piece_count > 1)
+    blank = coverage::TrajectoryCoverage(
+        coverage::ReachableFrom({headland_piece}, plan.coverage.region.reachable, footprint),
+        footprint);
   for (int k = 0; k < pass_count; ++k) {
     const coverage::PassPlan& pass = plan.coverage.passes[k];
-    report(0.2 + 0.6 * k / pass_count,
+    report(pass_progress(piece_index, k, 0.0),
            "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
     const TourPose here{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
     // Lanes of two cells join a strip if the turn between them, at either end, is no worse than
@@ -892,6 +955,11 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       for (const std::vector<Lane>& strip :
            SplitIntoStrips(pass_lanes, lanes_of.sweep_angle_rad, lane_spacing, joinable)) {
         const int c = strip.front().cell;
+        // A strip on another piece of the admissible centres is driven when the machine is
+        // there.
+        if (piece_count > 1 &&
+            !WithinRegion({headland_piece}, strip.front().start, kStrayTolerance_m))
+          continue;
         auto cell_ways = WaysOf(strip, link_region);
         const coverage::Pose2 from{here.x_m, here.y_m, here.heading_rad};
         const coverage::Pose2 to{cell_ways[0].lanes.front().start.x_m,
@@ -1001,7 +1069,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     auto drive = [&](const Tour& tour, const Strips& st, bool uturns) {
       // One stop of the tour: a strip run one of its ways, or a full turn at a patch.
       auto drive_stop = [&](size_t i, Drive& d) {
-        report(0.2 + 0.6 * (k + 0.9 * i / tour.order.size()) / pass_count,
+        report(pass_progress(piece_index, k, 0.9 * i / tour.order.size()),
                "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
         if (tour.order[i] < 0) {
           const coverage::Point2 target = spin_at[tour.way[i]];
@@ -1548,6 +1616,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     plan.metrics.lane_count += driven.lanes;
     plan.metrics.turn_count += driven.turns;
   }
+  }
   if (site.exit) {
     const Route out =
         router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
@@ -1582,6 +1651,15 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   for (size_t i = 0; i < plan.trajectory.size(); ++i) {
     const auto& s = plan.trajectory[i];
     poses.push_back({s.t_s, s.state.x_m, s.state.y_m, s.state.heading_rad, plan.sample_pass[i]});
+  }
+  // A lift's end sample is set down, not driven to.
+  for (const PlanSegment& seg : plan.segments) {
+    if (seg.role != SegmentRole::kLift) continue;
+    const double end_s = seg.start_s + seg.duration_s;
+    const auto it = std::lower_bound(
+        poses.begin(), poses.end(), end_s - 1e-9,
+        [](const coverage::TimedPose& q, double t) { return q.t_s < t; });
+    if (it != poses.end()) it->set_down = true;
   }
   const coverage::CoverageReport covered =
       coverage::VerifyCoverage(plan.coverage.region.reachable, poses, footprint);

@@ -89,6 +89,7 @@ struct PlanMetrics {
   double duration_s = 0.0;
   int lane_count = 0;
   int turn_count = 0;
+  int lift_count = 0;  // segments of role lift (the slab in pieces the machine cannot drive between)
   // A true lower bound on the duration of any complete plan (each pass sweeping min_coverage of
   // the reachable region): per pass, (min_coverage × reachable area − the discs' standing
   // footprint) / (2·R2·S), S the bound on the disc centres' speed sum

@@ -123,6 +123,8 @@ const char* SegmentRoleName(SegmentRole role) {
       return "lane";
     case SegmentRole::kTurn:
       return "turn";
+    case SegmentRole::kLift:
+      return "lift";
     case SegmentRole::kTransit:
       return "transit";
   }
@@ -209,12 +211,47 @@ void Executor::Hold(const DiscCommand& command, double duration_s, Primitive pri
   } else {
     state_ = dynamics::Propagate(machine_, state_, command, duration_s, step_s_);
   }
-  segments_.push_back({primitive, role, pass, time_s_, duration_s, command});
+  segments_.push_back({primitive, role, pass, time_s_, duration_s, command, {}});
   time_s_ += duration_s;
   if (stray) {
     char where[160];
     std::snprintf(where, sizeof where, "the move leaves the admissible centres at (%.3f, %.3f)",
                   stray->x_m, stray->y_m);
+    throw NoTurnHere(where);
+  }
+}
+
+void Executor::Lift(const dynamics::State& to, double duration_s, int pass) {
+  if (!(duration_s > 0.0) || !std::isfinite(duration_s))
+    throw std::invalid_argument("Lift: duration_s must be a positive number");
+  if (!std::isfinite(to.x_m) || !std::isfinite(to.y_m) || !std::isfinite(to.heading_rad))
+    throw std::invalid_argument("Lift: the set-down pose must be finite");
+  dynamics::State down = to;
+  down.u_mps = down.w_mps = down.omega_radps = 0.0;
+  const dynamics::DiscCommand idle = dynamics::IdleCommand(machine_);
+  // A machine is lifted at rest: what a move leaves (the slip of a three-point turn's last
+  // arc, say) dies out first under the idle command, in the last move's pass.
+  auto moving = [&]() {
+    constexpr double kAtRest = 1e-4;  // m/s, rad/s: `trowel check` allows 1e-3
+    return std::fabs(state_.u_mps) > kAtRest || std::fabs(state_.w_mps) > kAtRest ||
+           std::fabs(state_.omega_radps) > kAtRest;
+  };
+  const int settle_pass = segments_.empty() ? pass : segments_.back().pass;
+  for (int i = 0; i < 40 && moving(); ++i)
+    Hold(idle, 0.25, Primitive::kLine, SegmentRole::kTransit, settle_pass);
+  const PlanSegment segment{Primitive::kLine, SegmentRole::kLift, pass, time_s_, duration_s, idle,
+                            down};
+  segments_.push_back(segment);
+  time_s_ += duration_s;
+  state_ = down;
+  if (recording_) {
+    samples_.back().command = idle;
+    samples_.push_back({time_s_, down, idle});
+  }
+  if (within_ && !within_(down)) {
+    char where[160];
+    std::snprintf(where, sizeof where, "the machine is set down off the admissible centres at (%.3f, %.3f)",
+                  down.x_m, down.y_m);
     throw NoTurnHere(where);
   }
 }

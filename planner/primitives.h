@@ -31,8 +31,10 @@
 
 namespace trowel::planner {
 
-enum class SegmentRole { kLane, kTurn, kTransit };
-const char* SegmentRoleName(SegmentRole role);  // "lane", "turn", "transit"
+// kLift: the machine is lifted off the slab and set down elsewhere on it (Executor::Lift), where
+// the slab is in pieces it cannot drive between.
+enum class SegmentRole { kLane, kTurn, kTransit, kLift };
+const char* SegmentRoleName(SegmentRole role);  // "lane", "turn", "transit", "lift"
 
 // One held command of a plan (contracts.md, "segments").
 struct PlanSegment {
@@ -42,6 +44,9 @@ struct PlanSegment {
   double start_s = 0.0;
   double duration_s = 0.0;
   dynamics::DiscCommand command;
+  // kLift only: where the machine is set down, at rest, at the segment's end (no disc touches
+  // the slab in between, and nothing is simulated).
+  dynamics::State set_down;
 };
 
 struct Point {
@@ -149,6 +154,13 @@ class Executor {
   // false. Needs no turn in place, whether those are forbidden or not.
   bool Sidestep(double offset_m, const std::function<bool(const dynamics::State&)>& allowed,
                 SegmentRole role, int pass);
+
+  // Lifts the machine off the slab and sets it down at rest at `to` after duration_s (> 0):
+  // the way from one piece of a slab to another that no drive joins (a neck narrower than the
+  // machine). The segment holds the idle command (no tilt); the samples jump from the state
+  // before to one at `to`, duration_s later, with nothing between. Confined (Confine), a
+  // set-down pose outside the region throws NoTurnHere, the segment laid.
+  void Lift(const dynamics::State& to, double duration_s, int pass);
 
   // How far the U-turn's braking phase carries a machine cruising at speed_mps.
   double UTurnBrakeDistance(double speed_mps) const;

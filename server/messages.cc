@@ -137,6 +137,7 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
   metrics->set_duration_s(Canonical(m.duration_s));
   metrics->set_lane_count(m.lane_count);
   metrics->set_turn_count(m.turn_count);
+  metrics->set_lift_count(m.lift_count);
   metrics->set_lower_bound_duration_s(Canonical(m.lower_bound_duration_s));
   metrics->set_planning_time_s(Canonical(m.planning_time_s));
   metrics->set_ideal_duration_s(Canonical(m.ideal_duration_s));
@@ -144,7 +145,8 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
   out.mutable_segments()->Reserve(static_cast<int>(plan.segments.size()));
   for (const planner::PlanSegment& s : plan.segments) {
     v1::PlanSegment* q = out.add_segments();
-    q->set_primitive(dynamics::PrimitiveName(s.primitive));
+    const bool lift = s.role == planner::SegmentRole::kLift;
+    q->set_primitive(lift ? "lift" : dynamics::PrimitiveName(s.primitive));
     q->set_role(planner::SegmentRoleName(s.role));
     q->set_pass(s.pass);
     q->set_start_s(Canonical(s.start_s));
@@ -153,6 +155,11 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
     q->set_theta2_rad(Canonical(s.command.theta2_rad));
     q->set_omega1_radps(Canonical(s.command.omega1_radps));
     q->set_omega2_radps(Canonical(s.command.omega2_radps));
+    if (lift) {
+      q->mutable_set_down()->set_x_m(Canonical(s.set_down.x_m));
+      q->mutable_set_down()->set_y_m(Canonical(s.set_down.y_m));
+      q->mutable_set_down()->set_heading_rad(Canonical(s.set_down.heading_rad));
+    }
   }
   out.mutable_trajectory()->Reserve(static_cast<int>(plan.trajectory.size()));
   for (const dynamics::Sample& s : plan.trajectory) {

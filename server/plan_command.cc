@@ -111,6 +111,13 @@ int RunPlan(const PlanArgs& a) {
   for (const auto& p : m.passes)
     std::printf(", pass %d %.2f %%", p.pass + 1, 100.0 * p.coverage_ratio);
   std::printf("\nplanning took %.3f s\n", m.planning_time_s);
+  for (const planner::PlanSegment& seg : plan.segments)
+    if (seg.role == planner::SegmentRole::kLift)
+      std::printf(
+          "lift at t = %.1f s: set the machine down at (%.2f, %.2f) heading %.1f deg, on a piece "
+          "of the slab no drive reaches (the lift is counted as %.0f s)\n",
+          seg.start_s, seg.set_down.x_m, seg.set_down.y_m,
+          seg.set_down.heading_rad * 180.0 / dynamics::kPi, seg.duration_s);
   for (const auto& issue : plan.issues) std::printf("not covered: %s\n", issue.message.c_str());
   std::printf("plan %s\n", plan.status_message.c_str());
   return plan.status == planner::PlanStatus::kComplete ? 0 : kPlanIncomplete;
@@ -182,8 +189,7 @@ void AddPlanCommand(CLI::App& app) {
   cmd->add_option("--lane-speed-mps", args->lane_speed_mps,
                   "Cruise speed on lanes (default: v_max)");
   cmd->add_flag("--no-rotation-in-place", args->no_rotation_in_place,
-                "Never turn on the spot: three-point turns, pivot U-turns and sidesteps only (on "
-                "a slab the machine can reach only in separate pieces, the piece it starts on)");
+                "Never turn on the spot: three-point turns, pivot U-turns and sidesteps only");
   cmd->add_option("--clearance-m", args->clearance_m,
                   "Least distance every disc keeps from the slab's edges, blockouts and grown "
                   "obstacles, in [0.01, 0.5] m (default 0.01)");

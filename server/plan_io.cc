@@ -131,6 +131,24 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
                    finite(s.omega2_radps(), "omega2_radps", where)};
     if (!(seg.duration_s >= 0.0))
       throw CommandError(source + ": " + where + "duration_s must not be negative");
+    if (s.role() == "lift" || s.primitive() == "lift") {
+      // A lift is replayed as a jump to its set-down pose, so the pose must be there.
+      if (s.role() != "lift" || s.primitive() != "lift")
+        throw CommandError(source + ": " + where + "a lift has primitive and role \"lift\"");
+      const auto& segment_fields = object_of(segment_list[i]);
+      const auto found = segment_fields.find("set_down");
+      if (found == segment_fields.end())
+        throw CommandError(source + ": " + where + "a lift needs \"set_down\"");
+      for (const char* key : {"x_m", "y_m", "heading_rad"})
+        need(object_of(found->second), key, where + "set_down: ");
+      seg.role = planner::SegmentRole::kLift;
+      seg.set_down.x_m = finite(s.set_down().x_m(), "x_m", where + "set_down: ");
+      seg.set_down.y_m = finite(s.set_down().y_m(), "y_m", where + "set_down: ");
+      seg.set_down.heading_rad =
+          finite(s.set_down().heading_rad(), "heading_rad", where + "set_down: ");
+      record.segments.push_back(seg);
+      continue;
+    }
     record.segments.push_back(seg);
     replay_steps += std::ceil(seg.duration_s / record.step_s);
   }
@@ -193,6 +211,12 @@ std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
     std::vector<svg::Point> points;
     for (size_t j = run.first; j <= run.last; ++j) points.push_back({plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m});
     const bool lane = run.role == planner::SegmentRole::kLane, transit = run.role == planner::SegmentRole::kTransit;
+    if (run.role == planner::SegmentRole::kLift) {
+      // Carried, not driven: a line from where the machine is lifted to where it is set down.
+      canvas.Polyline(points, {"#d95f02", 2.0, "none", 1.0, "1 4"});
+      if (!points.empty()) canvas.Text(points.back(), "set down", 12);
+      continue;
+    }
     svg::Style s{transit ? "#111" : svg::PaletteColour(run.pass), lane ? 1.2 : 0.9, "none", transit ? 0.9 : 0.8,
                  transit ? "6 3" : (lane ? "" : "2 2")};
     canvas.Polyline(points, s);
@@ -210,6 +234,8 @@ std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
   for (size_t k = 0; k < plan.metrics.passes.size(); ++k)
     canvas.Legend("pass " + std::to_string(k + 1) + " lanes (solid) and turns (dotted)", svg::PaletteColour(static_cast<int>(k)));
   canvas.Legend("transits (dashed)", "#111");
+  if (plan.metrics.lift_count > 0)
+    canvas.Legend("lifts (dotted): carried between pieces of the slab no drive joins", "#d95f02");
   canvas.Legend("edge bands: left for the edger", "#f6c28b");
   canvas.Legend("obstacles", "#444");
   char title[320];

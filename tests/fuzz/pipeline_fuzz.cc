@@ -95,8 +95,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     plan = trowel::planner::PlanSite(*site, machine, options);
   } catch (const std::invalid_argument& e) {
     // The refusals a valid site can still get: an entry where this machine does not fit, or a
-    // slab where it fits nowhere. (Without rotation in place a slab in pieces is planned on the
-    // piece the machine starts on, not refused.)
+    // slab where it fits nowhere. (A slab in pieces is planned piece by piece, lifted between
+    // them, in both modes, not refused.)
     const std::string why = e.what();
     Require(why.find("entry") != std::string::npos || why.find("fits nowhere") != std::string::npos,
             "a valid site is refused only for its entry or for having no room for the machine");

@@ -289,5 +289,115 @@ TEST_F(CheckTest, ASmallerSlabIsContactAndAMissingPassIsCoverage) {
   EXPECT_EQ(c.pass_coverage_ratio[1], 0.0);
 }
 
+// Two rooms joined by a doorway narrower than the machine: the plan lifts the machine from one
+// to the other (a segment of role lift). The check replays the lift as a jump to its set-down
+// pose, and must still catch what is wrong with one.
+class LiftCheckTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    site_ = new coverage::Site(coverage::testing::SiteFromOuter(coverage::Ring{
+        {{0, 0}, {10, 0}, {10, 4.5}, {14, 4.5}, {14, 0}, {24, 0}, {24, 10}, {14, 10}, {14, 5.5},
+         {10, 5.5}, {10, 10}, {0, 10}}}));
+    site_->entry = coverage::Pose2{2.0, 2.0, 0.0};
+    PlanOptions options;
+    options.passes = 1;
+    plan_ = new Plan(PlanSite(*site_, dynamics::Machine{}, options));
+  }
+  static void TearDownTestSuite() {
+    delete plan_;
+    delete site_;
+  }
+  // The lift's segment index and the index of the sample at its end.
+  static std::pair<size_t, size_t> Lift(const PlanRecord& record) {
+    size_t i = 0;
+    while (i < record.segments.size() && record.segments[i].role != SegmentRole::kLift) ++i;
+    EXPECT_LT(i, record.segments.size());
+    const double end_s = record.segments[i].start_s + record.segments[i].duration_s;
+    size_t k = 0;
+    while (k < record.trajectory.size() && record.trajectory[k].t_s < end_s - 1e-9) ++k;
+    return {i, k};
+  }
+  static coverage::Site* site_;
+  static Plan* plan_;
+};
+coverage::Site* LiftCheckTest::site_ = nullptr;
+Plan* LiftCheckTest::plan_ = nullptr;
+
+TEST_F(LiftCheckTest, APlanWithALiftPassesAndCoversBothRooms) {
+  const PlanRecord record = RecordOf(*plan_);
+  const auto [i, k] = Lift(record);
+  EXPECT_EQ(record.trajectory[k].state.x_m, record.segments[i].set_down.x_m);
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_TRUE(r.ok()) << r.first_violation;
+  EXPECT_EQ(r.max_replay_error_m, 0.0);
+  ASSERT_EQ(r.pass_coverage_ratio.size(), 1u);
+  EXPECT_GE(r.pass_coverage_ratio[0], 0.995);
+}
+
+// The set-down pose moved, the samples kept: the samples after the lift differ from the replay.
+TEST_F(LiftCheckTest, AMovedSetDownFailsAtTheSampleAfterTheLift) {
+  PlanRecord record = RecordOf(*plan_);
+  const auto [i, k] = Lift(record);
+  record.segments[i].set_down.y_m += 1.0;
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_NE(r.first_violation.find("trajectory[" + std::to_string(k) + "]"), std::string::npos)
+      << r.first_violation;
+}
+
+// Set down off the slab (the samples moved with it): the discs touch the slab's edge there.
+TEST_F(LiftCheckTest, ASetDownOffTheSlabIsContact) {
+  PlanRecord record = RecordOf(*plan_);
+  const auto [i, k] = Lift(record);
+  record.segments[i].set_down.x_m = 25.0;
+  record.trajectory[k].state.x_m = 25.0;
+  record.trajectory.resize(k + 1);
+  record.segments.resize(i + 1);
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.contact_ok);
+  EXPECT_GT(r.contact_violations, 0);
+}
+
+// A sample while the machine is in the air is refused: nothing is simulated there.
+TEST_F(LiftCheckTest, ASampleDuringALiftIsRefused) {
+  PlanRecord record = RecordOf(*plan_);
+  const auto [i, k] = Lift(record);
+  dynamics::Sample mid = record.trajectory[k];
+  mid.t_s = record.segments[i].start_s + 0.5 * record.segments[i].duration_s;
+  record.trajectory.insert(record.trajectory.begin() + static_cast<long>(k), mid);
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  EXPECT_NE(r.first_violation.find("during the lift of segments[" + std::to_string(i) + "]"),
+            std::string::npos)
+      << r.first_violation;
+}
+
+// A lift while the machine still moves is refused.
+TEST_F(LiftCheckTest, ALiftWhileMovingIsRefused) {
+  PlanRecord record = RecordOf(*plan_);
+  const auto [i, k] = Lift(record);
+  (void)k;
+  // The segment before the lift cut short: the machine is still under way when it is lifted.
+  ASSERT_GT(i, 0u);
+  size_t moving = i - 1;
+  while (moving > 0 && record.segments[moving].role == SegmentRole::kTransit &&
+         record.segments[moving].command.theta1_rad == 0.0 &&
+         record.segments[moving].command.theta2_rad == 0.0)
+    --moving;  // past the idle holds that let it settle
+  record.segments.erase(record.segments.begin() + static_cast<long>(moving) + 1,
+                        record.segments.begin() + static_cast<long>(i));
+  record.segments[moving].duration_s *= 0.5;
+  double t = record.segments[moving].start_s + record.segments[moving].duration_s;
+  for (size_t j = moving + 1; j < record.segments.size(); ++j) {
+    record.segments[j].start_s = t;
+    t += record.segments[j].duration_s;
+  }
+  const CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.replay_ok);
+  bool said = false;
+  for (const std::string& p : r.problems) said |= p.find("while it moves") != std::string::npos;
+  EXPECT_TRUE(said) << r.first_violation;
+}
+
 }  // namespace
 }  // namespace trowel::planner

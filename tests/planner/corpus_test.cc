@@ -31,11 +31,10 @@ constexpr double kDefaultMarginM = 0.01;
 constexpr double kPlanLimitS = 300.0;
 
 // Sites whose admissible centres are several pieces: parts of the slab joined to the rest only
-// where it is narrower than the machine plus its 1 cm clearance, so a machine set down once
-// cannot drive to them (each would need a set-down of its own). Measured: osm_atlanta_motel and
-// osm_university_hall_budapest are in pieces at any clearance; eth_epfl's neck is wider than the
-// machine but narrower than it with 1 cm to spare on each side. Their plans are incomplete and
-// must say that those parts cannot be reached.
+// where it is narrower than the machine plus its 1 cm clearance, so no drive joins them.
+// Measured: osm_atlanta_motel and osm_university_hall_budapest are in pieces at any clearance;
+// eth_epfl's neck is wider than the machine but narrower than it with 1 cm to spare on each
+// side. Their plans lift the machine from piece to piece (segments of role lift), in both modes.
 const char* const kInPieces[] = {"tests/data/real/eth_epfl.geojson",
                                  "tests/data/real/osm_atlanta_motel.geojson",
                                  "tests/data/real/osm_university_hall_budapest.geojson"};
@@ -129,14 +128,13 @@ TEST_P(Corpus, PlanIsWholeAndTheCheckAgrees) {
     RecordProperty("duration_over_lower_bound", std::to_string(duration_s / lower_bound_s));
   const bool in_pieces = std::find(std::begin(kInPieces), std::end(kInPieces), c.site) !=
                          std::end(kInPieces);
-  if (c.rotation_in_place && in_pieces) {
-    EXPECT_EQ(plan_run.exit_code, 4) << "a slab in pieces planned as complete";
-    bool said = false;
-    for (const json& issue : plan["issues"])
-      said |= issue["message"].get<std::string>().find("different connected parts") !=
-              std::string::npos;
-    EXPECT_TRUE(said) << "no issue says which parts cannot be reached";
-  } else if (c.rotation_in_place) {
+  const int lifts = metrics.value("lift_count", 0);
+  if (in_pieces) {
+    EXPECT_GE(lifts, 1) << "a slab in pieces planned without a lift";
+  } else {
+    EXPECT_EQ(lifts, 0) << "a slab in one piece planned with a lift";
+  }
+  if (c.rotation_in_place) {
     ASSERT_TRUE(metrics.contains("pass_coverage"));
     for (const json& pass : metrics["pass_coverage"])
       EXPECT_GE(pass["coverage_ratio"].get<double>(), 0.995)

@@ -190,11 +190,11 @@ TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
   }
 }
 
-// Without rotation in place the machine cannot cross into a part of the slab joined to the rest
-// by a neck narrower than itself: the piece it starts on is planned and the other is left out,
-// said in the issues; nothing is refused and the plan is not empty. Turning in place, the same
-// slab is planned, with the part it cannot reach as an issue.
-TEST(Plan, WithoutRotationInPlaceASlabInTwoPiecesIsPlannedOnThePieceItStartsOn) {
+// A slab in two pieces joined by a neck narrower than the machine: no drive joins them, so the
+// piece the machine is set down on is planned, then it is lifted to the other, in both modes.
+// Each sample is on one piece or the other, the lift jumps between them, and the check replays
+// the plan through the lift.
+TEST(Plan, ASlabInTwoPiecesIsPlannedPieceByPieceWithALiftBetween) {
   std::string error;
   const auto site = coverage::ReadSite(R"({"type": "FeatureCollection", "features": [
       {"type": "Feature", "properties": {"role": "pour", "name": "dumbbell"},
@@ -204,22 +204,40 @@ TEST(Plan, WithoutRotationInPlaceASlabInTwoPiecesIsPlannedOnThePieceItStartsOn) 
        "geometry": {"type": "Point", "coordinates": [4, 2]}}]})",
                                        &error);
   ASSERT_TRUE(site) << error;
-  PlanOptions options;
-  options.passes = 1;
-  EXPECT_NO_THROW(PlanSite(*site, dynamics::Machine{}, options));
-  options.rotation_in_place = false;
-  const Plan plan = PlanSite(*site, dynamics::Machine{}, options);
-  ASSERT_FALSE(plan.segments.empty());
-  bool said = false;
-  for (const PlanIssue& issue : plan.issues)
-    said |= issue.message.find("2 pieces") != std::string::npos;
-  EXPECT_TRUE(said);
-  // Every sample on the left piece, where the machine was set down.
-  for (const dynamics::Sample& s : plan.trajectory) ASSERT_LT(s.state.x_m, 8.0);
-  // About half the reachable slab is finished: the left piece; the plan is incomplete.
-  EXPECT_GT(plan.metrics.passes[0].coverage_ratio, 0.4);
-  EXPECT_LT(plan.metrics.passes[0].coverage_ratio, 0.6);
-  EXPECT_EQ(plan.status, PlanStatus::kIncomplete);
+  for (const bool rotation : {true, false}) {
+    SCOPED_TRACE(rotation ? "turning in place" : "without turns in place");
+    PlanOptions options;
+    options.passes = 1;
+    options.rotation_in_place = rotation;
+    const Plan plan = PlanSite(*site, dynamics::Machine{}, options);
+    EXPECT_EQ(plan.metrics.lift_count, 1);
+    size_t lift = plan.segments.size();
+    for (size_t i = 0; i < plan.segments.size(); ++i)
+      if (plan.segments[i].role == SegmentRole::kLift) lift = i;
+    ASSERT_LT(lift, plan.segments.size());
+    const PlanSegment& l = plan.segments[lift];
+    EXPECT_GT(l.set_down.x_m, 12.0);  // set down on the far piece
+    const double lift_end_s = l.start_s + l.duration_s;
+    for (const dynamics::Sample& s : plan.trajectory) {
+      if (s.t_s <= l.start_s + 1e-9) {
+        ASSERT_LT(s.state.x_m, 8.0) << "t = " << s.t_s;
+      }
+      if (s.t_s >= lift_end_s - 1e-9) {
+        ASSERT_GT(s.state.x_m, 12.0) << "t = " << s.t_s;
+      }
+      ASSERT_FALSE(s.t_s > l.start_s + 1e-9 && s.t_s < lift_end_s - 1e-9) << "sample in the air";
+    }
+    // Both pieces finished: most of the reachable slab, not half of it.
+    EXPECT_GT(plan.metrics.passes[0].coverage_ratio, 0.95);
+    const CheckReport r = CheckPlan(*site, RecordOf(plan));
+    EXPECT_TRUE(r.replay_ok) << r.first_violation;
+    EXPECT_TRUE(r.sampling_ok) << r.first_violation;
+    EXPECT_TRUE(r.contact_ok) << r.first_violation;
+    if (rotation) {
+      EXPECT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
+      EXPECT_TRUE(r.ok()) << r.first_violation;
+    }
+  }
 }
 
 // The headland layout with an edging run round a column: on the L-shaped slab (one column) it
@@ -270,9 +288,9 @@ TEST(Plan, SameInputsSameSeedSamePlan) {
   EXPECT_EQ(a.metrics.coverage_ratio, b.metrics.coverage_ratio);
 }
 
-// Two rooms joined by a doorway narrower than the machine: the far room is reported, by cell and
-// reason, and the near room is still planned.
-TEST(Plan, UnreachableCellsAreReportedAndTheRestIsPlanned) {
+// Two rooms joined by a doorway narrower than the machine: the far room is reached by a lift and
+// planned in full; no cell is left unreachable.
+TEST(Plan, ARoomBeyondADoorwayNarrowerThanTheMachineIsReachedByALift) {
   coverage::Site site = coverage::testing::SiteFromOuter(coverage::Ring{{{0, 0},
                                                                          {10, 0},
                                                                          {10, 4.5},
@@ -289,27 +307,12 @@ TEST(Plan, UnreachableCellsAreReportedAndTheRestIsPlanned) {
   PlanOptions options;
   options.passes = 1;
   const Plan plan = PlanSite(site, dynamics::Machine{}, options);
-  // Each cell it cannot reach, and then the pass's shortfall, pointing at them.
-  ASSERT_GE(plan.issues.size(), 2u);
-  for (size_t i = 0; i + 1 < plan.issues.size(); ++i) {
-    const PlanIssue& issue = plan.issues[i];
-    EXPECT_GE(issue.cell, 0);
-    EXPECT_NE(issue.message.find("cell " + std::to_string(issue.cell)), std::string::npos)
-        << issue.message;
-    EXPECT_NE(issue.message.find("cannot be reached"), std::string::npos) << issue.message;
-  }
-  const PlanIssue& shortfall = plan.issues.back();
-  EXPECT_EQ(shortfall.pass, 0);
-  EXPECT_EQ(shortfall.cell, -1);
-  EXPECT_EQ(shortfall.message.rfind("pass 0 covers ", 0), 0u) << shortfall.message;
-  EXPECT_NE(shortfall.message.find("the issues above for this pass say why"), std::string::npos)
-      << shortfall.message;
-  EXPECT_EQ(plan.status, PlanStatus::kIncomplete);
-  EXPECT_GT(plan.metrics.lane_count, 0);
-  // The near room (x < 10) is covered: about half the reachable area.
-  EXPECT_GT(plan.metrics.coverage_ratio, 0.4);
-  EXPECT_LT(plan.metrics.coverage_ratio, 0.6);
-  for (const auto& s : plan.trajectory) EXPECT_LT(s.state.x_m, 10.0);
+  EXPECT_EQ(plan.metrics.lift_count, 1);
+  for (const PlanIssue& issue : plan.issues)
+    EXPECT_EQ(issue.message.find("cannot be reached"), std::string::npos) << issue.message;
+  EXPECT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
+  const CheckReport r = CheckPlan(site, RecordOf(plan));
+  EXPECT_TRUE(r.ok()) << r.first_violation;
 }
 
 TEST(Plan, RejectsBadOptions) {
@@ -389,8 +392,8 @@ TEST(Plan, ASlabTheMachineFitsNowhereOnIsRefused) {
 // Found by tests/fuzz/pipeline_fuzz: on this outline (a narrow neck between reflex corners)
 // CGAL's straight skeleton returned a non-simple inset however it was retried, and planning
 // failed with that message. The centres are now cut out by capsules round the edges instead:
-// the neck is narrower than the machine, so the far part is reported as not reachable and the
-// rest is planned, on the slab and off nothing.
+// the neck is narrower than the machine, so the far part is reached by a lift, and both are
+// planned, on the slab and off nothing.
 TEST(Plan, AnOutlineTheSkeletonFailsOnIsStillPlanned) {
   std::string error;
   const auto site = coverage::ReadSiteFile(
@@ -398,9 +401,7 @@ TEST(Plan, AnOutlineTheSkeletonFailsOnIsStillPlanned) {
   ASSERT_TRUE(site) << error;
   const Plan plan = PlanSite(*site, dynamics::Machine{}, PlanOptions{});
   EXPECT_EQ(plan.coverage.region.admissible_centres.size(), 2u);  // both sides of the neck
-  ASSERT_FALSE(plan.issues.empty());
-  EXPECT_NE(plan.issues.front().message.find("different connected parts"), std::string::npos)
-      << plan.issues.front().message;
+  EXPECT_EQ(plan.metrics.lift_count, 1);  // the far side reached by a lift
   const CheckReport r = CheckPlan(*site, RecordOf(plan));
   EXPECT_TRUE(r.contact_ok) << r.first_violation;
   EXPECT_TRUE(r.replay_ok);
