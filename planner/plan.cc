@@ -905,10 +905,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       ++plan.metrics.lift_count;
     } catch (const NoTurnHere& e) {
       ex.Rollback(before_lift);
-      for (int k = 0; k < pass_count; ++k)
-        plan.issues.push_back({k, -1, "a piece of the slab about (" +
-                                          std::to_string(to.x_m) + ", " + std::to_string(to.y_m) +
-                                          ") is left out: " + e.what()});
+      char where[120];
+      std::snprintf(where, sizeof where, "the piece of the slab about (%.1f, %.1f) is left out: ",
+                    to.x_m, to.y_m);
+      for (int k = 0; k < pass_count; ++k) plan.issues.push_back({k, -1, where + std::string(e.what())});
       continue;
     }
   }
