@@ -1,5 +1,5 @@
 // Exact boolean operations and Minkowski sums (see internal/cgal_ops.h). One CGAL translation
-// unit. Epeck throughout: Polygon_set_2 with Epick aborts at run time (build-notes.md).
+// unit. Epeck throughout: Polygon_set_2 with Epick aborts at run time (docs/development.md).
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
 #include <CGAL/Polygon_set_2.h>

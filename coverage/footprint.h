@@ -5,7 +5,7 @@
 // L = disc_half_spacing_m). Each disc sweeps a full circle of radius R2 (the ring passes over its
 // own hub), centred at body (0, +L) and (0, -L) (x forward, y left). Moving straight the machine
 // finishes a swath 2L + 2R2 wide; when 2L > 2R2 the strip of width 2L - 2R2 between the discs is
-// left unfinished and neighbouring lanes must cover it (dynamics-model.md, "Swept footprint").
+// left unfinished and neighbouring lanes must cover it (docs/dynamics-model.md, "Swept footprint").
 // Rotating in place it sweeps the annulus |L - R2| .. L + R2 about its centre.
 #pragma once
 

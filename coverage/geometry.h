@@ -1,7 +1,7 @@
 // Plain planar geometry shared by every stage of coverage planning.
 //
 // Everything here is in the site frame: metres, x east, y north, angles in radians CCW from +x
-// (contracts.md). The types are plain aggregates so that stages can hand them to each other,
+// (docs/formats.md). The types are plain aggregates so that stages can hand them to each other,
 // to the planner and to the CLI by value; the heavy lifting (offsets, booleans, trapezoidal
 // decomposition) is done with CGAL behind these types, inside the library's own .cc files, so
 // no CGAL header leaks into a user of this library.

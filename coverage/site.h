@@ -1,4 +1,4 @@
-// A site: the slab to finish and what is on it, read from the GeoJSON of contracts.md.
+// A site: the slab to finish and what is on it, read from the GeoJSON of docs/formats.md.
 //
 // The site file is what a user draws, so every fault in it is reported, not repaired: a reader
 // result says which feature (index in `features` and its `properties.name`) is wrong and how,
@@ -22,7 +22,7 @@ inline constexpr int kCircleSides = 32;
 // hundred metres across and their outlines a few thousand vertices; the limits sit well beyond
 // that and only stop absurd input (a 10^12 m slab, a 10^6-vertex outline) from taking minutes
 // or gigabytes: the ring checks are quadratic in a ring's vertices and planning grows with the
-// area. The README's "Limits" section lists them.
+// area. docs/formats.md, "Limits", lists them.
 //
 // Width and height of the box around everything on the site (pour, obstacles with their
 // clearance, entry, exit), and the largest clearance_m.
@@ -78,7 +78,7 @@ std::optional<Site> ReadSite(const std::string& geojson_text, std::string* error
 // Reads a file and parses it; errors are prefixed with the path.
 std::optional<Site> ReadSiteFile(const std::string& path, std::string* error);
 
-// The geometric checks of contracts.md on a Site (rings closed by construction here): the
+// The geometric checks of docs/formats.md on a Site (rings closed by construction here): the
 // limits above, at least 3 distinct points, simple rings, holes inside their outer ring and
 // apart, finite coordinates, obstacles overlapping the pour, entry on the slab.
 bool ValidateSite(const Site& site, std::string* error);

@@ -8,7 +8,7 @@
 // the same with CGAL's exact booleans on polygonal swaths, for small inputs and for that test.
 //
 // Swept shapes: between consecutive poses each disc moves straight from one centre to the next
-// (samples are ≤ 0.1 s apart, contracts.md), sweeping a capsule of radius R2; that sweep counts
+// (samples are ≤ 0.1 s apart, docs/formats.md), sweeping a capsule of radius R2; that sweep counts
 // for the earlier pose's pass. A lane is swept as driving it with the heading along it, plus the
 // full turn in place (annulus |L-R2|..L+R2) that ends every lane; with 2L ≤ 2R2 that is the
 // capsule of radius L + R2 about the lane. Links and perimeter runs (lanes.h) are driven with the

@@ -26,7 +26,7 @@
 // - Standard errors from ceres::Covariance. It returns (JᵀJ)⁻¹, which assumes residuals of
 //   identity covariance (Ceres Solver documentation, "Covariance Estimation"); ours are in units
 //   of the expected noise, so it is scaled by the residual variance s² = 2·cost/(N − p), cost
-//   being the final (robust) cost, N the residuals and p the free parameters (docs/build-notes.md).
+//   being the final (robust) cost, N the residuals and p the free parameters (docs/development.md).
 //   k and μ are fitted as logarithms, so SE(k) = k·SE(log k).
 // - A parameter the runs cannot determine is reported as not identifiable, with a reason, held at
 //   the starting profile's value, and the rest refitted: see `max_relative_std_error`.

@@ -1,6 +1,6 @@
 // Calibration logs: measured runs of a trowel, as the calibration reads them.
 //
-// One CSV file per run, in the layout of docs/contracts.md ("Calibration log"):
+// One CSV file per run, in the layout of docs/formats.md ("Calibration log"):
 // `t_s,x_m,y_m,heading_rad,theta1_rad,theta2_rad,omega1_radps,omega2_radps`, one row per sample,
 // time increasing. The pose is what the tracking system measured (site frame, metres, heading
 // CCW from +x); the disc columns are the commands in force from that row's time on. Any other

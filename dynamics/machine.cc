@@ -267,7 +267,7 @@ std::optional<Machine> ReadMachineFile(const std::string& path, std::string* err
 }
 
 std::string MachineToJson(const Machine& m) {
-  // nlohmann::ordered_json keeps the key order of contracts.md.
+  // nlohmann::ordered_json keeps the key order of docs/formats.md.
   nlohmann::ordered_json doc;
   doc["name"] = m.name;
   doc["mass_kg"] = m.mass_kg;

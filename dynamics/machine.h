@@ -1,6 +1,6 @@
 // The machine profile: what a double-disc power trowel is, as the dynamics model needs it.
 //
-// A profile is plain data read from the JSON of docs/contracts.md ("Machine profile"). Defaults
+// A profile is plain data read from the JSON of docs/formats.md ("Machine profile"). Defaults
 // are the paper-reference values of docs/dynamics-model.md: effective values chosen so the seed
 // paper's settings (ω = ±π rad/s, θ = ±3°) sit inside the model's valid range. They are starting
 // points for calibration, not material constants.
@@ -52,7 +52,7 @@ struct Machine {
 // *error and returns false.
 bool ValidateMachine(const Machine& machine, std::string* error);
 
-// Parses and validates a profile from JSON text. Every key of contracts.md must be present
+// Parses and validates a profile from JSON text. Every key of docs/formats.md must be present
 // (`yaw_inertia_kg_m2` may be null; `name` may be left out) and no other key may be, so a typo or
 // a forgotten value is never silently replaced by a default. Returns nullopt with a message
 // naming the key.
@@ -61,7 +61,7 @@ std::optional<Machine> ParseMachineJson(const std::string& text, std::string* er
 // Reads and parses a profile file; errors are prefixed with the path.
 std::optional<Machine> ReadMachineFile(const std::string& path, std::string* error);
 
-// The profile as JSON text in the layout of contracts.md (yaw inertia null when unset).
+// The profile as JSON text in the layout of docs/formats.md (yaw inertia null when unset).
 std::string MachineToJson(const Machine& machine);
 
 }  // namespace trowel::dynamics

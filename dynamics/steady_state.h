@@ -48,7 +48,7 @@ double MaxYawRate(const Machine& m);  // v_max / L, rotating in place
 // reaches from rest under any commands within the tilt limit and the profile's disc speeds,
 // lateral slip and transients included (not only at steady state). It bounds the area the discs
 // sweep per second (each at most 2·R2·|V_i|), and so the duration of a plan from below. Derived
-// in the README ("Ideal and lower bound"): the ball |V1|² + |V2|² ≤ 2·(λ·v)² is invariant,
+// in docs/design.md ("Ideal and lower bound"): the ball |V1|² + |V2|² ≤ 2·(λ·v)² is invariant,
 // v the larger disc saturation speed at the tilt limit, λ ≥ 1 the smallest factor for which the
 // model's worst drive, damping imbalance and spin torque leave the ball's surface inward
 // (found by bisection, each trial certified with a Lipschitz margin); the bound is 2·λ·v.

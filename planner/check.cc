@@ -383,7 +383,7 @@ void Replay::Run() {
     ReplayProblem(Format("%d of %zu samples could not be compared",
                          static_cast<int>(samples.size()) - r_.samples_compared, samples.size()));
 
-  // Sampling (contracts.md): no more than 0.1 s apart, the last at the end, one at every
+  // Sampling (docs/formats.md): no more than 0.1 s apart, the last at the end, one at every
   // segment boundary.
   // (A lift's time has no samples: the gap from its start to its end is not a spacing.)
   auto over_a_lift = [&](double from_s, double to_s) {

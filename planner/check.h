@@ -11,7 +11,7 @@
 //    (`replay_tolerance_m`) and heading (`replay_heading_tolerance_rad`); samples before the
 //    start, out of time order or after the last command are refused, and so are commands whose
 //    disc speeds are not the machine's. Samples must be no more than 0.1 s apart, with one at
-//    every segment boundary (contracts.md);
+//    every segment boundary (docs/formats.md);
 //  - contact: at every step of the replay, and along the straight move between steps, both
 //    discs (radius R2) stay on the slab (inside the pour, off its blockouts) and off every
 //    obstacle grown by its clearance; circles are judged as circles. Only actual touching fails

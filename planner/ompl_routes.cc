@@ -2,7 +2,7 @@
 // the visibility-graph search as an ompl::base::Planner. All OMPL-facing route code is here
 // (OMPL 2.0 changes some signatures; keep the surface small).
 //
-// OMPL 1.5.2 pitfalls handled (docs/planning-evidence.md): the log level is WARN; PlannerStatus
+// OMPL 1.5.2 pitfalls handled (docs/design.md, "Routes"): the log level is WARN; PlannerStatus
 // is compared with EXACT_SOLUTION (it converts to true for approximate solutions too); the
 // motion validator is exact, never OMPL's default discrete one at 1 % of the extent; the planner
 // has no time budget (the search is finite and exact), so results do not depend on timing; no

@@ -18,10 +18,10 @@
 // admissible centres are one piece with few holes, each pass is also planned in the headland
 // layout: edging runs round the admissible centres and round each of their holes finish the
 // edges, and the lanes, laid a reach short of them, are joined by U-turns at speed
-// (Executor::UTurn); the faster layout that finishes the pass is kept, pass by pass. See the
-// README for the measured comparison. Without rotation in place (PlanOptions::rotation_in_place
-// false) only the headland layout is planned, whatever the holes, and every turn in place
-// becomes a three-point turn (Executor::ForbidTurnsInPlace).
+// (Executor::UTurn); the faster layout that finishes the pass is kept, pass by pass. See
+// docs/benchmarks.md for the measured comparison. Without rotation in place
+// (PlanOptions::rotation_in_place false) only the headland layout is planned, whatever the
+// holes, and every turn in place becomes a three-point turn (Executor::ForbidTurnsInPlace).
 #pragma once
 
 #include <functional>
@@ -67,7 +67,7 @@ struct PlanOptions {
   double clearance_m = 0.01;
   unsigned long long seed = 1;   // for any randomised step (OMPL); same seed, same plan
   double step_s = 0.01;          // simulator step
-  double sample_period_s = 0.1;  // trajectory sample spacing (contracts.md: ≤ 0.1 s)
+  double sample_period_s = 0.1;  // trajectory sample spacing (docs/formats.md: ≤ 0.1 s)
 
   bool IsValid(std::string* error) const;
 };
@@ -93,7 +93,7 @@ struct PlanMetrics {
   // A true lower bound on the duration of any complete plan (each pass sweeping min_coverage of
   // the reachable region): per pass, (min_coverage × reachable area − the discs' standing
   // footprint) / (2·R2·S), S the bound on the disc centres' speed sum
-  // (dynamics::DiscSpeedSumBound); summed over passes. README, "Ideal and lower bound".
+  // (dynamics::DiscSpeedSumBound); summed over passes. docs/design.md, "Ideal and lower bound".
   double lower_bound_duration_s = 0.0;
   // Overlap-aware ideal: reachable area / (lane spacing × v_max) per pass, summed; an estimate
   // of a good plan's duration, not a bound (a plan may beat it: an edging run sweeps a full

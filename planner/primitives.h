@@ -36,7 +36,7 @@ namespace trowel::planner {
 enum class SegmentRole { kLane, kTurn, kTransit, kLift };
 const char* SegmentRoleName(SegmentRole role);  // "lane", "turn", "transit", "lift"
 
-// One held command of a plan (contracts.md, "segments").
+// One held command of a plan (docs/formats.md, "Plan").
 struct PlanSegment {
   dynamics::Primitive primitive = dynamics::Primitive::kLine;
   SegmentRole role = SegmentRole::kLane;

@@ -15,7 +15,7 @@
 // matters, the turn from the last leg onto the goal heading. Lag (the machine's speed building
 // up over ~1–2 s) is not in this model; planning the kinematic optimum first and then
 // time-parameterising it with the lag model lost under 2 % against the lag-aware optimum in
-// the measurements of docs/planning-evidence.md (see lag_propagation.h for that second step).
+// the measurements in docs/design.md ("Routes") (see lag_propagation.h for that second step).
 //
 // Where the centre may go: the admissible centres of coverage/region.h, the centres at which the
 // circle of radius L + R2 about the centre lies on the slab and off every clearance-grown
@@ -48,7 +48,7 @@
 // every corner is tried, not only tangent ones. It runs inside OMPL: a trowel state space with
 // the stop-turn-go time as its distance, an exact motion validator, the search as an
 // ompl::base::Planner producing an ompl::geometric::PathGeometric (ompl_routes.cc). Why not a
-// sampling planner: on the toy pour of docs/planning-evidence.md geometric RRT*/PRM* given 1 s
+// sampling planner: on the toy pour of docs/design.md geometric RRT*/PRM* given 1 s
 // came to 1.05/1.08 of the optimum that this search finds in 0.1 ms, and control-based SST and
 // KPIECE were 2–5x worse and missed goals. Measured here (tests/planner, route_benchmark):
 // with margin 0 routes equal an independent brute-force optimum to 1e-5 on every map; with the

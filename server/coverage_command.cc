@@ -1,6 +1,6 @@
 // `trowel coverage`: the coverage stages of the pipeline on one site: reachable region, edge
 // bands, boustrophedon cells and lanes per pass, with how much of the reachable region the lanes'
-// swaths cover. Writes the JSON described under "trowel coverage" in README.md and, on request, a
+// swaths cover. Writes the JSON described in docs/formats.md ("Coverage output") and, on request, a
 // picture.
 #include <cmath>
 #include <cstdio>

@@ -19,7 +19,7 @@
 
 namespace trowel::server {
 
-// JSON the way contracts.md wants plan files: proto field names, zeros and falses printed.
+// JSON the way docs/formats.md wants plan files: proto field names, zeros and falses printed.
 // `pretty` adds line breaks and indentation.
 std::string ToJson(const google::protobuf::Message& message, bool pretty);
 // Parses JSON into `message` (unknown fields ignored when asked); false with protobuf's reason.
@@ -36,7 +36,7 @@ dynamics::Machine MachineFromMessage(const v1::Machine& message, bool present,
 // cli::CheckPlanOptions.
 planner::PlanOptions PlanOptionsFromMessage(const v1::PlanOptions& message);
 
-// The plan file's message (contracts.md, "Plan"); options.lane_speed_mps is the speed in force.
+// The plan file's message (docs/formats.md, "Plan"); options.lane_speed_mps is the speed in force.
 v1::Plan PlanToMessage(const planner::Plan& plan);
 
 v1::Route RouteToMessage(const planner::Route& route);

@@ -1,4 +1,4 @@
-// The plan file (contracts.md, "Plan"), its picture and its path as GeoJSON.
+// The plan file (docs/formats.md, "Plan"), its picture and its path as GeoJSON.
 #pragma once
 
 #include <string>
@@ -10,7 +10,7 @@
 namespace trowel::cli {
 
 // The plan as JSON: the Plan message of proto/trowel/v1/trowel.proto (the message PlanCoverage
-// returns) with proto field names and zeros printed (contracts.md, "Plan"); numbers round-trip
+// returns) with proto field names and zeros printed (docs/formats.md, "Plan"); numbers round-trip
 // exactly.
 std::string PlanToJson(const planner::Plan& plan);
 

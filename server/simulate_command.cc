@@ -1,5 +1,5 @@
 // `trowel simulate`: plays held disc commands through the model's simulator and writes the
-// calibration-log CSV of docs/contracts.md (with u_mps, w_mps, omega_radps appended) and a
+// calibration-log CSV of docs/formats.md (with u_mps, w_mps, omega_radps appended) and a
 // picture of the path and of speed and yaw rate against time.
 #include <cmath>
 #include <cstdio>

@@ -18,7 +18,7 @@ namespace trowel::coverage::internal {
 // The part of `polygon` at least `distance_m` from its boundary (outer ring and holes), by the
 // straight skeleton (Epick skeleton, Epeck offset). Corners at reflex vertices come out mitred
 // rather than rounded, which only ever removes area: the inset is exact or conservative.
-// Works around CGAL 5.5.1 bug #7149 (see build-notes.md).
+// Works around CGAL 5.5.1 bug #7149 (see docs/development.md).
 // @throws InsetFailed when the skeleton keeps returning a non-simple ring (see ErodedByDisc).
 Region Inset(const PolygonWithHoles& polygon, double distance_m);
 struct InsetFailed : std::runtime_error {

@@ -21,7 +21,7 @@ std::string ErrorOf(const std::string& fixture) {
   return error.substr(std::min(error.size(), prefix.size()));
 }
 
-// Every bad input of contracts.md, one fixture each, with the message a user sees.
+// Every bad input of docs/formats.md, one fixture each, with the message a user sees.
 TEST(CoverageSiteTest, BadInputsAreRejectedNamingFeatureAndFault) {
   const std::pair<const char*, const char*> cases[] = {
       {"not_feature_collection.geojson",

@@ -6,8 +6,8 @@
 // thousands of cheap runs. Every small valid site must then plan without an exception (a site
 // that cannot be covered is a plan with issues, not a failure; only an entry where the machine
 // does not fit, a slab it fits nowhere on, and, without rotation in place (half the inputs),
-// a slab with no headland layout are refused), and the plan must keep the
-// README's promise as `trowel check` judges it: its commands replay to its trajectory, samples
+// a slab with no headland layout are refused), and the plan must keep the promise of
+// docs/design.md as `trowel check` judges it: its commands replay to its trajectory, samples
 // are dense enough, no disc leaves the slab or touches an obstacle, and a plan made without
 // rotation in place has none. A broken promise aborts.
 //

@@ -86,7 +86,7 @@ TEST(Executor, LaneSpeedIsHeldWhileCruising) {
 }
 
 // A long rest-to-rest move costs the kinematic time plus 2·ln 2·τ ≈ 1.39 τ: the price of one stop
-// (planning-evidence.md measured the same 1.39 τ).
+// (docs/design.md, "Routes", measured the same 1.39 τ).
 TEST(Executor, RestToRestCostsTwoLnTwoTimeConstants) {
   const dynamics::Machine m;
   Executor ex(m, dynamics::State{});

@@ -1,7 +1,7 @@
 // The planning service (server/service.cc) through a real `trowel serve` and real gRPC clients:
 // each method against the CLI (or the library, for routes) on the same input and seed, every
-// bad-input class of contracts.md against the CLI's message, limits, deadlines, cancellation,
-// concurrent clients, and the README's Python client.
+// bad-input class of docs/formats.md against the CLI's message, limits, deadlines, cancellation,
+// concurrent clients, and the Python client of docs/service.md.
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -338,7 +338,7 @@ grpc::Status CallPlanRoute(v1::Planning::Stub& stub, const v1::PlanRouteRequest&
   return stub.PlanRoute(&context, request, &route);
 }
 
-// Every bad site file of tests/data/sites (one per fault contracts.md lists): the CLI's message
+// Every bad site file of tests/data/sites (one per fault docs/formats.md lists): the CLI's message
 // with the path replaced by "site", for coverage and for routes.
 TEST_F(Service, EveryBadSiteGetsTheClisMessage) {
   TempDir dir;
@@ -723,7 +723,7 @@ TEST_F(Service, SixteenConcurrentClientsAreAllAnswered) {
   for (int i = 0; i < kClients; ++i) EXPECT_EQ(differences[i], "") << "client " << i;
 }
 
-// ---- The README's Python client ----
+// ---- The Python client (docs/service.md) ----
 
 TEST_F(Service, ThePythonClientSavesTheCliPlan) {
 #ifndef TROWEL_PYTHON3
