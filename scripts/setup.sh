@@ -31,6 +31,11 @@ if ((${#missing[@]})); then
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+if [[ $job == test ]]; then
+  echo "== checking that comments and docs cite only files that exist"
+  python3 scripts/check_citations.py
+fi
+
 jobs=$(nproc)
 echo "== building (Release, $jobs jobs)"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null

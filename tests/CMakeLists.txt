@@ -56,3 +56,8 @@ endif()
 if(TROWEL_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# Comments and docs cite only files that exist (scripts/check_citations.py; setup.sh's test job
+# also runs it before building).
+add_test(NAME check_citations
+         COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_citations.py ${PROJECT_SOURCE_DIR})
