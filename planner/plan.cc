@@ -552,7 +552,7 @@ bool PlanOptions::IsValid(std::string* error) const {
   std::string why;
   if (!sim.IsValid(&why)) return fail(why);
   if (sample_period_s > 0.1 + 1e-12)
-    return fail("sample_period_s must be at most 0.1 s (contracts.md)");
+    return fail("sample_period_s must be at most 0.1 s (the plan format, docs/formats.md)");
   return true;
 }
 

@@ -24,7 +24,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 
 def parse_args():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("site", help="site GeoJSON (contracts.md, 'Site')")
+    p.add_argument("site", help="site GeoJSON (docs/formats.md, 'Site')")
     p.add_argument("-o", "--output", required=True, help="plan JSON to write")
     p.add_argument("--socket", default="/tmp/trowel.sock", help="server socket (unix:PATH)")
     p.add_argument("--machine", help="machine profile JSON (default: paper-reference)")

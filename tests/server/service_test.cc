@@ -440,7 +440,7 @@ TEST_F(Service, BadPlanOptionsGetTheClisMessage) {
   request.mutable_options()->mutable_sample_period_s()->set_value(0.2);
   const grpc::Status status = CallPlanCoverage(*stub, request);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(), "sample_period_s must be at most 0.1 s (contracts.md)");
+  EXPECT_EQ(status.error_message(), "sample_period_s must be at most 0.1 s (the plan format, docs/formats.md)");
   // The CLI names its flag (--min-coverage), the service the field.
   v1::PlanCoverageRequest too_much = CoverageRequest("maps/rectangle.geojson");
   too_much.mutable_options()->mutable_min_coverage()->set_value(1.5);
