@@ -299,6 +299,50 @@ coverage::Point2 NearestAdmissible(const coverage::Region& region, coverage::Poi
   return best;
 }
 
+// How far p is from the polygon (0 inside it).
+double DistanceTo(const coverage::PolygonWithHoles& polygon, coverage::Point2 p) {
+  if (coverage::Contains(polygon, p)) return 0.0;
+  double best = kInf;
+  auto visit = [&](const coverage::Ring& ring) {
+    const auto& q = ring.points;
+    for (size_t i = 0; i < q.size(); ++i) {
+      const coverage::Point2 a = q[i], b = q[(i + 1) % q.size()];
+      const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
+      const double t =
+          len2 > 0 ? std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0)
+                   : 0.0;
+      best = std::min(best, std::hypot(a.x_m + t * dx - p.x_m, a.y_m + t * dy - p.y_m));
+    }
+  };
+  visit(polygon.outer);
+  for (const auto& hole : polygon.holes) visit(hole);
+  return best;
+}
+
+// The bearing of the edge of the region's boundary nearest p (0 if it has none).
+double NearestEdgeBearing(const coverage::Region& region, coverage::Point2 p) {
+  double best_d = kInf, bearing = 0.0;
+  auto visit = [&](const coverage::Ring& ring) {
+    const auto& q = ring.points;
+    for (size_t i = 0; i < q.size(); ++i) {
+      const coverage::Point2 a = q[i], b = q[(i + 1) % q.size()];
+      const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
+      if (!(len2 > 0)) continue;
+      const double t = std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0);
+      const double d = std::hypot(a.x_m + t * dx - p.x_m, a.y_m + t * dy - p.y_m);
+      if (d < best_d) {
+        best_d = d;
+        bearing = std::atan2(dy, dx);
+      }
+    }
+  };
+  for (const auto& polygon : region) {
+    visit(polygon.outer);
+    for (const auto& hole : polygon.holes) visit(hole);
+  }
+  return bearing;
+}
+
 // Uncovered patches worth a trip: any above kMopUpPatch_m2, which a finisher would see; while the
 // pass is short of kMopUpTargetRatio, also the small ones down to kMopUpNoise_m2 (below that a
 // patch is raster noise along an edge).
@@ -309,6 +353,31 @@ constexpr double kMopUpTargetRatio = 0.997;
 // what one full turn in place finishes of a patch it is in: half the disc of radius L + R2 on the
 // reference machine).
 constexpr double kMopUpOneTurn_m2 = 1.25;
+
+// Stabs of the mop-up without turns in place (stab_up in PlanSite): the patches' samples every
+// kStabGrid_m; for each sample, stabs ending at the admissible centre nearest it and at up to
+// kStabEnds more (nearest the samples about it, kStabEndSpacing_m apart), on kStabHeadings
+// headings, ended kStabPullBack_m short of the admissible centres' edge, kStabShortest_m to
+// kStabLength_m long (their clearance sampled every kStabStep_m); a sample counts as swept
+// kStabSweepMargin_m inside a disc's swath, and a stab sweeping fewer than kStabLeast is not
+// tried. The best kStabCandidates of them are tried, at most
+// kStabTries in all per round, kStabRounds rounds.
+constexpr double kStabGrid_m = 0.1;
+constexpr size_t kStabEnds = 6;
+constexpr double kStabEndSpacing_m = 0.15;
+constexpr int kStabHeadings = 24;
+constexpr double kStabPullBack_m = 0.02;
+constexpr double kStabShortest_m = 0.3;
+constexpr double kStabLength_m = 2.5;
+constexpr double kStabStep_m = 0.05;
+constexpr double kStabSweepMargin_m = 0.03;
+constexpr double kStabRoom_m = 0.05;
+// Where, along the line of the heading the stabs began with, the machine turns back onto it.
+constexpr double kStabReturnTurnAt_m[] = {0.0, -1.5, -3.0, 1.5, 3.0};
+constexpr size_t kStabCandidates = 4;
+constexpr int kStabTries = 80;
+constexpr int kStabLeast = 4;  // samples a stab must sweep to be worth its drive
+constexpr int kStabRounds = 2;
 
 // Whether a way of driving a pass (its coverage ratio and the time it ends) beats another: one
 // that finishes the pass (kMopUpTargetRatio) beats one that does not; of two that do, the faster;
@@ -943,7 +1012,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       pass_coverage = blank;
       fed = pass_first_sample;
     };
-    auto patches_left = [&](double* ratio) {
+    auto patches_left = [&](double* ratio,
+                            std::vector<coverage::PolygonWithHoles>* polygons = nullptr) {
       poll();
       std::vector<coverage::TimedPose> poses;
       if (fed == pass_first_sample)
@@ -962,6 +1032,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       for (const coverage::PolygonWithHoles& patch : pass_cover.uncovered) {
         const double area = coverage::Area(patch);
         if (area < smallest) continue;
+        if (polygons) polygons->push_back(patch);
         coverage::Point2 centre{0, 0};
         for (const auto& q : patch.outer.points) centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
         const double n = static_cast<double>(patch.outer.points.size());
@@ -1138,6 +1209,240 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             continue;
           }
           visited.push_back(target);
+        }
+      }
+      return ratio;
+    };
+
+    // Without turns in place, what the mop-up's full turns leave (a full turn is a series of
+    // three-point turns, which a bay's corner, a neck or a taper has no room for) is finished by
+    // stabs: the machine drives straight into the patch, as far as the admissible centres allow,
+    // along a heading that sweeps the discs over it, and backs out the same way, with no turn
+    // there. The patches are sampled on a grid; from the machine, the nearest sample left is
+    // taken, and the stabs that would sweep it are scored on the samples they sweep (the
+    // straight swath: each disc's centre L to the side of the machine's line, within R2 of it):
+    // the best few are tried, each kept if it is driven on the admissible centres (a route to
+    // its start, a turn there onto its line, the stab and the way back), else taken back. What
+    // no stab sweeps is left. Returns the pass's coverage ratio.
+    auto stab_up = [&](double known_ratio) {
+      double ratio = known_ratio;
+      const double r2 = footprint.disc_radius_m - kStabSweepMargin_m;
+      const double half = footprint.half_spacing_m;
+      auto to_segment = [](coverage::Point2 p, coverage::Point2 a, coverage::Point2 b) {
+        const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
+        const double t =
+            len2 > 0 ? std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0)
+                     : 0.0;
+        return std::hypot(a.x_m + t * dx - p.x_m, a.y_m + t * dy - p.y_m);
+      };
+      struct Stab {
+        coverage::Point2 from, to;  // the stab's start (where it backs out to) and its end
+        int score = 0;
+        double distance_m = 0.0;  // from the machine to the start, straight
+      };
+      // Whether a stab sweeps p.
+      auto sweeps = [&](const Stab& st, coverage::Point2 p) {
+        const double len = std::hypot(st.to.x_m - st.from.x_m, st.to.y_m - st.from.y_m);
+        const double nx = -(st.to.y_m - st.from.y_m) / len, ny = (st.to.x_m - st.from.x_m) / len;
+        for (const double side : {-half, half}) {
+          const coverage::Point2 a{st.from.x_m + side * nx, st.from.y_m + side * ny};
+          const coverage::Point2 b{st.to.x_m + side * nx, st.to.y_m + side * ny};
+          if (to_segment(p, a, b) <= r2) return true;
+        }
+        return false;
+      };
+      // Where the machine backs out to must leave it clear of the admissible centres' edge, to
+      // be routed on from.
+      auto roomy = [&](coverage::Point2 p) {
+        for (int i = 0; i < 8; ++i) {
+          const double a = 0.25 * dynamics::kPi * i;
+          if (!coverage::Contains(admissible, {p.x_m + kStabRoom_m * std::cos(a),
+                                               p.y_m + kStabRoom_m * std::sin(a)}))
+            return false;
+        }
+        return true;
+      };
+      // The marks before each stab kept: the last ones are taken back if the machine cannot
+      // turn where they leave it (every later move would fail from there).
+      std::vector<Executor::Mark> kept_stabs;
+      const dynamics::State stabs_start = ex.state();
+      for (int round = 0; round < kStabRounds; ++round) {
+        std::vector<coverage::PolygonWithHoles> patches;
+        patches_left(&ratio, &patches);
+        if (patches.empty() || ratio >= kMopUpTargetRatio) break;
+        std::vector<coverage::Point2> spots;
+        for (const coverage::PolygonWithHoles& patch : patches) {
+          double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
+          coverage::Point2 centre{0, 0};
+          for (const auto& q : patch.outer.points) {
+            x0 = std::min(x0, q.x_m), x1 = std::max(x1, q.x_m);
+            y0 = std::min(y0, q.y_m), y1 = std::max(y1, q.y_m);
+            centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
+          }
+          const size_t before = spots.size();
+          for (double x = std::floor(x0 / kStabGrid_m) * kStabGrid_m; x < x1; x += kStabGrid_m)
+            for (double y = std::floor(y0 / kStabGrid_m) * kStabGrid_m; y < y1; y += kStabGrid_m)
+              if (coverage::Contains(patch, {x, y})) spots.push_back({x, y});
+          const double n = static_cast<double>(patch.outer.points.size());
+          if (spots.size() == before && n > 0) spots.push_back({centre.x_m / n, centre.y_m / n});
+        }
+        // Only what the piece of the admissible centres the machine is on can reach (the
+        // slab's other pieces are said to be left out).
+        {
+          std::vector<coverage::Point2> reachable;
+          for (const coverage::Point2& p : spots)
+            if (DistanceTo(headland_piece, p) <= footprint.reach_m()) reachable.push_back(p);
+          spots = std::move(reachable);
+        }
+        int tries = 0;
+        while (!spots.empty() && tries < kStabTries) {
+          poll();
+          size_t nearest = 0;
+          auto away = [&](coverage::Point2 p) {
+            return std::hypot(p.x_m - ex.state().x_m, p.y_m - ex.state().y_m);
+          };
+          for (size_t i = 1; i < spots.size(); ++i)
+            if (away(spots[i]) < away(spots[nearest])) nearest = i;
+          const coverage::Point2 q = spots[nearest];
+          // The stabs' ends: the admissible centres nearest q and nearest the samples about it.
+          std::vector<coverage::Point2> ends{NearestAdmissible(admissible, q)};
+          for (size_t i = 0, taken = 0; i < spots.size() && taken < kStabEnds; ++i) {
+            if (std::hypot(spots[i].x_m - q.x_m, spots[i].y_m - q.y_m) > footprint.reach_m())
+              continue;
+            const coverage::Point2 e = NearestAdmissible(admissible, spots[i]);
+            bool near_one = false;
+            for (const auto& o : ends)
+              near_one |= std::hypot(o.x_m - e.x_m, o.y_m - e.y_m) < kStabEndSpacing_m;
+            if (near_one) continue;
+            ends.push_back(e);
+            ++taken;
+          }
+          // The samples a stab of q could sweep.
+          std::vector<coverage::Point2> about_q;
+          for (const coverage::Point2& p : spots)
+            if (std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) <=
+                kStabLength_m + 2.0 * footprint.reach_m())
+              about_q.push_back(p);
+          std::vector<Stab> stabs;
+          for (const coverage::Point2& e : ends) {
+            // Every kStabHeadings-th of a turn, and both ways along the admissible centres'
+            // edge nearest the end (a sliver along a slanted edge is swept along it).
+            std::vector<double> headings;
+            for (int h = 0; h < kStabHeadings; ++h)
+              headings.push_back(2.0 * dynamics::kPi * h / kStabHeadings);
+            const double along = NearestEdgeBearing(admissible, e);
+            headings.push_back(along);
+            headings.push_back(along + dynamics::kPi);
+            for (const double a : headings) {
+              const double ux = std::cos(a), uy = std::sin(a);
+              // The end pulled back a little along the line, and the start as far back as
+              // the admissible centres stay clear (sampled: the executor judges the drive).
+              const coverage::Point2 to{e.x_m - kStabPullBack_m * ux, e.y_m - kStabPullBack_m * uy};
+              if (!coverage::Contains(admissible, to)) continue;
+              double clear = 0.0;
+              while (clear < kStabLength_m + kStabStep_m &&
+                     coverage::Contains(admissible, {to.x_m - (clear + kStabStep_m) * ux,
+                                                     to.y_m - (clear + kStabStep_m) * uy}))
+                clear += kStabStep_m;
+              const double length = std::min(kStabLength_m, clear - kStabStep_m);
+              if (length < kStabShortest_m) continue;
+              Stab st{{to.x_m - length * ux, to.y_m - length * uy}, to, 0, 0.0};
+              if (!roomy(st.from) || !sweeps(st, q)) continue;
+              for (const auto& p : about_q) st.score += sweeps(st, p) ? 1 : 0;
+              if (st.score < kStabLeast) continue;
+              st.distance_m = away(st.from);
+              stabs.push_back(st);
+            }
+          }
+          std::stable_sort(stabs.begin(), stabs.end(), [](const Stab& a, const Stab& b) {
+            return a.score != b.score ? a.score > b.score : a.distance_m < b.distance_m;
+          });
+          const Stab* kept = nullptr;
+          for (size_t c = 0; c < stabs.size() && c < kStabCandidates && !kept; ++c) {
+            ++tries;
+            const Stab& st = stabs[c];
+            const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                         {st.from.x_m, st.from.y_m, 0.0}, false);
+            if (!to.found) continue;
+            const Executor::Mark before_stab = ex.mark();
+            try {
+              follow(to, SegmentRole::kTransit, k, v_max);
+              ex.MoveTo({st.to.x_m, st.to.y_m}, lane_speed, SegmentRole::kTurn, k);
+              ex.MoveTo({st.from.x_m, st.from.y_m}, v_max, SegmentRole::kTurn, k);
+              if (!roomy({ex.state().x_m, ex.state().y_m}))
+                throw NoTurnHere("the stab ends on the admissible centres' edge");
+              kept_stabs.push_back(before_stab);
+              kept = &st;
+            } catch (const NoTurnHere&) {
+              ex.Rollback(before_stab);
+            }
+          }
+          // The samples the stab kept sweeps are done; without one, q is left (with what the
+          // best stab would have swept: no other sweeps much of it).
+          const Stab* done = kept ? kept : (stabs.empty() ? nullptr : &stabs.front());
+          std::vector<coverage::Point2> left;
+          for (size_t i = 0; i < spots.size(); ++i)
+            if (i != nearest && !(done && sweeps(*done, spots[i]))) left.push_back(spots[i]);
+          spots = std::move(left);
+        }
+      }
+      if (!kept_stabs.empty()) {
+        bool taken_back = false;
+        for (size_t back = 0; back < kStuckBacktrack && !kept_stabs.empty() && !CanTurn(ex, k);
+             ++back) {
+          ex.Rollback(kept_stabs.back());
+          kept_stabs.pop_back();
+          taken_back = true;
+        }
+        if (taken_back) {  // measured again from the pass's start: the raster cannot forget
+          pass_coverage = blank;
+          fed = pass_first_sample;
+          patches_left(&ratio);
+        }
+      }
+      // The stabs end wherever the last patch was, a taper's tip perhaps, where the next pass
+      // would begin with no room for its edging run: before another pass the machine goes back
+      // to where they began, facing as it did there, or as near that as it can.
+      if (!kept_stabs.empty() && k + 1 < pass_count) {
+        // The turn onto that heading is made there, or, where it has no room, on the line a
+        // little behind or ahead, the machine then driving straight onto the spot; else it
+        // arrives however the route brings it.
+        const Executor::Mark stabbed = ex.mark();
+        const double ux = std::cos(stabs_start.heading_rad), uy = std::sin(stabs_start.heading_rad);
+        bool back_there = false;
+        for (const double off_m : kStabReturnTurnAt_m) {
+          const coverage::Point2 turn_at{stabs_start.x_m + off_m * ux,
+                                         stabs_start.y_m + off_m * uy};
+          if (!coverage::Contains(admissible, turn_at)) continue;
+          const Route back = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                         {turn_at.x_m, turn_at.y_m, 0.0}, false);
+          if (!back.found) continue;
+          try {
+            follow(back, SegmentRole::kTransit, k, v_max);
+            ex.RotateTo(stabs_start.heading_rad, SegmentRole::kTransit, k);
+            const double c = std::cos(ex.state().heading_rad), sn = std::sin(ex.state().heading_rad);
+            const double along = (stabs_start.x_m - ex.state().x_m) * c +
+                                 (stabs_start.y_m - ex.state().y_m) * sn;
+            if (along > 0.0)
+              ex.Advance(along, v_max, SegmentRole::kTransit, k);
+            else
+              ex.Back(-along, SegmentRole::kTransit, k);
+            back_there = true;
+            break;
+          } catch (const NoTurnHere&) {
+            ex.Rollback(stabbed);
+          }
+        }
+        const Route back = back_there ? Route{}
+                                      : router.Plan({ex.state().x_m, ex.state().y_m,
+                                                     ex.state().heading_rad},
+                                                    {stabs_start.x_m, stabs_start.y_m, 0.0}, false);
+        if (back.found) {
+          try {
+            follow(back, SegmentRole::kTransit, k, v_max);
+          } catch (const NoTurnHere&) {
+            ex.Rollback(stabbed);
+          }
         }
       }
       return ratio;
@@ -1500,7 +1805,12 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           const TourPose at{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
           Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),
                                  inner_strips, true);
-          const double headland_ratio = mop_up();
+          double headland_ratio = mop_up();
+          // (Stabs finish what the edging run and the lanes leave; where they laid nothing,
+          // the pass is not planned, and stabs are no plan of it.)
+          if (!options.rotation_in_place && headland_ratio < kMopUpTargetRatio &&
+              ex.samples().size() > pass_first_sample)
+            headland_ratio = stab_up(headland_ratio);
           keep_better(std::move(headland), headland_ratio, standard);
         } catch (const NoTurnHere& e) {
           ex = standard;
