@@ -369,13 +369,17 @@ constexpr int kStabHeadings = 24;
 constexpr double kStabPullBack_m = 0.02;
 constexpr double kStabShortest_m = 0.3;
 constexpr double kStabLength_m = 2.5;
+constexpr double kStabAlongEdge_m = 6.0;
+constexpr double kStabLongest_m = 8.0;
+constexpr double kStabLike_m = 0.3;  // stabs whose ends are this near are alike
+constexpr double kStabEdgeInset_m = 0.01;
 constexpr double kStabStep_m = 0.05;
 constexpr double kStabSweepMargin_m = 0.03;
 constexpr double kStabRoom_m = 0.05;
 // Where, along the line of the heading the stabs began with, the machine turns back onto it.
 constexpr double kStabReturnTurnAt_m[] = {0.0, -1.5, -3.0, 1.5, 3.0};
 constexpr size_t kStabCandidates = 4;
-constexpr int kStabTries = 80;
+constexpr int kStabTries = 60;
 constexpr int kStabLeast = 4;  // samples a stab must sweep to be worth its drive
 constexpr int kStabRounds = 2;
 
@@ -1239,6 +1243,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         coverage::Point2 from, to;  // the stab's start (where it backs out to) and its end
         int score = 0;
         double distance_m = 0.0;  // from the machine to the start, straight
+        double length_m = 0.0;
       };
       // Whether a stab sweeps p.
       auto sweeps = [&](const Stab& st, coverage::Point2 p) {
@@ -1295,6 +1300,16 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           spots = std::move(reachable);
         }
         int tries = 0;
+        // The stabs tried this round that could not be driven: one along nearly the same line
+        // would not be either, and is not tried.
+        std::vector<Stab> failed;
+        auto like_failed = [&](const Stab& st) {
+          for (const Stab& f : failed)
+            if (std::hypot(f.to.x_m - st.to.x_m, f.to.y_m - st.to.y_m) < kStabLike_m &&
+                std::hypot(f.from.x_m - st.from.x_m, f.from.y_m - st.from.y_m) < kStabLike_m)
+              return true;
+          return false;
+        };
         while (!spots.empty() && tries < kStabTries) {
           poll();
           size_t nearest = 0;
@@ -1321,41 +1336,72 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           std::vector<coverage::Point2> about_q;
           for (const coverage::Point2& p : spots)
             if (std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) <=
-                kStabLength_m + 2.0 * footprint.reach_m())
+                kStabAlongEdge_m + 2.0 * footprint.reach_m())
               about_q.push_back(p);
           std::vector<Stab> stabs;
           for (const coverage::Point2& e : ends) {
             // Every kStabHeadings-th of a turn, and both ways along the admissible centres'
             // edge nearest the end (a sliver along a slanted edge is swept along it).
-            std::vector<double> headings;
+            // The edge's stabs run kStabEdgeInset_m inside it and may be longer, up to
+            // kStabAlongEdge_m: they drive the edge again.
+            struct Heading {
+              double rad;
+              bool along_edge;
+            };
+            std::vector<Heading> headings;
             for (int h = 0; h < kStabHeadings; ++h)
-              headings.push_back(2.0 * dynamics::kPi * h / kStabHeadings);
+              headings.push_back({2.0 * dynamics::kPi * h / kStabHeadings, false});
             const double along = NearestEdgeBearing(admissible, e);
-            headings.push_back(along);
-            headings.push_back(along + dynamics::kPi);
-            for (const double a : headings) {
+            headings.push_back({along, true});
+            headings.push_back({along + dynamics::kPi, true});
+            for (const Heading& heading : headings) {
+              const double a = heading.rad;
               const double ux = std::cos(a), uy = std::sin(a);
+              coverage::Point2 end = e;
+              if (heading.along_edge) {
+                const coverage::Point2 left{e.x_m - kStabEdgeInset_m * uy,
+                                            e.y_m + kStabEdgeInset_m * ux};
+                const coverage::Point2 right{e.x_m + kStabEdgeInset_m * uy,
+                                             e.y_m - kStabEdgeInset_m * ux};
+                end = coverage::Contains(admissible, left) ? left : right;
+              }
+              const double longest = heading.along_edge ? kStabAlongEdge_m : kStabLongest_m;
               // The end pulled back a little along the line, and the start as far back as
               // the admissible centres stay clear (sampled: the executor judges the drive).
-              const coverage::Point2 to{e.x_m - kStabPullBack_m * ux, e.y_m - kStabPullBack_m * uy};
+              const coverage::Point2 to{end.x_m - kStabPullBack_m * ux,
+                                        end.y_m - kStabPullBack_m * uy};
               if (!coverage::Contains(admissible, to)) continue;
+              // (A shorter stab sweeps part of what a longer one on its line does: if the
+              // longest does not sweep q, none does.)
+              if (!sweeps({{to.x_m - longest * ux, to.y_m - longest * uy}, to}, q)) continue;
               double clear = 0.0;
-              while (clear < kStabLength_m + kStabStep_m &&
+              while (clear < longest + kStabStep_m &&
                      coverage::Contains(admissible, {to.x_m - (clear + kStabStep_m) * ux,
                                                      to.y_m - (clear + kStabStep_m) * uy}))
                 clear += kStabStep_m;
-              const double length = std::min(kStabLength_m, clear - kStabStep_m);
-              if (length < kStabShortest_m) continue;
-              Stab st{{to.x_m - length * ux, to.y_m - length * uy}, to, 0, 0.0};
-              if (!roomy(st.from) || !sweeps(st, q)) continue;
-              for (const auto& p : about_q) st.score += sweeps(st, p) ? 1 : 0;
-              if (st.score < kStabLeast) continue;
-              st.distance_m = away(st.from);
-              stabs.push_back(st);
+              // A short stab, and where the line runs on clear, a long one that starts in
+              // the open, out of a bay or a neck, where the turn onto the line finds room.
+              const double full = std::min(longest, clear - kStabStep_m);
+              const double short_m = heading.along_edge ? full : std::min(kStabLength_m, full);
+              for (const double length : {short_m, full}) {
+                if (length < kStabShortest_m || (length == full && full < short_m + 1.0 &&
+                                                 short_m != full))
+                  continue;
+                Stab st{{to.x_m - length * ux, to.y_m - length * uy}, to, 0, 0.0, length};
+                if (!roomy(st.from) || !sweeps(st, q) || like_failed(st)) continue;
+                for (const auto& p : about_q) st.score += sweeps(st, p) ? 1 : 0;
+                if (st.score < kStabLeast) continue;
+                st.distance_m = away(st.from);
+                stabs.push_back(st);
+                if (short_m == full) break;
+              }
             }
           }
           std::stable_sort(stabs.begin(), stabs.end(), [](const Stab& a, const Stab& b) {
-            return a.score != b.score ? a.score > b.score : a.distance_m < b.distance_m;
+            // Of those that sweep as much, the shorter stab, then the nearer.
+            if (a.score != b.score) return a.score > b.score;
+            if (a.length_m != b.length_m) return a.length_m < b.length_m;
+            return a.distance_m < b.distance_m;
           });
           const Stab* kept = nullptr;
           for (size_t c = 0; c < stabs.size() && c < kStabCandidates && !kept; ++c) {
@@ -1363,7 +1409,10 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
             const Stab& st = stabs[c];
             const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
                                          {st.from.x_m, st.from.y_m, 0.0}, false);
-            if (!to.found) continue;
+            if (!to.found) {
+              failed.push_back(st);
+              continue;
+            }
             const Executor::Mark before_stab = ex.mark();
             try {
               follow(to, SegmentRole::kTransit, k, v_max);
@@ -1375,6 +1424,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
               kept = &st;
             } catch (const NoTurnHere&) {
               ex.Rollback(before_stab);
+              failed.push_back(st);
             }
           }
           // The samples the stab kept sweeps are done; without one, q is left (with what the
