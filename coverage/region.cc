@@ -34,9 +34,8 @@ PolygonWithHoles Capsule(Point2 a, Point2 b, double radius_m) {
     points.push_back({a.x_m + q.x_m, a.y_m + q.y_m});
     points.push_back({b.x_m + q.x_m, b.y_m + q.y_m});
   }
-  std::sort(points.begin(), points.end(), [](Point2 p, Point2 q) {
-    return p.x_m < q.x_m || (p.x_m == q.x_m && p.y_m < q.y_m);
-  });
+  std::sort(points.begin(), points.end(),
+            [](Point2 p, Point2 q) { return p.x_m < q.x_m || (p.x_m == q.x_m && p.y_m < q.y_m); });
   auto cross = [](Point2 o, Point2 p, Point2 q) {
     return (p.x_m - o.x_m) * (q.y_m - o.y_m) - (p.y_m - o.y_m) * (q.x_m - o.x_m);
   };
@@ -99,8 +98,8 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint, doubl
   Reachability out;
   out.obstacles = shapes.empty() ? Region{} : internal::Intersection(internal::Union(shapes), pour);
   const Region free = internal::Difference(pour, internal::Union(keep_out));
-  out.admissible_centres =
-      internal::Difference(CentreRegion(site.pour, reach + margin_m), internal::Union(centre_keep_out));
+  out.admissible_centres = internal::Difference(CentreRegion(site.pour, reach + margin_m),
+                                                internal::Union(centre_keep_out));
   if (!out.admissible_centres.empty()) {
     const Region grown_back = internal::MinkowskiSum(
         out.admissible_centres, CirclePolygon({0.0, 0.0}, reach, kDiscSides, true));

@@ -171,16 +171,18 @@ void Replay::Lift(size_t i, const dynamics::State& from, double t) {
   if (!(seg.duration_s > 0.0))
     ReplayProblem(Format("segments[%zu] (t = %.3f s): a lift takes no time", i, t));
   if (!Finite(to)) {
-    ReplayProblem(Format("segments[%zu] (t = %.3f s): the lift's set-down pose is not finite", i, t));
+    ReplayProblem(
+        Format("segments[%zu] (t = %.3f s): the lift's set-down pose is not finite", i, t));
     return;
   }
   // A machine still moving is not lifted: a rest-to-rest move ends at rest.
   constexpr double kAtRest = 1e-3;  // m/s, rad/s
   if (std::fabs(from.u_mps) > kAtRest || std::fabs(from.w_mps) > kAtRest ||
       std::fabs(from.omega_radps) > kAtRest)
-    ReplayProblem(Format("segments[%zu] (t = %.3f s) lifts the machine while it moves (u = %.3g "
-                         "m/s, w = %.3g m/s, omega = %.3g rad/s)",
-                         i, t, from.u_mps, from.w_mps, from.omega_radps));
+    ReplayProblem(
+        Format("segments[%zu] (t = %.3f s) lifts the machine while it moves (u = %.3g "
+               "m/s, w = %.3g m/s, omega = %.3g rad/s)",
+               i, t, from.u_mps, from.w_mps, from.omega_radps));
   left_.Flush();
   right_.Flush();
   const auto discs = dynamics::DiscCentresAt(m_, to.x_m, to.y_m, to.heading_rad);
@@ -297,9 +299,10 @@ void Replay::Run() {
         else if (samples[k].t_s <= t + kSameTime_s)
           Compare(k, s_before_lift_);
         else if (samples[k].t_s < t_to - kSameTime_s)
-          ReplayProblem(Format("trajectory[%zu] (t = %.6f s) is during the lift of segments[%zu]: "
-                               "the machine is off the slab from t = %.6f to %.6f s",
-                               k, samples[k].t_s, i, t, t_to));
+          ReplayProblem(
+              Format("trajectory[%zu] (t = %.6f s) is during the lift of segments[%zu]: "
+                     "the machine is off the slab from t = %.6f to %.6f s",
+                     k, samples[k].t_s, i, t, t_to));
         else
           Compare(k, s);
       }

@@ -829,7 +829,8 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
     }
     // Where no pass has a lane on the piece, anywhere the machine fits: next to a corner of it.
     const coverage::Region centres{piece_centres};
-    const coverage::Point2 somewhere = NearestAdmissible(centres, piece_centres.outer.points.front());
+    const coverage::Point2 somewhere =
+        NearestAdmissible(centres, piece_centres.outer.points.front());
     at.x_m = somewhere.x_m;
     at.y_m = somewhere.y_m;
     for (const auto& p : plan.coverage.passes)
@@ -967,1015 +968,1028 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
                      static_cast<double>(piece_count);
   };
   for (size_t piece_index = 0; piece_index < piece_count; ++piece_index) {
-  if (piece_index > 0) {
-    piece = pieces[piece_index];
-    headland_piece = admissible[piece];
-    inner = headland_of(headland_piece);
-    const dynamics::State to = set_down_on(headland_piece, inner);
-    const Executor::Mark before_lift = ex.mark();
-    try {
-      ex.Lift(to, kLift_s, 0);
-      ++plan.metrics.lift_count;
-    } catch (const NoTurnHere& e) {
-      ex.Rollback(before_lift);
-      char where[120];
-      std::snprintf(where, sizeof where, "the piece of the slab about (%.1f, %.1f) is left out: ",
-                    to.x_m, to.y_m);
-      for (int k = 0; k < pass_count; ++k) plan.issues.push_back({k, -1, where + std::string(e.what())});
-      continue;
+    if (piece_index > 0) {
+      piece = pieces[piece_index];
+      headland_piece = admissible[piece];
+      inner = headland_of(headland_piece);
+      const dynamics::State to = set_down_on(headland_piece, inner);
+      const Executor::Mark before_lift = ex.mark();
+      try {
+        ex.Lift(to, kLift_s, 0);
+        ++plan.metrics.lift_count;
+      } catch (const NoTurnHere& e) {
+        ex.Rollback(before_lift);
+        char where[120];
+        std::snprintf(where, sizeof where,
+                      "the piece of the slab about (%.1f, %.1f) is left out: ", to.x_m, to.y_m);
+        for (int k = 0; k < pass_count; ++k)
+          plan.issues.push_back({k, -1, where + std::string(e.what())});
+        continue;
+      }
     }
-  }
-  if (piece_count > 1)
-    blank = coverage::TrajectoryCoverage(
-        coverage::ReachableFrom({headland_piece}, plan.coverage.region.reachable, footprint),
-        footprint);
-  for (int k = 0; k < pass_count; ++k) {
-    const coverage::PassPlan& pass = plan.coverage.passes[k];
-    report(pass_progress(piece_index, k, 0.0),
-           "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
-    const TourPose here{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
-    // Lanes of two cells join a strip if the turn between them, at either end, is no worse than
-    // twice the straight stop-turn-go move: round a column, not round a wall.
-    auto joinable = [&](const Lane& a, const Lane& b) {
-      auto turn = [&](coverage::Point2 from, double from_heading, coverage::Point2 to,
-                      double to_heading) {
+    if (piece_count > 1)
+      blank = coverage::TrajectoryCoverage(
+          coverage::ReachableFrom({headland_piece}, plan.coverage.region.reachable, footprint),
+          footprint);
+    for (int k = 0; k < pass_count; ++k) {
+      const coverage::PassPlan& pass = plan.coverage.passes[k];
+      report(pass_progress(piece_index, k, 0.0),
+             "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
+      const TourPose here{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
+      // Lanes of two cells join a strip if the turn between them, at either end, is no worse than
+      // twice the straight stop-turn-go move: round a column, not round a wall.
+      auto joinable = [&](const Lane& a, const Lane& b) {
+        auto turn = [&](coverage::Point2 from, double from_heading, coverage::Point2 to,
+                        double to_heading) {
+          poll();
+          const double t =
+              times.Time({from.x_m, from.y_m, from_heading}, {to.x_m, to.y_m, to_heading}, true);
+          return t <= 2.0 * StopTurnGoTime({from, to}, from_heading, to_heading, true, ro);
+        };
+        const double h = a.heading_rad();
+        return turn(a.end, h, b.end, h + dynamics::kPi) &&
+               turn(a.start, h + dynamics::kPi, b.start, h);
+      };
+      // The strips of a pass's lanes (cells' lanes in coverage's order), each with its four ways;
+      // strips the machine cannot reach become issues.
+      struct Strips {
+        std::vector<int> cell_ids;
+        std::vector<std::vector<CellWay>> ways;
+        std::vector<CellWays> tour_ways;
+        std::vector<PlanIssue> issues;
+      };
+      auto strips_of = [&](const coverage::PassPlan& lanes_of,
+                           const coverage::Region& link_region) {
+        Strips st;
+        // Lanes grouped by cell, in coverage's order inside a cell.
+        std::vector<std::vector<Lane>> by_cell(lanes_of.decomposition.cells.size());
+        for (const Lane& l : lanes_of.lanes)
+          if (l.cell >= 0 && l.cell < static_cast<int>(by_cell.size()))
+            by_cell[l.cell].push_back(l);
+        std::vector<Lane> pass_lanes;
+        for (const auto& cell_lanes : by_cell)
+          pass_lanes.insert(pass_lanes.end(), cell_lanes.begin(), cell_lanes.end());
+        for (const std::vector<Lane>& strip :
+             SplitIntoStrips(pass_lanes, lanes_of.sweep_angle_rad, lane_spacing, joinable)) {
+          const int c = strip.front().cell;
+          // A strip on another piece of the admissible centres is driven when the machine is
+          // there.
+          if (piece_count > 1 &&
+              !WithinRegion({headland_piece}, strip.front().start, kStrayTolerance_m))
+            continue;
+          auto cell_ways = WaysOf(strip, link_region);
+          const coverage::Pose2 from{here.x_m, here.y_m, here.heading_rad};
+          const coverage::Pose2 to{cell_ways[0].lanes.front().start.x_m,
+                                   cell_ways[0].lanes.front().start.y_m, 0.0};
+          // The cheap query first; the full one only to say why a cell cannot be reached.
+          const Route probe =
+              times.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
+          if (!probe.message.empty() && !probe.found) {
+            // Once per cell, naming the first of its strips that cannot be reached.
+            const bool said = std::any_of(st.issues.begin(), st.issues.end(),
+                                          [&](const PlanIssue& issue) { return issue.cell == c; });
+            if (!said)
+              st.issues.push_back(
+                  {k, c,
+                   CellName(k, c) +
+                       " cannot be reached from the machine's position: " + probe.message});
+            continue;
+          }
+          CellWays tw;
+          for (const CellWay& w : cell_ways) {
+            tw.entry.push_back(EntryOf(w));
+            tw.exit.push_back(ExitOf(w));
+          }
+          st.cell_ids.push_back(c);
+          st.ways.push_back(std::move(cell_ways));
+          st.tour_ways.push_back(std::move(tw));
+        }
+        return st;
+      };
+      const Strips strips = strips_of(pass, admissible);
+      plan.issues.insert(plan.issues.end(), strips.issues.begin(), strips.issues.end());
+      const std::vector<std::vector<CellWay>>& ways = strips.ways;
+      const std::vector<CellWays>& tour_ways = strips.tour_ways;
+      std::optional<TourPose> finish;
+      if (k + 1 == pass_count && site.exit)
+        finish = TourPose{site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)};
+      const dynamics::State pass_start = ex.state();
+      // The pass's samples are those the executor records after the one it has now.
+      const size_t pass_first_sample = ex.samples().size();
+
+      // Patches of the reachable region the pass so far leaves unfinished, as the admissible
+      // centres nearest to them (where a full turn in place finishes them).
+      // The pass's coverage so far, extended with the samples laid since the last look (and
+      // started again, from `blank`, whenever the pass is).
+      coverage::TrajectoryCoverage pass_coverage = blank;
+      size_t fed = pass_first_sample;
+      auto start_over = [&](const Executor& at) {
+        ex = at;
+        pass_coverage = blank;
+        fed = pass_first_sample;
+      };
+      auto patches_left = [&](double* ratio,
+                              std::vector<coverage::PolygonWithHoles>* polygons = nullptr) {
         poll();
-        const double t =
-            times.Time({from.x_m, from.y_m, from_heading}, {to.x_m, to.y_m, to_heading}, true);
-        return t <= 2.0 * StopTurnGoTime({from, to}, from_heading, to_heading, true, ro);
-      };
-      const double h = a.heading_rad();
-      return turn(a.end, h, b.end, h + dynamics::kPi) &&
-             turn(a.start, h + dynamics::kPi, b.start, h);
-    };
-    // The strips of a pass's lanes (cells' lanes in coverage's order), each with its four ways;
-    // strips the machine cannot reach become issues.
-    struct Strips {
-      std::vector<int> cell_ids;
-      std::vector<std::vector<CellWay>> ways;
-      std::vector<CellWays> tour_ways;
-      std::vector<PlanIssue> issues;
-    };
-    auto strips_of = [&](const coverage::PassPlan& lanes_of, const coverage::Region& link_region) {
-      Strips st;
-      // Lanes grouped by cell, in coverage's order inside a cell.
-      std::vector<std::vector<Lane>> by_cell(lanes_of.decomposition.cells.size());
-      for (const Lane& l : lanes_of.lanes)
-        if (l.cell >= 0 && l.cell < static_cast<int>(by_cell.size())) by_cell[l.cell].push_back(l);
-      std::vector<Lane> pass_lanes;
-      for (const auto& cell_lanes : by_cell)
-        pass_lanes.insert(pass_lanes.end(), cell_lanes.begin(), cell_lanes.end());
-      for (const std::vector<Lane>& strip :
-           SplitIntoStrips(pass_lanes, lanes_of.sweep_angle_rad, lane_spacing, joinable)) {
-        const int c = strip.front().cell;
-        // A strip on another piece of the admissible centres is driven when the machine is
-        // there.
-        if (piece_count > 1 &&
-            !WithinRegion({headland_piece}, strip.front().start, kStrayTolerance_m))
-          continue;
-        auto cell_ways = WaysOf(strip, link_region);
-        const coverage::Pose2 from{here.x_m, here.y_m, here.heading_rad};
-        const coverage::Pose2 to{cell_ways[0].lanes.front().start.x_m,
-                                 cell_ways[0].lanes.front().start.y_m, 0.0};
-        // The cheap query first; the full one only to say why a cell cannot be reached.
-        const Route probe =
-            times.Time(from, to, false) == kInf ? router.Plan(from, to, false) : Route{};
-        if (!probe.message.empty() && !probe.found) {
-          // Once per cell, naming the first of its strips that cannot be reached.
-          const bool said = std::any_of(st.issues.begin(), st.issues.end(),
-                                        [&](const PlanIssue& issue) { return issue.cell == c; });
-          if (!said)
-            st.issues.push_back(
-                {k, c,
-                 CellName(k, c) +
-                     " cannot be reached from the machine's position: " + probe.message});
-          continue;
+        std::vector<coverage::TimedPose> poses;
+        if (fed == pass_first_sample)
+          poses.push_back({0.0, pass_start.x_m, pass_start.y_m, pass_start.heading_rad, k});
+        for (; fed < ex.samples().size(); ++fed) {
+          const dynamics::State& s = ex.samples()[fed].state;
+          poses.push_back({ex.samples()[fed].t_s, s.x_m, s.y_m, s.heading_rad, k});
         }
-        CellWays tw;
-        for (const CellWay& w : cell_ways) {
-          tw.entry.push_back(EntryOf(w));
-          tw.exit.push_back(ExitOf(w));
-        }
-        st.cell_ids.push_back(c);
-        st.ways.push_back(std::move(cell_ways));
-        st.tour_ways.push_back(std::move(tw));
-      }
-      return st;
-    };
-    const Strips strips = strips_of(pass, admissible);
-    plan.issues.insert(plan.issues.end(), strips.issues.begin(), strips.issues.end());
-    const std::vector<std::vector<CellWay>>& ways = strips.ways;
-    const std::vector<CellWays>& tour_ways = strips.tour_ways;
-    std::optional<TourPose> finish;
-    if (k + 1 == pass_count && site.exit)
-      finish = TourPose{site.exit->x_m, site.exit->y_m, site.exit_heading_rad.value_or(0.0)};
-    const dynamics::State pass_start = ex.state();
-    // The pass's samples are those the executor records after the one it has now.
-    const size_t pass_first_sample = ex.samples().size();
-
-    // Patches of the reachable region the pass so far leaves unfinished, as the admissible
-    // centres nearest to them (where a full turn in place finishes them).
-    // The pass's coverage so far, extended with the samples laid since the last look (and
-    // started again, from `blank`, whenever the pass is).
-    coverage::TrajectoryCoverage pass_coverage = blank;
-    size_t fed = pass_first_sample;
-    auto start_over = [&](const Executor& at) {
-      ex = at;
-      pass_coverage = blank;
-      fed = pass_first_sample;
-    };
-    auto patches_left = [&](double* ratio,
-                            std::vector<coverage::PolygonWithHoles>* polygons = nullptr) {
-      poll();
-      std::vector<coverage::TimedPose> poses;
-      if (fed == pass_first_sample)
-        poses.push_back({0.0, pass_start.x_m, pass_start.y_m, pass_start.heading_rad, k});
-      for (; fed < ex.samples().size(); ++fed) {
-        const dynamics::State& s = ex.samples()[fed].state;
-        poses.push_back({ex.samples()[fed].t_s, s.x_m, s.y_m, s.heading_rad, k});
-      }
-      pass_coverage.Extend(poses);
-      poll();
-      const coverage::CoverageReport pass_cover = pass_coverage.Report();
-      poll();
-      std::vector<coverage::Point2> targets;
-      const double smallest =
-          pass_cover.coverage_ratio < kMopUpTargetRatio ? kMopUpNoise_m2 : kMopUpPatch_m2;
-      for (const coverage::PolygonWithHoles& patch : pass_cover.uncovered) {
-        const double area = coverage::Area(patch);
-        if (area < smallest) continue;
-        if (polygons) polygons->push_back(patch);
-        coverage::Point2 centre{0, 0};
-        for (const auto& q : patch.outer.points) centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
-        const double n = static_cast<double>(patch.outer.points.size());
-        targets.push_back(NearestAdmissible(admissible, {centre.x_m / n, centre.y_m / n}));
-        // A patch larger than a full turn finishes (a bay no lane of the pass runs into) gets
-        // a target every reach across it too, each at the admissible centre nearest to it.
-        if (area > kMopUpOneTurn_m2) {
-          double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
-          for (const auto& q : patch.outer.points) {
-            x0 = std::min(x0, q.x_m), x1 = std::max(x1, q.x_m);
-            y0 = std::min(y0, q.y_m), y1 = std::max(y1, q.y_m);
-          }
-          const double step = footprint.reach_m();
-          for (double x = x0 + 0.5 * step; x < x1; x += step)
-            for (double y = y0 + 0.5 * step; y < y1; y += step)
-              if (coverage::Contains(coverage::Region{patch}, {x, y}))
-                targets.push_back(NearestAdmissible(admissible, {x, y}));
-        }
-      }
-      *ratio = pass_cover.coverage_ratio;
-      return targets;
-    };
-
-    // Drives the pass: its strips, and a full turn in place at each of `spins`, all in the order
-    // OrderCells finds from the machine's position. Issues and counts go to the plan only for
-    // the drive that is kept.
-    struct Drive {
-      std::vector<PlanIssue> issues;
-      int lanes = 0, turns = 0;
-    };
-    // A stop of the pass: a strip run one of its ways (order, way as in Tour), or a full turn in
-    // place at spin_at[way] (order −1).
-    std::vector<coverage::Point2> spin_at;
-    // With `uturns`, consecutive lanes are joined by a U-turn at speed wherever it stays on
-    // admissible centres (Executor::UTurn; the headland layout below leaves room for it), by a
-    // turn in place elsewhere.
-    auto drive = [&](const Tour& tour, const Strips& st, bool uturns) {
-      // One stop of the tour: a strip run one of its ways, or a full turn at a patch.
-      auto drive_stop = [&](size_t i, Drive& d) {
-        report(pass_progress(piece_index, k, 0.9 * i / tour.order.size()),
-               "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
-        if (tour.order[i] < 0) {
-          const coverage::Point2 target = spin_at[tour.way[i]];
-          const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                       {target.x_m, target.y_m, 0.0}, false);
-          if (!to.found) return;
-          follow(to, SegmentRole::kTransit, k, v_max);
-          ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
-          return;
-        }
-        const CellWay& way = st.ways[tour.order[i]][tour.way[i]];
-        const int cell = st.cell_ids[tour.order[i]];
-        const Lane& first = way.lanes.front();
-        const Route in = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                     {first.start.x_m, first.start.y_m, first.heading_rad()}, true);
-        if (!in.found) {
-          d.issues.push_back(
-              {k, cell, CellName(k, cell) + ": no route to its first lane: " + in.message});
-          return;
-        }
-        follow(in, SegmentRole::kTransit, k, v_max);
-        bool moving = false;  // entering lane j at speed, out of a U-turn
-        for (size_t j = 0; j < way.lanes.size(); ++j) {
-          const Lane& lane = way.lanes[j];
-          poll();
-          // What is left of the lane, along it from where the machine is.
-          const double h = lane.heading_rad(), c = std::cos(h), sn = std::sin(h);
-          const double left_m = uturns ? std::max(0.0, (lane.end.x_m - ex.state().x_m) * c +
-                                                           (lane.end.y_m - ex.state().y_m) * sn)
-                                       : lane.length_m();
-          ++d.lanes;
-          if (uturns && j + 1 < way.lanes.size()) {
-            const Lane& next = way.lanes[j + 1];
-            // Run on to whichever lane end reaches further, brake for the U-turn's first phase
-            // and turn; or, if that does not work out, stop at the lane end and turn in place.
-            const double further_m = std::max(
-                0.0, (next.start.x_m - lane.end.x_m) * c + (next.start.y_m - lane.end.y_m) * sn);
-            const Executor::Mark before_lane = ex.mark();
-            if (!moving) ex.RotateTo(h, j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
-            const double brake_m = ex.UTurnBrakeDistance(lane_speed);
-            if (left_m + further_m > brake_m + kUTurnEarly_m + 1.0) {
-              ex.Cruise(left_m + further_m - brake_m - kUTurnEarly_m, h, lane_speed,
-                        SegmentRole::kLane, k);
-              if (ex.UTurn({next.start.x_m, next.start.y_m}, next.heading_rad(), lane_speed, inside,
-                           SegmentRole::kTurn, k)) {
-                ++d.turns;
-                moving = true;
-                continue;
-              }
+        pass_coverage.Extend(poses);
+        poll();
+        const coverage::CoverageReport pass_cover = pass_coverage.Report();
+        poll();
+        std::vector<coverage::Point2> targets;
+        const double smallest =
+            pass_cover.coverage_ratio < kMopUpTargetRatio ? kMopUpNoise_m2 : kMopUpPatch_m2;
+        for (const coverage::PolygonWithHoles& patch : pass_cover.uncovered) {
+          const double area = coverage::Area(patch);
+          if (area < smallest) continue;
+          if (polygons) polygons->push_back(patch);
+          coverage::Point2 centre{0, 0};
+          for (const auto& q : patch.outer.points)
+            centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
+          const double n = static_cast<double>(patch.outer.points.size());
+          targets.push_back(NearestAdmissible(admissible, {centre.x_m / n, centre.y_m / n}));
+          // A patch larger than a full turn finishes (a bay no lane of the pass runs into) gets
+          // a target every reach across it too, each at the admissible centre nearest to it.
+          if (area > kMopUpOneTurn_m2) {
+            double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
+            for (const auto& q : patch.outer.points) {
+              x0 = std::min(x0, q.x_m), x1 = std::max(x1, q.x_m);
+              y0 = std::min(y0, q.y_m), y1 = std::max(y1, q.y_m);
             }
-            ex.Rollback(before_lane);
-          }
-          if (moving) {
-            ex.CruiseToStop(left_m, h, lane_speed, SegmentRole::kLane, k);
-          } else {
-            ex.RotateTo(h, j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
-            ex.Advance(left_m, lane_speed, SegmentRole::kLane, k);
-          }
-          moving = false;
-          if (j + 1 == way.lanes.size()) break;
-          ++d.turns;
-          const Lane& next = way.lanes[j + 1];
-          if (way.link_after[j]) {
-            ex.MoveTo({next.start.x_m, next.start.y_m}, lane_speed, SegmentRole::kTurn, k);
-          } else {
-            const Route turn =
-                router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                            {next.start.x_m, next.start.y_m, next.heading_rad()}, true);
-            if (!turn.found) {
-              d.issues.push_back({k, cell,
-                                  CellName(k, cell) + ": no way from lane " + std::to_string(j) +
-                                      " to the next: " + turn.message});
-              break;
-            }
-            follow(turn, SegmentRole::kTurn, k, lane_speed);
+            const double step = footprint.reach_m();
+            for (double x = x0 + 0.5 * step; x < x1; x += step)
+              for (double y = y0 + 0.5 * step; y < y1; y += step)
+                if (coverage::Contains(coverage::Region{patch}, {x, y}))
+                  targets.push_back(NearestAdmissible(admissible, {x, y}));
           }
         }
+        *ratio = pass_cover.coverage_ratio;
+        return targets;
       };
-      Drive d;
-      for (size_t i = 0; i < tour.order.size(); ++i) {
-        // A stop with no room for a turn it needs (without turns in place: a bay too small
-        // for a three-point turn) is left out, and said; it never cancels the pass.
-        const Executor::Mark at_stop = ex.mark();
-        const Drive before_stop = d;
-        try {
-          drive_stop(i, d);
-        } catch (const NoTurnHere& e) {
-          ex.Rollback(at_stop);
-          d = before_stop;
-          const int cell = tour.order[i] < 0 ? -1 : st.cell_ids[tour.order[i]];
-          d.issues.push_back(
-              {k, cell,
-               (cell < 0 ? "pass " + std::to_string(k) + " patch" : CellName(k, cell)) +
-                   " is left out: " + e.what()});
-        }
-      }
-      return d;
-    };
 
-    // Mop-up: the machine goes to each patch still left, nearest first, for a full turn in place
-    // at the nearest admissible centre; at most two rounds. Returns the pass's coverage ratio.
-    // `known`, if given, are the patches as the pass stands (with its ratio), already measured.
-    auto mop_up = [&](const std::vector<coverage::Point2>* known = nullptr,
-                      double known_ratio = 0.0) {
-      double ratio = known_ratio;
-      for (int round = 0;; ++round) {
-        std::vector<coverage::Point2> targets = round == 0 && known ? *known : patches_left(&ratio);
-        if (targets.empty() || round == 2) break;
-        std::vector<coverage::Point2> visited;
-        while (!targets.empty()) {
-          // Greedy: nearest patch first; a full turn finishes everything within the reach.
-          size_t best = 0;
-          for (size_t t = 1; t < targets.size(); ++t)
-            if (std::hypot(targets[t].x_m - ex.state().x_m, targets[t].y_m - ex.state().y_m) <
-                std::hypot(targets[best].x_m - ex.state().x_m, targets[best].y_m - ex.state().y_m))
-              best = t;
-          poll();
-          const coverage::Point2 target = targets[best];
-          targets.erase(targets.begin() + static_cast<long>(best));
-          bool near_visited = false;
-          for (const auto& v : visited)
-            near_visited |=
-                std::hypot(v.x_m - target.x_m, v.y_m - target.y_m) < 0.5 * footprint.reach_m();
-          if (near_visited) continue;
-          const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                       {target.x_m, target.y_m, 0.0}, false);
-          if (!to.found) continue;
-          const Executor::Mark before_spin = ex.mark();
-          try {
+      // Drives the pass: its strips, and a full turn in place at each of `spins`, all in the order
+      // OrderCells finds from the machine's position. Issues and counts go to the plan only for
+      // the drive that is kept.
+      struct Drive {
+        std::vector<PlanIssue> issues;
+        int lanes = 0, turns = 0;
+      };
+      // A stop of the pass: a strip run one of its ways (order, way as in Tour), or a full turn in
+      // place at spin_at[way] (order −1).
+      std::vector<coverage::Point2> spin_at;
+      // With `uturns`, consecutive lanes are joined by a U-turn at speed wherever it stays on
+      // admissible centres (Executor::UTurn; the headland layout below leaves room for it), by a
+      // turn in place elsewhere.
+      auto drive = [&](const Tour& tour, const Strips& st, bool uturns) {
+        // One stop of the tour: a strip run one of its ways, or a full turn at a patch.
+        auto drive_stop = [&](size_t i, Drive& d) {
+          report(pass_progress(piece_index, k, 0.9 * i / tour.order.size()),
+                 "pass " + std::to_string(k + 1) + " of " + std::to_string(pass_count));
+          if (tour.order[i] < 0) {
+            const coverage::Point2 target = spin_at[tour.way[i]];
+            const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                         {target.x_m, target.y_m, 0.0}, false);
+            if (!to.found) return;
             follow(to, SegmentRole::kTransit, k, v_max);
             ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
-          } catch (const NoTurnHere&) {
-            ex.Rollback(before_spin);  // no room to turn there without turning in place
-            continue;
+            return;
           }
-          visited.push_back(target);
-        }
-      }
-      return ratio;
-    };
-
-    // Without turns in place, what the mop-up's full turns leave (a full turn is a series of
-    // three-point turns, which a bay's corner, a neck or a taper has no room for) is finished by
-    // stabs: the machine drives straight into the patch, as far as the admissible centres allow,
-    // along a heading that sweeps the discs over it, and backs out the same way, with no turn
-    // there. The patches are sampled on a grid; from the machine, the nearest sample left is
-    // taken, and the stabs that would sweep it are scored on the samples they sweep (the
-    // straight swath: each disc's centre L to the side of the machine's line, within R2 of it):
-    // the best few are tried, each kept if it is driven on the admissible centres (a route to
-    // its start, a turn there onto its line, the stab and the way back), else taken back. What
-    // no stab sweeps is left. Returns the pass's coverage ratio.
-    auto stab_up = [&](double known_ratio) {
-      double ratio = known_ratio;
-      const double r2 = footprint.disc_radius_m - kStabSweepMargin_m;
-      const double half = footprint.half_spacing_m;
-      auto to_segment = [](coverage::Point2 p, coverage::Point2 a, coverage::Point2 b) {
-        const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
-        const double t =
-            len2 > 0 ? std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0)
-                     : 0.0;
-        return std::hypot(a.x_m + t * dx - p.x_m, a.y_m + t * dy - p.y_m);
-      };
-      struct Stab {
-        coverage::Point2 from, to;  // the stab's start (where it backs out to) and its end
-        int score = 0;
-        double distance_m = 0.0;  // from the machine to the start, straight
-        double length_m = 0.0;
-      };
-      // Whether a stab sweeps p.
-      auto sweeps = [&](const Stab& st, coverage::Point2 p) {
-        const double len = std::hypot(st.to.x_m - st.from.x_m, st.to.y_m - st.from.y_m);
-        const double nx = -(st.to.y_m - st.from.y_m) / len, ny = (st.to.x_m - st.from.x_m) / len;
-        for (const double side : {-half, half}) {
-          const coverage::Point2 a{st.from.x_m + side * nx, st.from.y_m + side * ny};
-          const coverage::Point2 b{st.to.x_m + side * nx, st.to.y_m + side * ny};
-          if (to_segment(p, a, b) <= r2) return true;
-        }
-        return false;
-      };
-      // Where the machine backs out to must leave it clear of the admissible centres' edge, to
-      // be routed on from.
-      auto roomy = [&](coverage::Point2 p) {
-        for (int i = 0; i < 8; ++i) {
-          const double a = 0.25 * dynamics::kPi * i;
-          if (!coverage::Contains(admissible, {p.x_m + kStabRoom_m * std::cos(a),
-                                               p.y_m + kStabRoom_m * std::sin(a)}))
-            return false;
-        }
-        return true;
-      };
-      // The marks before each stab kept: the last ones are taken back if the machine cannot
-      // turn where they leave it (every later move would fail from there).
-      std::vector<Executor::Mark> kept_stabs;
-      const dynamics::State stabs_start = ex.state();
-      for (int round = 0; round < kStabRounds; ++round) {
-        std::vector<coverage::PolygonWithHoles> patches;
-        patches_left(&ratio, &patches);
-        if (patches.empty() || ratio >= kMopUpTargetRatio) break;
-        std::vector<coverage::Point2> spots;
-        for (const coverage::PolygonWithHoles& patch : patches) {
-          double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
-          coverage::Point2 centre{0, 0};
-          for (const auto& q : patch.outer.points) {
-            x0 = std::min(x0, q.x_m), x1 = std::max(x1, q.x_m);
-            y0 = std::min(y0, q.y_m), y1 = std::max(y1, q.y_m);
-            centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
+          const CellWay& way = st.ways[tour.order[i]][tour.way[i]];
+          const int cell = st.cell_ids[tour.order[i]];
+          const Lane& first = way.lanes.front();
+          const Route in =
+              router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                          {first.start.x_m, first.start.y_m, first.heading_rad()}, true);
+          if (!in.found) {
+            d.issues.push_back(
+                {k, cell, CellName(k, cell) + ": no route to its first lane: " + in.message});
+            return;
           }
-          const size_t before = spots.size();
-          for (double x = std::floor(x0 / kStabGrid_m) * kStabGrid_m; x < x1; x += kStabGrid_m)
-            for (double y = std::floor(y0 / kStabGrid_m) * kStabGrid_m; y < y1; y += kStabGrid_m)
-              if (coverage::Contains(patch, {x, y})) spots.push_back({x, y});
-          const double n = static_cast<double>(patch.outer.points.size());
-          if (spots.size() == before && n > 0) spots.push_back({centre.x_m / n, centre.y_m / n});
-        }
-        // Only what the piece of the admissible centres the machine is on can reach (the
-        // slab's other pieces are said to be left out).
-        {
-          std::vector<coverage::Point2> reachable;
-          for (const coverage::Point2& p : spots)
-            if (DistanceTo(headland_piece, p) <= footprint.reach_m()) reachable.push_back(p);
-          spots = std::move(reachable);
-        }
-        int tries = 0;
-        // The stabs tried this round that could not be driven: one along nearly the same line
-        // would not be either, and is not tried.
-        std::vector<Stab> failed;
-        auto like_failed = [&](const Stab& st) {
-          for (const Stab& f : failed)
-            if (std::hypot(f.to.x_m - st.to.x_m, f.to.y_m - st.to.y_m) < kStabLike_m &&
-                std::hypot(f.from.x_m - st.from.x_m, f.from.y_m - st.from.y_m) < kStabLike_m)
-              return true;
-          return false;
-        };
-        while (!spots.empty() && tries < kStabTries) {
-          poll();
-          size_t nearest = 0;
-          auto away = [&](coverage::Point2 p) {
-            return std::hypot(p.x_m - ex.state().x_m, p.y_m - ex.state().y_m);
-          };
-          for (size_t i = 1; i < spots.size(); ++i)
-            if (away(spots[i]) < away(spots[nearest])) nearest = i;
-          const coverage::Point2 q = spots[nearest];
-          // The stabs' ends: the admissible centres nearest q and nearest the samples about it.
-          std::vector<coverage::Point2> ends{NearestAdmissible(admissible, q)};
-          for (size_t i = 0, taken = 0; i < spots.size() && taken < kStabEnds; ++i) {
-            if (std::hypot(spots[i].x_m - q.x_m, spots[i].y_m - q.y_m) > footprint.reach_m())
-              continue;
-            const coverage::Point2 e = NearestAdmissible(admissible, spots[i]);
-            bool near_one = false;
-            for (const auto& o : ends)
-              near_one |= std::hypot(o.x_m - e.x_m, o.y_m - e.y_m) < kStabEndSpacing_m;
-            if (near_one) continue;
-            ends.push_back(e);
-            ++taken;
-          }
-          // The samples a stab of q could sweep.
-          std::vector<coverage::Point2> about_q;
-          for (const coverage::Point2& p : spots)
-            if (std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) <=
-                kStabAlongEdge_m + 2.0 * footprint.reach_m())
-              about_q.push_back(p);
-          std::vector<Stab> stabs;
-          for (const coverage::Point2& e : ends) {
-            // Every kStabHeadings-th of a turn, and both ways along the admissible centres'
-            // edge nearest the end (a sliver along a slanted edge is swept along it).
-            // The edge's stabs run kStabEdgeInset_m inside it and may be longer, up to
-            // kStabAlongEdge_m: they drive the edge again.
-            struct Heading {
-              double rad;
-              bool along_edge;
-            };
-            std::vector<Heading> headings;
-            for (int h = 0; h < kStabHeadings; ++h)
-              headings.push_back({2.0 * dynamics::kPi * h / kStabHeadings, false});
-            const double along = NearestEdgeBearing(admissible, e);
-            headings.push_back({along, true});
-            headings.push_back({along + dynamics::kPi, true});
-            for (const Heading& heading : headings) {
-              const double a = heading.rad;
-              const double ux = std::cos(a), uy = std::sin(a);
-              coverage::Point2 end = e;
-              if (heading.along_edge) {
-                const coverage::Point2 left{e.x_m - kStabEdgeInset_m * uy,
-                                            e.y_m + kStabEdgeInset_m * ux};
-                const coverage::Point2 right{e.x_m + kStabEdgeInset_m * uy,
-                                             e.y_m - kStabEdgeInset_m * ux};
-                end = coverage::Contains(admissible, left) ? left : right;
-              }
-              const double longest = heading.along_edge ? kStabAlongEdge_m : kStabLongest_m;
-              // The end pulled back a little along the line, and the start as far back as
-              // the admissible centres stay clear (sampled: the executor judges the drive).
-              const coverage::Point2 to{end.x_m - kStabPullBack_m * ux,
-                                        end.y_m - kStabPullBack_m * uy};
-              if (!coverage::Contains(admissible, to)) continue;
-              // (A shorter stab sweeps part of what a longer one on its line does: if the
-              // longest does not sweep q, none does.)
-              if (!sweeps({{to.x_m - longest * ux, to.y_m - longest * uy}, to}, q)) continue;
-              double clear = 0.0;
-              while (clear < longest + kStabStep_m &&
-                     coverage::Contains(admissible, {to.x_m - (clear + kStabStep_m) * ux,
-                                                     to.y_m - (clear + kStabStep_m) * uy}))
-                clear += kStabStep_m;
-              // A short stab, and where the line runs on clear, a long one that starts in
-              // the open, out of a bay or a neck, where the turn onto the line finds room.
-              const double full = std::min(longest, clear - kStabStep_m);
-              const double short_m = heading.along_edge ? full : std::min(kStabLength_m, full);
-              for (const double length : {short_m, full}) {
-                if (length < kStabShortest_m || (length == full && full < short_m + 1.0 &&
-                                                 short_m != full))
+          follow(in, SegmentRole::kTransit, k, v_max);
+          bool moving = false;  // entering lane j at speed, out of a U-turn
+          for (size_t j = 0; j < way.lanes.size(); ++j) {
+            const Lane& lane = way.lanes[j];
+            poll();
+            // What is left of the lane, along it from where the machine is.
+            const double h = lane.heading_rad(), c = std::cos(h), sn = std::sin(h);
+            const double left_m = uturns ? std::max(0.0, (lane.end.x_m - ex.state().x_m) * c +
+                                                             (lane.end.y_m - ex.state().y_m) * sn)
+                                         : lane.length_m();
+            ++d.lanes;
+            if (uturns && j + 1 < way.lanes.size()) {
+              const Lane& next = way.lanes[j + 1];
+              // Run on to whichever lane end reaches further, brake for the U-turn's first phase
+              // and turn; or, if that does not work out, stop at the lane end and turn in place.
+              const double further_m = std::max(
+                  0.0, (next.start.x_m - lane.end.x_m) * c + (next.start.y_m - lane.end.y_m) * sn);
+              const Executor::Mark before_lane = ex.mark();
+              if (!moving) ex.RotateTo(h, j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
+              const double brake_m = ex.UTurnBrakeDistance(lane_speed);
+              if (left_m + further_m > brake_m + kUTurnEarly_m + 1.0) {
+                ex.Cruise(left_m + further_m - brake_m - kUTurnEarly_m, h, lane_speed,
+                          SegmentRole::kLane, k);
+                if (ex.UTurn({next.start.x_m, next.start.y_m}, next.heading_rad(), lane_speed,
+                             inside, SegmentRole::kTurn, k)) {
+                  ++d.turns;
+                  moving = true;
                   continue;
-                Stab st{{to.x_m - length * ux, to.y_m - length * uy}, to, 0, 0.0, length};
-                if (!roomy(st.from) || !sweeps(st, q) || like_failed(st)) continue;
-                for (const auto& p : about_q) st.score += sweeps(st, p) ? 1 : 0;
-                if (st.score < kStabLeast) continue;
-                st.distance_m = away(st.from);
-                stabs.push_back(st);
-                if (short_m == full) break;
-              }
-            }
-          }
-          std::stable_sort(stabs.begin(), stabs.end(), [](const Stab& a, const Stab& b) {
-            // Of those that sweep as much, the shorter stab, then the nearer.
-            if (a.score != b.score) return a.score > b.score;
-            if (a.length_m != b.length_m) return a.length_m < b.length_m;
-            return a.distance_m < b.distance_m;
-          });
-          const Stab* kept = nullptr;
-          for (size_t c = 0; c < stabs.size() && c < kStabCandidates && !kept; ++c) {
-            ++tries;
-            const Stab& st = stabs[c];
-            const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                         {st.from.x_m, st.from.y_m, 0.0}, false);
-            if (!to.found) {
-              failed.push_back(st);
-              continue;
-            }
-            const Executor::Mark before_stab = ex.mark();
-            try {
-              follow(to, SegmentRole::kTransit, k, v_max);
-              ex.MoveTo({st.to.x_m, st.to.y_m}, lane_speed, SegmentRole::kTurn, k);
-              ex.MoveTo({st.from.x_m, st.from.y_m}, v_max, SegmentRole::kTurn, k);
-              if (!roomy({ex.state().x_m, ex.state().y_m}))
-                throw NoTurnHere("the stab ends on the admissible centres' edge");
-              kept_stabs.push_back(before_stab);
-              kept = &st;
-            } catch (const NoTurnHere&) {
-              ex.Rollback(before_stab);
-              failed.push_back(st);
-            }
-          }
-          // The samples the stab kept sweeps are done; without one, q is left (with what the
-          // best stab would have swept: no other sweeps much of it).
-          const Stab* done = kept ? kept : (stabs.empty() ? nullptr : &stabs.front());
-          std::vector<coverage::Point2> left;
-          for (size_t i = 0; i < spots.size(); ++i)
-            if (i != nearest && !(done && sweeps(*done, spots[i]))) left.push_back(spots[i]);
-          spots = std::move(left);
-        }
-      }
-      if (!kept_stabs.empty()) {
-        bool taken_back = false;
-        for (size_t back = 0; back < kStuckBacktrack && !kept_stabs.empty() && !CanTurn(ex, k);
-             ++back) {
-          ex.Rollback(kept_stabs.back());
-          kept_stabs.pop_back();
-          taken_back = true;
-        }
-        if (taken_back) {  // measured again from the pass's start: the raster cannot forget
-          pass_coverage = blank;
-          fed = pass_first_sample;
-          patches_left(&ratio);
-        }
-      }
-      // The stabs end wherever the last patch was, a taper's tip perhaps, where the next pass
-      // would begin with no room for its edging run: before another pass the machine goes back
-      // to where they began, facing as it did there, or as near that as it can.
-      if (!kept_stabs.empty() && k + 1 < pass_count) {
-        // The turn onto that heading is made there, or, where it has no room, on the line a
-        // little behind or ahead, the machine then driving straight onto the spot; else it
-        // arrives however the route brings it.
-        const Executor::Mark stabbed = ex.mark();
-        const double ux = std::cos(stabs_start.heading_rad), uy = std::sin(stabs_start.heading_rad);
-        bool back_there = false;
-        for (const double off_m : kStabReturnTurnAt_m) {
-          const coverage::Point2 turn_at{stabs_start.x_m + off_m * ux,
-                                         stabs_start.y_m + off_m * uy};
-          if (!coverage::Contains(admissible, turn_at)) continue;
-          const Route back = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                         {turn_at.x_m, turn_at.y_m, 0.0}, false);
-          if (!back.found) continue;
-          try {
-            follow(back, SegmentRole::kTransit, k, v_max);
-            ex.RotateTo(stabs_start.heading_rad, SegmentRole::kTransit, k);
-            const double c = std::cos(ex.state().heading_rad), sn = std::sin(ex.state().heading_rad);
-            const double along = (stabs_start.x_m - ex.state().x_m) * c +
-                                 (stabs_start.y_m - ex.state().y_m) * sn;
-            if (along > 0.0)
-              ex.Advance(along, v_max, SegmentRole::kTransit, k);
-            else
-              ex.Back(-along, SegmentRole::kTransit, k);
-            back_there = true;
-            break;
-          } catch (const NoTurnHere&) {
-            ex.Rollback(stabbed);
-          }
-        }
-        const Route back = back_there ? Route{}
-                                      : router.Plan({ex.state().x_m, ex.state().y_m,
-                                                     ex.state().heading_rad},
-                                                    {stabs_start.x_m, stabs_start.y_m, 0.0}, false);
-        if (back.found) {
-          try {
-            follow(back, SegmentRole::kTransit, k, v_max);
-          } catch (const NoTurnHere&) {
-            ex.Rollback(stabbed);
-          }
-        }
-      }
-      return ratio;
-    };
-
-    // Lanes end with quarter turns, which finish a lane's end where it meets the slab edge
-    // square on; where it meets it at a slant, or round a column, a little is left. The pass is
-    // driven and verified, and the patches it leaves are finished in one of two ways, whichever
-    // is faster of those that finish the pass: a mop-up after the pass, or the pass driven again
-    // with a full turn in place at each patch ordered in among the strips (OrderCells), which
-    // saves the trip back but may run strips other ways and so leave other patches, mopped up in
-    // turn.
-    const Executor before_pass = ex;
-    Drive driven;
-    double ratio = -1.0;  // nothing driven yet
-    // The way of driving the pass just driven (ending where the executor is now), kept if it is
-    // Better than the one kept so far, which ended at `other`; else back to that.
-    auto keep_better = [&](Drive&& candidate, double candidate_ratio, const Executor& other) {
-      if (Better(candidate_ratio, ex.time_s(), ratio, other.time_s())) {
-        driven = std::move(candidate);
-        ratio = candidate_ratio;
-      } else {
-        ex = other;
-      }
-    };
-    // Without turns in place only the headland layout is planned: the standard layout's lanes end
-    // on the boundary of the admissible centres, with no room for a three-point turn.
-    if (options.rotation_in_place) {
-      const Tour tour = OrderCells(here, finish, tour_ways, hop, hop_bound);
-      driven = drive(tour, strips, false);
-      ratio = 0.0;
-      const std::vector<coverage::Point2> patches = patches_left(&ratio);
-      ratio = mop_up(&patches, ratio);
-      if (!patches.empty()) {
-        const Executor after_mop_up = ex;
-        std::vector<CellWays> stops = tour_ways;
-        for (const coverage::Point2& p : patches) {
-          bool near_another = false;
-          for (const coverage::Point2& q : spin_at)
-            near_another |= std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) < 0.5 * footprint.reach_m();
-          if (near_another || times.Time({here.x_m, here.y_m, here.heading_rad},
-                                         {p.x_m, p.y_m, 0.0}, false) == kInf)
-            continue;
-          // Any heading will do: four ways, arriving and leaving square to the site frame.
-          CellWays w;
-          for (int q = 0; q < 4; ++q) {
-            const TourPose pose{p.x_m, p.y_m, 0.5 * dynamics::kPi * q};
-            w.entry.push_back(pose);
-            w.exit.push_back(pose);
-          }
-          stops.push_back(std::move(w));
-          spin_at.push_back(p);
-        }
-        Tour with_spins = OrderCells(here, finish, stops, hop, hop_bound);
-        for (size_t i = 0; i < with_spins.order.size(); ++i)
-          if (with_spins.order[i] >= static_cast<int>(ways.size())) {
-            with_spins.way[i] = with_spins.order[i] - static_cast<int>(ways.size());
-            with_spins.order[i] = -1;
-          }
-        start_over(before_pass);
-        Drive again = drive(with_spins, strips, false);
-        const double again_ratio = mop_up();
-        keep_better(std::move(again), again_ratio, after_mop_up);
-      }
-    }
-
-    // Why a pass without turns in place has no headland layout, for its issue.
-    std::string no_headland =
-        "without turns in place it needs the headland layout, and this pass has none (no lanes "
-        "inside the edging run, or a strip that cannot be reached)";
-    // Shuttling along a corridor: where the admissible centres are too narrow for a three-point
-    // turn (at most 1.5 m across its longest edge) and the machine faces along it, the pass
-    // drives two lines kEdgeInsetThreePoint_m inside its long sides from end to end, forward one
-    // way and backing the other, and steps sideways (Executor::Sidestep) from one line to the
-    // other.
-    auto shuttle = [&]() {
-      const std::optional<Corridor> corridor = CorridorOf(coverage::Region{headland_piece});
-      if (!corridor) return false;
-      const Corridor& c = *corridor;
-      const double facing = WrapAngle(ex.state().heading_rad - std::atan2(c.uy, c.ux));
-      if (!(std::fabs(facing) < 1e-3 || std::fabs(std::fabs(facing) - dynamics::kPi) < 1e-3))
-        return false;
-      const double dir = std::fabs(facing) < 0.5 * dynamics::kPi ? 1.0 : -1.0;
-      auto s_of = [&](double x, double y) { return (x - c.o.x_m) * c.ux + (y - c.o.y_m) * c.uy; };
-      auto t_of = [&](double x, double y) { return (x - c.o.x_m) * -c.uy + (y - c.o.y_m) * c.ux; };
-      // The nearer side first.
-      const double t0 = t_of(ex.state().x_m, ex.state().y_m);
-      const bool high_first = std::fabs(c.sides[1].t - t0) < std::fabs(c.sides[0].t - t0);
-      const Corridor::Side& first = c.sides[high_first ? 1 : 0];
-      const Corridor::Side& second = c.sides[high_first ? 0 : 1];
-      const double t_first = first.t, t_second = second.t;
-      const double lo1 = first.lo, hi1 = first.hi, lo2 = second.lo, hi2 = second.hi;
-      const double step_room = 1.6;  // a sidestep across the corridor runs about 1.4 m on
-      auto here_s = [&]() { return s_of(ex.state().x_m, ex.state().y_m); };
-      auto here_t = [&]() { return t_of(ex.state().x_m, ex.state().y_m); };
-      // Straight along the line to s (ahead: forward, behind: backing up).
-      auto drive_to = [&](double s_target, SegmentRole role) {
-        const double ahead = dir * (s_target - here_s());
-        if (ahead > 0)
-          ex.Advance(ahead, lane_speed, role, k);
-        else
-          ex.Back(-ahead, role, k);
-      };
-      const double ahead_end1 = dir > 0 ? hi1 : lo1, behind_end1 = dir > 0 ? lo1 : hi1;
-      const double ahead_end2 = dir > 0 ? hi2 : lo2, behind_end2 = dir > 0 ? lo2 : hi2;
-      // Onto the first line, with room ahead for the sidestep.
-      if (dir * (ahead_end1 - here_s()) < step_room)
-        drive_to(ahead_end1 - dir * step_room, SegmentRole::kTransit);
-      if (!ex.Sidestep(dir * (t_first - here_t()), inside, SegmentRole::kTransit, k)) return false;
-      drive_to(behind_end1, SegmentRole::kLane);
-      drive_to(ahead_end1, SegmentRole::kLane);
-      drive_to(ahead_end1 - dir * step_room, SegmentRole::kTurn);
-      if (!ex.Sidestep(dir * (t_second - here_t()), inside, SegmentRole::kTurn, k)) return false;
-      drive_to(ahead_end2, SegmentRole::kLane);
-      drive_to(behind_end2, SegmentRole::kLane);
-      return true;
-    };
-
-    // The headland layout, where the site has one:
-    if (inner) {
-      const Executor standard = ex;
-      start_over(before_pass);
-      const Strips inner_strips = strips_of(inner->passes[k], inner->region.admissible_centres);
-      // The edging run's corners, kEdgeInset_m inside the admissible centres' ring (each edge
-      // moved in by that much), or kEdgeInsetThreePoint_m without turns in place.
-      const double edge_inset_m = options.rotation_in_place ? kEdgeInset_m : kEdgeInsetThreePoint_m;
-      // (A hole's ring runs clockwise, so the admissible centres are on its left too.)
-      auto inset = [&](const coverage::Ring& outline) {
-        std::vector<coverage::Point2> out;
-        const auto& r = outline.points;
-        for (size_t i = 0; i < r.size(); ++i) {
-          const coverage::Point2 a = r[(i + r.size() - 1) % r.size()], v = r[i],
-                                 b = r[(i + 1) % r.size()];
-          const std::optional<Corner> c = CornerAt(a, v, b);
-          if (!c) continue;
-          const coverage::Point2 n = c->bisector;
-          const double along =
-              edge_inset_m / std::max(0.2, n.x_m * c->normal_in.x_m + n.y_m * c->normal_in.y_m);
-          const coverage::Point2 q{v.x_m + along * n.x_m, v.y_m + along * n.y_m};
-          if (coverage::Contains(admissible, q)) out.push_back(q);
-        }
-        return out;
-      };
-      std::vector<coverage::Point2> ring = inset(headland_piece.outer);  // CCW
-      // Drives round a ring from its point `from`, back to it, stopping at each corner and
-      // turning there towards the next. Where that turn finds no room (without turns in place:
-      // a three-point turn needs a little room to the side, and a bay may be too small for it),
-      // the corner is approached again moved in along its bisector by kCornerPullIn_m steps, and
-      // then the next corner is left out: the run goes on to the one after, straight where that
-      // stays admissible, else by a route. What a moved or skipped corner leaves is for the
-      // lanes and the mop-up, or is reported with the pass's coverage; it never cancels the run.
-      auto edging_run = [&](const std::vector<coverage::Point2>& r, size_t from) {
-        const size_t n = r.size();
-        auto inward = [&](size_t j) {
-          const std::optional<Corner> c = CornerAt(r[(j + n - 1) % n], r[j], r[(j + 1) % n]);
-          return c ? c->bisector : coverage::Point2{0.0, 0.0};
-        };
-        // Turns towards q where the machine is and drives there (NoTurnHere if the turn has no
-        // room); false if q cannot be reached at all.
-        auto go = [&](coverage::Point2 q) {
-          const coverage::Point2 at{ex.state().x_m, ex.state().y_m};
-          const double dx = q.x_m - at.x_m, dy = q.y_m - at.y_m;
-          if (std::hypot(dx, dy) < 1e-6) return true;
-          if (StraightIsClear(at, q, admissible)) {
-            ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
-            // Measured again: a three-point turn ends within millimetres of where it began.
-            const double ax = q.x_m - ex.state().x_m, ay = q.y_m - ex.state().y_m;
-            ex.Advance(std::max(0.0, ax * std::cos(ex.state().heading_rad) +
-                                         ay * std::sin(ex.state().heading_rad)),
-                       lane_speed, SegmentRole::kLane, k);
-            return true;
-          }
-          const Route around =
-              router.Plan({at.x_m, at.y_m, ex.state().heading_rad}, {q.x_m, q.y_m, 0.0}, false);
-          if (!around.found) return false;
-          follow(around, SegmentRole::kTransit, k, v_max);
-          return true;
-        };
-        const Executor::Mark start = ex.mark();
-        Executor::Mark approach = start;  // before the move onto the corner the machine is at
-        size_t at_corner = from;
-        int missed = 0;  // corners in a row left out
-        // Each corner reached: the mark before the move onto it, and the corner it came from.
-        struct Reached {
-          Executor::Mark before;
-          size_t came_from;
-        };
-        std::vector<Reached> trail;
-        for (size_t i = 1; i <= n; ++i) {
-          const size_t j = (from + i) % n;
-          const Executor::Mark before = ex.mark();
-          bool reached = false, replaced = false;
-          for (const double pull_m : kCornerPullIn_m) {
-            // The run's own start is where the machine came onto the ring: it is not moved.
-            if (pull_m > 0.0) {
-              if (at_corner == from) break;
-              ex.Rollback(approach);
-              replaced = true;
-              // Inward is to the left of a counter-clockwise run, to the right of a reversed one.
-              const coverage::Point2 d = inward(at_corner);
-              coverage::Point2 moved{r[at_corner].x_m + pull_m * d.x_m,
-                                     r[at_corner].y_m + pull_m * d.y_m};
-              if (!coverage::Contains(admissible, moved))
-                moved = {r[at_corner].x_m - pull_m * d.x_m, r[at_corner].y_m - pull_m * d.y_m};
-              if (!coverage::Contains(admissible, moved)) break;
-              try {
-                if (!go(moved)) break;
-              } catch (const NoTurnHere&) {
-                continue;
-              }
-            }
-            const Executor::Mark onto = ex.mark();
-            try {
-              reached = go(r[j]);
-            } catch (const NoTurnHere&) {
-              ex.Rollback(onto);
-              continue;
-            }
-            if (reached) {
-              approach = onto;
-              break;
-            }
-          }
-          if (reached) {
-            trail.push_back({approach, at_corner});
-            at_corner = j;
-            missed = 0;
-          } else {
-            // The corner r[j] is left out: back on the corner the machine was at, as it came
-            // there (the approach is laid again, deterministically, if a moved one replaced it),
-            // and on to the next corner from there.
-            if (replaced) {
-              ex.Rollback(approach);
-              go(r[at_corner]);
-            } else {
-              ex.Rollback(before);
-            }
-            // Two corners in a row out of reach: the machine is stuck where it is (in a bay or
-            // a neck too narrow to turn in), and every later move would fail from there. The
-            // run goes back corner by corner (at most kStuckBacktrack of them) to one where a
-            // quarter turn either way fits, and goes on from there to the corners after the
-            // ones it could not reach: the bay is left to the lanes and the mop-up, or reported.
-            if (++missed >= 2 && at_corner != from) {
-              for (size_t back = 0; back < kStuckBacktrack && !trail.empty(); ++back) {
-                ex.Rollback(trail.back().before);
-                at_corner = trail.back().came_from;
-                trail.pop_back();
-                approach = trail.empty() ? start : trail.back().before;
-                if (CanTurn(ex, k)) break;
-              }
-              missed = 0;
-            }
-            continue;
-          }
-          missed = 0;
-        }
-      };
-      // The edging run first, from the ring's corner nearest the machine, round and back to it.
-      size_t first = 0;
-      for (size_t i = 1; i < ring.size(); ++i)
-        if (std::hypot(ring[i].x_m - here.x_m, ring[i].y_m - here.y_m) <
-            std::hypot(ring[first].x_m - here.x_m, ring[first].y_m - here.y_m))
-          first = i;
-      // Without turns in place the run starts instead on the edge nearest the machine, clear of
-      // its corners: a three-point turn onto the edge needs room behind or ahead, which a corner
-      // of the admissible centres does not leave.
-      if (!options.rotation_in_place && ring.size() >= 3) {
-        size_t edge = 0;
-        coverage::Point2 best{};
-        double best_d = kInf;
-        for (size_t i = 0; i < ring.size(); ++i) {
-          const coverage::Point2 a = ring[i], b = ring[(i + 1) % ring.size()];
-          const double len = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
-          if (!(len > 1e-6)) continue;
-          const double ux = (b.x_m - a.x_m) / len, uy = (b.y_m - a.y_m) / len;
-          const double keep = std::min(1.5, 0.5 * len);
-          const double t =
-              std::clamp((here.x_m - a.x_m) * ux + (here.y_m - a.y_m) * uy, keep, len - keep);
-          const coverage::Point2 q{a.x_m + t * ux, a.y_m + t * uy};
-          const double d = std::hypot(q.x_m - here.x_m, q.y_m - here.y_m);
-          if (d < best_d) {
-            best_d = d;
-            best = q;
-            edge = i;
-          }
-        }
-        ring.insert(ring.begin() + static_cast<long>(edge) + 1, best);
-        first = edge + 1;
-        // The run goes the way the machine faces along that edge, so that it starts without a
-        // turn: a half turn on the edge, clear of its corners or not, may find no room.
-        const coverage::Point2 a = ring[edge], b = ring[(edge + 2) % ring.size()];
-        if (std::fabs(WrapAngle(here.heading_rad - std::atan2(b.y_m - a.y_m, b.x_m - a.x_m))) >
-            0.5 * dynamics::kPi) {
-          std::reverse(ring.begin(), ring.end());
-          first = ring.size() - 1 - first;
-        }
-      }
-      const coverage::Point2 corner = ring.empty() ? coverage::Point2{} : ring[first];
-      const Route to_ring =
-          router.Plan({here.x_m, here.y_m, here.heading_rad}, {corner.x_m, corner.y_m, 0.0}, false);
-      // Without lanes inside the edging run a pass would be the edging run alone, in the same
-      // direction every pass: not the cross-trowelling the passes are for.
-      // Without turns in place there is no other layout, and a slab too narrow for lanes inside
-      // the edging run gets the edging run alone.
-      if (inner_strips.issues.empty() &&
-          (!inner_strips.ways.empty() || !options.rotation_in_place) && ring.size() >= 3 &&
-          to_ring.found) {
-        try {
-          follow(to_ring, SegmentRole::kTransit, k, v_max);
-          edging_run(ring, first);
-          // The holes' edging runs, nearest first.
-          std::vector<std::vector<coverage::Point2>> hole_rings;
-          for (const coverage::Ring& hole : headland_piece.holes) {
-            std::vector<coverage::Point2> r = inset(hole);
-            if (r.size() >= 3) hole_rings.push_back(std::move(r));
-          }
-          while (!hole_rings.empty()) {
-            size_t best_ring = 0, best_vertex = 0;
-            double best_d = kInf;
-            for (size_t h = 0; h < hole_rings.size(); ++h)
-              for (size_t i = 0; i < hole_rings[h].size(); ++i) {
-                const double d = std::hypot(hole_rings[h][i].x_m - ex.state().x_m,
-                                            hole_rings[h][i].y_m - ex.state().y_m);
-                if (d < best_d) {
-                  best_d = d;
-                  best_ring = h;
-                  best_vertex = i;
                 }
               }
-            const std::vector<coverage::Point2> r = hole_rings[best_ring];
-            hole_rings.erase(hole_rings.begin() + static_cast<long>(best_ring));
-            const Route to_hole =
-                router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                            {r[best_vertex].x_m, r[best_vertex].y_m, 0.0}, false);
-            if (!to_hole.found) continue;
-            // A hole with no room to turn round it is left to the lanes and the mop-up
-            // (the pass's coverage is verified either way).
-            const Executor::Mark before_hole = ex.mark();
-            try {
-              follow(to_hole, SegmentRole::kTransit, k, v_max);
-              edging_run(r, best_vertex);
-              // Without turns in place a run may end in a pocket between a column and its
-              // neighbours, facing along the ring, with no room to turn: every later move would
-              // fail from there. A run is kept only if the machine can drive from its end to the
-              // first lane of the pass (tried, then taken back).
-              if (!options.rotation_in_place && !inner_strips.tour_ways.empty()) {
-                const Executor::Mark run_end = ex.mark();
-                const TourPose lane = inner_strips.tour_ways.front().entry.front();
-                const Route away =
-                    router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
-                                {lane.x_m, lane.y_m, lane.heading_rad}, false);
-                if (!away.found) throw NoTurnHere("no way on from the edging run");
-                follow(away, SegmentRole::kTransit, k, v_max);  // throws where it has no room
-                ex.Rollback(run_end);
+              ex.Rollback(before_lane);
+            }
+            if (moving) {
+              ex.CruiseToStop(left_m, h, lane_speed, SegmentRole::kLane, k);
+            } else {
+              ex.RotateTo(h, j == 0 ? SegmentRole::kTransit : SegmentRole::kTurn, k);
+              ex.Advance(left_m, lane_speed, SegmentRole::kLane, k);
+            }
+            moving = false;
+            if (j + 1 == way.lanes.size()) break;
+            ++d.turns;
+            const Lane& next = way.lanes[j + 1];
+            if (way.link_after[j]) {
+              ex.MoveTo({next.start.x_m, next.start.y_m}, lane_speed, SegmentRole::kTurn, k);
+            } else {
+              const Route turn =
+                  router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                              {next.start.x_m, next.start.y_m, next.heading_rad()}, true);
+              if (!turn.found) {
+                d.issues.push_back({k, cell,
+                                    CellName(k, cell) + ": no way from lane " + std::to_string(j) +
+                                        " to the next: " + turn.message});
+                break;
               }
-            } catch (const NoTurnHere&) {
-              ex.Rollback(before_hole);
+              follow(turn, SegmentRole::kTurn, k, lane_speed);
             }
           }
-          const TourPose at{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
-          Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),
-                                 inner_strips, true);
-          double headland_ratio = mop_up();
-          // (Stabs finish what the edging run and the lanes leave; where they laid nothing,
-          // the pass is not planned, and stabs are no plan of it.)
-          if (!options.rotation_in_place && headland_ratio < kMopUpTargetRatio &&
-              ex.samples().size() > pass_first_sample)
-            headland_ratio = stab_up(headland_ratio);
-          keep_better(std::move(headland), headland_ratio, standard);
-        } catch (const NoTurnHere& e) {
-          ex = standard;
-          no_headland =
-              std::string("the headland layout needs a turn where none fits: ") + e.what();
+        };
+        Drive d;
+        for (size_t i = 0; i < tour.order.size(); ++i) {
+          // A stop with no room for a turn it needs (without turns in place: a bay too small
+          // for a three-point turn) is left out, and said; it never cancels the pass.
+          const Executor::Mark at_stop = ex.mark();
+          const Drive before_stop = d;
+          try {
+            drive_stop(i, d);
+          } catch (const NoTurnHere& e) {
+            ex.Rollback(at_stop);
+            d = before_stop;
+            const int cell = tour.order[i] < 0 ? -1 : st.cell_ids[tour.order[i]];
+            d.issues.push_back(
+                {k, cell,
+                 (cell < 0 ? "pass " + std::to_string(k) + " patch" : CellName(k, cell)) +
+                     " is left out: " + e.what()});
+          }
         }
-      } else {
-        ex = standard;
+        return d;
+      };
+
+      // Mop-up: the machine goes to each patch still left, nearest first, for a full turn in place
+      // at the nearest admissible centre; at most two rounds. Returns the pass's coverage ratio.
+      // `known`, if given, are the patches as the pass stands (with its ratio), already measured.
+      auto mop_up = [&](const std::vector<coverage::Point2>* known = nullptr,
+                        double known_ratio = 0.0) {
+        double ratio = known_ratio;
+        for (int round = 0;; ++round) {
+          std::vector<coverage::Point2> targets =
+              round == 0 && known ? *known : patches_left(&ratio);
+          if (targets.empty() || round == 2) break;
+          std::vector<coverage::Point2> visited;
+          while (!targets.empty()) {
+            // Greedy: nearest patch first; a full turn finishes everything within the reach.
+            size_t best = 0;
+            for (size_t t = 1; t < targets.size(); ++t)
+              if (std::hypot(targets[t].x_m - ex.state().x_m, targets[t].y_m - ex.state().y_m) <
+                  std::hypot(targets[best].x_m - ex.state().x_m,
+                             targets[best].y_m - ex.state().y_m))
+                best = t;
+            poll();
+            const coverage::Point2 target = targets[best];
+            targets.erase(targets.begin() + static_cast<long>(best));
+            bool near_visited = false;
+            for (const auto& v : visited)
+              near_visited |=
+                  std::hypot(v.x_m - target.x_m, v.y_m - target.y_m) < 0.5 * footprint.reach_m();
+            if (near_visited) continue;
+            const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                         {target.x_m, target.y_m, 0.0}, false);
+            if (!to.found) continue;
+            const Executor::Mark before_spin = ex.mark();
+            try {
+              follow(to, SegmentRole::kTransit, k, v_max);
+              ex.RotateBy(2.0 * dynamics::kPi, SegmentRole::kTurn, k);
+            } catch (const NoTurnHere&) {
+              ex.Rollback(before_spin);  // no room to turn there without turning in place
+              continue;
+            }
+            visited.push_back(target);
+          }
+        }
+        return ratio;
+      };
+
+      // Without turns in place, what the mop-up's full turns leave (a full turn is a series of
+      // three-point turns, which a bay's corner, a neck or a taper has no room for) is finished by
+      // stabs: the machine drives straight into the patch, as far as the admissible centres allow,
+      // along a heading that sweeps the discs over it, and backs out the same way, with no turn
+      // there. The patches are sampled on a grid; from the machine, the nearest sample left is
+      // taken, and the stabs that would sweep it are scored on the samples they sweep (the
+      // straight swath: each disc's centre L to the side of the machine's line, within R2 of it):
+      // the best few are tried, each kept if it is driven on the admissible centres (a route to
+      // its start, a turn there onto its line, the stab and the way back), else taken back. What
+      // no stab sweeps is left. Returns the pass's coverage ratio.
+      auto stab_up = [&](double known_ratio) {
+        double ratio = known_ratio;
+        const double r2 = footprint.disc_radius_m - kStabSweepMargin_m;
+        const double half = footprint.half_spacing_m;
+        auto to_segment = [](coverage::Point2 p, coverage::Point2 a, coverage::Point2 b) {
+          const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
+          const double t =
+              len2 > 0 ? std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0)
+                       : 0.0;
+          return std::hypot(a.x_m + t * dx - p.x_m, a.y_m + t * dy - p.y_m);
+        };
+        struct Stab {
+          coverage::Point2 from, to;  // the stab's start (where it backs out to) and its end
+          int score = 0;
+          double distance_m = 0.0;  // from the machine to the start, straight
+          double length_m = 0.0;
+        };
+        // Whether a stab sweeps p.
+        auto sweeps = [&](const Stab& st, coverage::Point2 p) {
+          const double len = std::hypot(st.to.x_m - st.from.x_m, st.to.y_m - st.from.y_m);
+          const double nx = -(st.to.y_m - st.from.y_m) / len, ny = (st.to.x_m - st.from.x_m) / len;
+          for (const double side : {-half, half}) {
+            const coverage::Point2 a{st.from.x_m + side * nx, st.from.y_m + side * ny};
+            const coverage::Point2 b{st.to.x_m + side * nx, st.to.y_m + side * ny};
+            if (to_segment(p, a, b) <= r2) return true;
+          }
+          return false;
+        };
+        // Where the machine backs out to must leave it clear of the admissible centres' edge, to
+        // be routed on from.
+        auto roomy = [&](coverage::Point2 p) {
+          for (int i = 0; i < 8; ++i) {
+            const double a = 0.25 * dynamics::kPi * i;
+            if (!coverage::Contains(admissible, {p.x_m + kStabRoom_m * std::cos(a),
+                                                 p.y_m + kStabRoom_m * std::sin(a)}))
+              return false;
+          }
+          return true;
+        };
+        // The marks before each stab kept: the last ones are taken back if the machine cannot
+        // turn where they leave it (every later move would fail from there).
+        std::vector<Executor::Mark> kept_stabs;
+        const dynamics::State stabs_start = ex.state();
+        for (int round = 0; round < kStabRounds; ++round) {
+          std::vector<coverage::PolygonWithHoles> patches;
+          patches_left(&ratio, &patches);
+          if (patches.empty() || ratio >= kMopUpTargetRatio) break;
+          std::vector<coverage::Point2> spots;
+          for (const coverage::PolygonWithHoles& patch : patches) {
+            double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
+            coverage::Point2 centre{0, 0};
+            for (const auto& q : patch.outer.points) {
+              x0 = std::min(x0, q.x_m), x1 = std::max(x1, q.x_m);
+              y0 = std::min(y0, q.y_m), y1 = std::max(y1, q.y_m);
+              centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
+            }
+            const size_t before = spots.size();
+            for (double x = std::floor(x0 / kStabGrid_m) * kStabGrid_m; x < x1; x += kStabGrid_m)
+              for (double y = std::floor(y0 / kStabGrid_m) * kStabGrid_m; y < y1; y += kStabGrid_m)
+                if (coverage::Contains(patch, {x, y})) spots.push_back({x, y});
+            const double n = static_cast<double>(patch.outer.points.size());
+            if (spots.size() == before && n > 0) spots.push_back({centre.x_m / n, centre.y_m / n});
+          }
+          // Only what the piece of the admissible centres the machine is on can reach (the
+          // slab's other pieces are said to be left out).
+          {
+            std::vector<coverage::Point2> reachable;
+            for (const coverage::Point2& p : spots)
+              if (DistanceTo(headland_piece, p) <= footprint.reach_m()) reachable.push_back(p);
+            spots = std::move(reachable);
+          }
+          int tries = 0;
+          // The stabs tried this round that could not be driven: one along nearly the same line
+          // would not be either, and is not tried.
+          std::vector<Stab> failed;
+          auto like_failed = [&](const Stab& st) {
+            for (const Stab& f : failed)
+              if (std::hypot(f.to.x_m - st.to.x_m, f.to.y_m - st.to.y_m) < kStabLike_m &&
+                  std::hypot(f.from.x_m - st.from.x_m, f.from.y_m - st.from.y_m) < kStabLike_m)
+                return true;
+            return false;
+          };
+          while (!spots.empty() && tries < kStabTries) {
+            poll();
+            size_t nearest = 0;
+            auto away = [&](coverage::Point2 p) {
+              return std::hypot(p.x_m - ex.state().x_m, p.y_m - ex.state().y_m);
+            };
+            for (size_t i = 1; i < spots.size(); ++i)
+              if (away(spots[i]) < away(spots[nearest])) nearest = i;
+            const coverage::Point2 q = spots[nearest];
+            // The stabs' ends: the admissible centres nearest q and nearest the samples about it.
+            std::vector<coverage::Point2> ends{NearestAdmissible(admissible, q)};
+            for (size_t i = 0, taken = 0; i < spots.size() && taken < kStabEnds; ++i) {
+              if (std::hypot(spots[i].x_m - q.x_m, spots[i].y_m - q.y_m) > footprint.reach_m())
+                continue;
+              const coverage::Point2 e = NearestAdmissible(admissible, spots[i]);
+              bool near_one = false;
+              for (const auto& o : ends)
+                near_one |= std::hypot(o.x_m - e.x_m, o.y_m - e.y_m) < kStabEndSpacing_m;
+              if (near_one) continue;
+              ends.push_back(e);
+              ++taken;
+            }
+            // The samples a stab of q could sweep.
+            std::vector<coverage::Point2> about_q;
+            for (const coverage::Point2& p : spots)
+              if (std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) <=
+                  kStabAlongEdge_m + 2.0 * footprint.reach_m())
+                about_q.push_back(p);
+            std::vector<Stab> stabs;
+            for (const coverage::Point2& e : ends) {
+              // Every kStabHeadings-th of a turn, and both ways along the admissible centres'
+              // edge nearest the end (a sliver along a slanted edge is swept along it).
+              // The edge's stabs run kStabEdgeInset_m inside it and may be longer, up to
+              // kStabAlongEdge_m: they drive the edge again.
+              struct Heading {
+                double rad;
+                bool along_edge;
+              };
+              std::vector<Heading> headings;
+              for (int h = 0; h < kStabHeadings; ++h)
+                headings.push_back({2.0 * dynamics::kPi * h / kStabHeadings, false});
+              const double along = NearestEdgeBearing(admissible, e);
+              headings.push_back({along, true});
+              headings.push_back({along + dynamics::kPi, true});
+              for (const Heading& heading : headings) {
+                const double a = heading.rad;
+                const double ux = std::cos(a), uy = std::sin(a);
+                coverage::Point2 end = e;
+                if (heading.along_edge) {
+                  const coverage::Point2 left{e.x_m - kStabEdgeInset_m * uy,
+                                              e.y_m + kStabEdgeInset_m * ux};
+                  const coverage::Point2 right{e.x_m + kStabEdgeInset_m * uy,
+                                               e.y_m - kStabEdgeInset_m * ux};
+                  end = coverage::Contains(admissible, left) ? left : right;
+                }
+                const double longest = heading.along_edge ? kStabAlongEdge_m : kStabLongest_m;
+                // The end pulled back a little along the line, and the start as far back as
+                // the admissible centres stay clear (sampled: the executor judges the drive).
+                const coverage::Point2 to{end.x_m - kStabPullBack_m * ux,
+                                          end.y_m - kStabPullBack_m * uy};
+                if (!coverage::Contains(admissible, to)) continue;
+                // (A shorter stab sweeps part of what a longer one on its line does: if the
+                // longest does not sweep q, none does.)
+                if (!sweeps({{to.x_m - longest * ux, to.y_m - longest * uy}, to}, q)) continue;
+                double clear = 0.0;
+                while (clear < longest + kStabStep_m &&
+                       coverage::Contains(admissible, {to.x_m - (clear + kStabStep_m) * ux,
+                                                       to.y_m - (clear + kStabStep_m) * uy}))
+                  clear += kStabStep_m;
+                // A short stab, and where the line runs on clear, a long one that starts in
+                // the open, out of a bay or a neck, where the turn onto the line finds room.
+                const double full = std::min(longest, clear - kStabStep_m);
+                const double short_m = heading.along_edge ? full : std::min(kStabLength_m, full);
+                for (const double length : {short_m, full}) {
+                  if (length < kStabShortest_m ||
+                      (length == full && full < short_m + 1.0 && short_m != full))
+                    continue;
+                  Stab st{{to.x_m - length * ux, to.y_m - length * uy}, to, 0, 0.0, length};
+                  if (!roomy(st.from) || !sweeps(st, q) || like_failed(st)) continue;
+                  for (const auto& p : about_q) st.score += sweeps(st, p) ? 1 : 0;
+                  if (st.score < kStabLeast) continue;
+                  st.distance_m = away(st.from);
+                  stabs.push_back(st);
+                  if (short_m == full) break;
+                }
+              }
+            }
+            std::stable_sort(stabs.begin(), stabs.end(), [](const Stab& a, const Stab& b) {
+              // Of those that sweep as much, the shorter stab, then the nearer.
+              if (a.score != b.score) return a.score > b.score;
+              if (a.length_m != b.length_m) return a.length_m < b.length_m;
+              return a.distance_m < b.distance_m;
+            });
+            const Stab* kept = nullptr;
+            for (size_t c = 0; c < stabs.size() && c < kStabCandidates && !kept; ++c) {
+              ++tries;
+              const Stab& st = stabs[c];
+              const Route to = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                           {st.from.x_m, st.from.y_m, 0.0}, false);
+              if (!to.found) {
+                failed.push_back(st);
+                continue;
+              }
+              const Executor::Mark before_stab = ex.mark();
+              try {
+                follow(to, SegmentRole::kTransit, k, v_max);
+                ex.MoveTo({st.to.x_m, st.to.y_m}, lane_speed, SegmentRole::kTurn, k);
+                ex.MoveTo({st.from.x_m, st.from.y_m}, v_max, SegmentRole::kTurn, k);
+                if (!roomy({ex.state().x_m, ex.state().y_m}))
+                  throw NoTurnHere("the stab ends on the admissible centres' edge");
+                kept_stabs.push_back(before_stab);
+                kept = &st;
+              } catch (const NoTurnHere&) {
+                ex.Rollback(before_stab);
+                failed.push_back(st);
+              }
+            }
+            // The samples the stab kept sweeps are done; without one, q is left (with what the
+            // best stab would have swept: no other sweeps much of it).
+            const Stab* done = kept ? kept : (stabs.empty() ? nullptr : &stabs.front());
+            std::vector<coverage::Point2> left;
+            for (size_t i = 0; i < spots.size(); ++i)
+              if (i != nearest && !(done && sweeps(*done, spots[i]))) left.push_back(spots[i]);
+            spots = std::move(left);
+          }
+        }
+        if (!kept_stabs.empty()) {
+          bool taken_back = false;
+          for (size_t back = 0; back < kStuckBacktrack && !kept_stabs.empty() && !CanTurn(ex, k);
+               ++back) {
+            ex.Rollback(kept_stabs.back());
+            kept_stabs.pop_back();
+            taken_back = true;
+          }
+          if (taken_back) {  // measured again from the pass's start: the raster cannot forget
+            pass_coverage = blank;
+            fed = pass_first_sample;
+            patches_left(&ratio);
+          }
+        }
+        // The stabs end wherever the last patch was, a taper's tip perhaps, where the next pass
+        // would begin with no room for its edging run: before another pass the machine goes back
+        // to where they began, facing as it did there, or as near that as it can.
+        if (!kept_stabs.empty() && k + 1 < pass_count) {
+          // The turn onto that heading is made there, or, where it has no room, on the line a
+          // little behind or ahead, the machine then driving straight onto the spot; else it
+          // arrives however the route brings it.
+          const Executor::Mark stabbed = ex.mark();
+          const double ux = std::cos(stabs_start.heading_rad),
+                       uy = std::sin(stabs_start.heading_rad);
+          bool back_there = false;
+          for (const double off_m : kStabReturnTurnAt_m) {
+            const coverage::Point2 turn_at{stabs_start.x_m + off_m * ux,
+                                           stabs_start.y_m + off_m * uy};
+            if (!coverage::Contains(admissible, turn_at)) continue;
+            const Route back = router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                           {turn_at.x_m, turn_at.y_m, 0.0}, false);
+            if (!back.found) continue;
+            try {
+              follow(back, SegmentRole::kTransit, k, v_max);
+              ex.RotateTo(stabs_start.heading_rad, SegmentRole::kTransit, k);
+              const double c = std::cos(ex.state().heading_rad),
+                           sn = std::sin(ex.state().heading_rad);
+              const double along =
+                  (stabs_start.x_m - ex.state().x_m) * c + (stabs_start.y_m - ex.state().y_m) * sn;
+              if (along > 0.0)
+                ex.Advance(along, v_max, SegmentRole::kTransit, k);
+              else
+                ex.Back(-along, SegmentRole::kTransit, k);
+              back_there = true;
+              break;
+            } catch (const NoTurnHere&) {
+              ex.Rollback(stabbed);
+            }
+          }
+          const Route back =
+              back_there ? Route{}
+                         : router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                       {stabs_start.x_m, stabs_start.y_m, 0.0}, false);
+          if (back.found) {
+            try {
+              follow(back, SegmentRole::kTransit, k, v_max);
+            } catch (const NoTurnHere&) {
+              ex.Rollback(stabbed);
+            }
+          }
+        }
+        return ratio;
+      };
+
+      // Lanes end with quarter turns, which finish a lane's end where it meets the slab edge
+      // square on; where it meets it at a slant, or round a column, a little is left. The pass is
+      // driven and verified, and the patches it leaves are finished in one of two ways, whichever
+      // is faster of those that finish the pass: a mop-up after the pass, or the pass driven again
+      // with a full turn in place at each patch ordered in among the strips (OrderCells), which
+      // saves the trip back but may run strips other ways and so leave other patches, mopped up in
+      // turn.
+      const Executor before_pass = ex;
+      Drive driven;
+      double ratio = -1.0;  // nothing driven yet
+      // The way of driving the pass just driven (ending where the executor is now), kept if it is
+      // Better than the one kept so far, which ended at `other`; else back to that.
+      auto keep_better = [&](Drive&& candidate, double candidate_ratio, const Executor& other) {
+        if (Better(candidate_ratio, ex.time_s(), ratio, other.time_s())) {
+          driven = std::move(candidate);
+          ratio = candidate_ratio;
+        } else {
+          ex = other;
+        }
+      };
+      // Without turns in place only the headland layout is planned: the standard layout's lanes end
+      // on the boundary of the admissible centres, with no room for a three-point turn.
+      if (options.rotation_in_place) {
+        const Tour tour = OrderCells(here, finish, tour_ways, hop, hop_bound);
+        driven = drive(tour, strips, false);
+        ratio = 0.0;
+        const std::vector<coverage::Point2> patches = patches_left(&ratio);
+        ratio = mop_up(&patches, ratio);
+        if (!patches.empty()) {
+          const Executor after_mop_up = ex;
+          std::vector<CellWays> stops = tour_ways;
+          for (const coverage::Point2& p : patches) {
+            bool near_another = false;
+            for (const coverage::Point2& q : spin_at)
+              near_another |= std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) < 0.5 * footprint.reach_m();
+            if (near_another || times.Time({here.x_m, here.y_m, here.heading_rad},
+                                           {p.x_m, p.y_m, 0.0}, false) == kInf)
+              continue;
+            // Any heading will do: four ways, arriving and leaving square to the site frame.
+            CellWays w;
+            for (int q = 0; q < 4; ++q) {
+              const TourPose pose{p.x_m, p.y_m, 0.5 * dynamics::kPi * q};
+              w.entry.push_back(pose);
+              w.exit.push_back(pose);
+            }
+            stops.push_back(std::move(w));
+            spin_at.push_back(p);
+          }
+          Tour with_spins = OrderCells(here, finish, stops, hop, hop_bound);
+          for (size_t i = 0; i < with_spins.order.size(); ++i)
+            if (with_spins.order[i] >= static_cast<int>(ways.size())) {
+              with_spins.way[i] = with_spins.order[i] - static_cast<int>(ways.size());
+              with_spins.order[i] = -1;
+            }
+          start_over(before_pass);
+          Drive again = drive(with_spins, strips, false);
+          const double again_ratio = mop_up();
+          keep_better(std::move(again), again_ratio, after_mop_up);
+        }
       }
+
+      // Why a pass without turns in place has no headland layout, for its issue.
+      std::string no_headland =
+          "without turns in place it needs the headland layout, and this pass has none (no lanes "
+          "inside the edging run, or a strip that cannot be reached)";
+      // Shuttling along a corridor: where the admissible centres are too narrow for a three-point
+      // turn (at most 1.5 m across its longest edge) and the machine faces along it, the pass
+      // drives two lines kEdgeInsetThreePoint_m inside its long sides from end to end, forward one
+      // way and backing the other, and steps sideways (Executor::Sidestep) from one line to the
+      // other.
+      auto shuttle = [&]() {
+        const std::optional<Corridor> corridor = CorridorOf(coverage::Region{headland_piece});
+        if (!corridor) return false;
+        const Corridor& c = *corridor;
+        const double facing = WrapAngle(ex.state().heading_rad - std::atan2(c.uy, c.ux));
+        if (!(std::fabs(facing) < 1e-3 || std::fabs(std::fabs(facing) - dynamics::kPi) < 1e-3))
+          return false;
+        const double dir = std::fabs(facing) < 0.5 * dynamics::kPi ? 1.0 : -1.0;
+        auto s_of = [&](double x, double y) { return (x - c.o.x_m) * c.ux + (y - c.o.y_m) * c.uy; };
+        auto t_of = [&](double x, double y) {
+          return (x - c.o.x_m) * -c.uy + (y - c.o.y_m) * c.ux;
+        };
+        // The nearer side first.
+        const double t0 = t_of(ex.state().x_m, ex.state().y_m);
+        const bool high_first = std::fabs(c.sides[1].t - t0) < std::fabs(c.sides[0].t - t0);
+        const Corridor::Side& first = c.sides[high_first ? 1 : 0];
+        const Corridor::Side& second = c.sides[high_first ? 0 : 1];
+        const double t_first = first.t, t_second = second.t;
+        const double lo1 = first.lo, hi1 = first.hi, lo2 = second.lo, hi2 = second.hi;
+        const double step_room = 1.6;  // a sidestep across the corridor runs about 1.4 m on
+        auto here_s = [&]() { return s_of(ex.state().x_m, ex.state().y_m); };
+        auto here_t = [&]() { return t_of(ex.state().x_m, ex.state().y_m); };
+        // Straight along the line to s (ahead: forward, behind: backing up).
+        auto drive_to = [&](double s_target, SegmentRole role) {
+          const double ahead = dir * (s_target - here_s());
+          if (ahead > 0)
+            ex.Advance(ahead, lane_speed, role, k);
+          else
+            ex.Back(-ahead, role, k);
+        };
+        const double ahead_end1 = dir > 0 ? hi1 : lo1, behind_end1 = dir > 0 ? lo1 : hi1;
+        const double ahead_end2 = dir > 0 ? hi2 : lo2, behind_end2 = dir > 0 ? lo2 : hi2;
+        // Onto the first line, with room ahead for the sidestep.
+        if (dir * (ahead_end1 - here_s()) < step_room)
+          drive_to(ahead_end1 - dir * step_room, SegmentRole::kTransit);
+        if (!ex.Sidestep(dir * (t_first - here_t()), inside, SegmentRole::kTransit, k))
+          return false;
+        drive_to(behind_end1, SegmentRole::kLane);
+        drive_to(ahead_end1, SegmentRole::kLane);
+        drive_to(ahead_end1 - dir * step_room, SegmentRole::kTurn);
+        if (!ex.Sidestep(dir * (t_second - here_t()), inside, SegmentRole::kTurn, k)) return false;
+        drive_to(ahead_end2, SegmentRole::kLane);
+        drive_to(behind_end2, SegmentRole::kLane);
+        return true;
+      };
+
+      // The headland layout, where the site has one:
+      if (inner) {
+        const Executor standard = ex;
+        start_over(before_pass);
+        const Strips inner_strips = strips_of(inner->passes[k], inner->region.admissible_centres);
+        // The edging run's corners, kEdgeInset_m inside the admissible centres' ring (each edge
+        // moved in by that much), or kEdgeInsetThreePoint_m without turns in place.
+        const double edge_inset_m =
+            options.rotation_in_place ? kEdgeInset_m : kEdgeInsetThreePoint_m;
+        // (A hole's ring runs clockwise, so the admissible centres are on its left too.)
+        auto inset = [&](const coverage::Ring& outline) {
+          std::vector<coverage::Point2> out;
+          const auto& r = outline.points;
+          for (size_t i = 0; i < r.size(); ++i) {
+            const coverage::Point2 a = r[(i + r.size() - 1) % r.size()], v = r[i],
+                                   b = r[(i + 1) % r.size()];
+            const std::optional<Corner> c = CornerAt(a, v, b);
+            if (!c) continue;
+            const coverage::Point2 n = c->bisector;
+            const double along =
+                edge_inset_m / std::max(0.2, n.x_m * c->normal_in.x_m + n.y_m * c->normal_in.y_m);
+            const coverage::Point2 q{v.x_m + along * n.x_m, v.y_m + along * n.y_m};
+            if (coverage::Contains(admissible, q)) out.push_back(q);
+          }
+          return out;
+        };
+        std::vector<coverage::Point2> ring = inset(headland_piece.outer);  // CCW
+        // Drives round a ring from its point `from`, back to it, stopping at each corner and
+        // turning there towards the next. Where that turn finds no room (without turns in place:
+        // a three-point turn needs a little room to the side, and a bay may be too small for it),
+        // the corner is approached again moved in along its bisector by kCornerPullIn_m steps, and
+        // then the next corner is left out: the run goes on to the one after, straight where that
+        // stays admissible, else by a route. What a moved or skipped corner leaves is for the
+        // lanes and the mop-up, or is reported with the pass's coverage; it never cancels the run.
+        auto edging_run = [&](const std::vector<coverage::Point2>& r, size_t from) {
+          const size_t n = r.size();
+          auto inward = [&](size_t j) {
+            const std::optional<Corner> c = CornerAt(r[(j + n - 1) % n], r[j], r[(j + 1) % n]);
+            return c ? c->bisector : coverage::Point2{0.0, 0.0};
+          };
+          // Turns towards q where the machine is and drives there (NoTurnHere if the turn has no
+          // room); false if q cannot be reached at all.
+          auto go = [&](coverage::Point2 q) {
+            const coverage::Point2 at{ex.state().x_m, ex.state().y_m};
+            const double dx = q.x_m - at.x_m, dy = q.y_m - at.y_m;
+            if (std::hypot(dx, dy) < 1e-6) return true;
+            if (StraightIsClear(at, q, admissible)) {
+              ex.RotateTo(std::atan2(dy, dx), SegmentRole::kTurn, k);
+              // Measured again: a three-point turn ends within millimetres of where it began.
+              const double ax = q.x_m - ex.state().x_m, ay = q.y_m - ex.state().y_m;
+              ex.Advance(std::max(0.0, ax * std::cos(ex.state().heading_rad) +
+                                           ay * std::sin(ex.state().heading_rad)),
+                         lane_speed, SegmentRole::kLane, k);
+              return true;
+            }
+            const Route around =
+                router.Plan({at.x_m, at.y_m, ex.state().heading_rad}, {q.x_m, q.y_m, 0.0}, false);
+            if (!around.found) return false;
+            follow(around, SegmentRole::kTransit, k, v_max);
+            return true;
+          };
+          const Executor::Mark start = ex.mark();
+          Executor::Mark approach = start;  // before the move onto the corner the machine is at
+          size_t at_corner = from;
+          int missed = 0;  // corners in a row left out
+          // Each corner reached: the mark before the move onto it, and the corner it came from.
+          struct Reached {
+            Executor::Mark before;
+            size_t came_from;
+          };
+          std::vector<Reached> trail;
+          for (size_t i = 1; i <= n; ++i) {
+            const size_t j = (from + i) % n;
+            const Executor::Mark before = ex.mark();
+            bool reached = false, replaced = false;
+            for (const double pull_m : kCornerPullIn_m) {
+              // The run's own start is where the machine came onto the ring: it is not moved.
+              if (pull_m > 0.0) {
+                if (at_corner == from) break;
+                ex.Rollback(approach);
+                replaced = true;
+                // Inward is to the left of a counter-clockwise run, to the right of a reversed one.
+                const coverage::Point2 d = inward(at_corner);
+                coverage::Point2 moved{r[at_corner].x_m + pull_m * d.x_m,
+                                       r[at_corner].y_m + pull_m * d.y_m};
+                if (!coverage::Contains(admissible, moved))
+                  moved = {r[at_corner].x_m - pull_m * d.x_m, r[at_corner].y_m - pull_m * d.y_m};
+                if (!coverage::Contains(admissible, moved)) break;
+                try {
+                  if (!go(moved)) break;
+                } catch (const NoTurnHere&) {
+                  continue;
+                }
+              }
+              const Executor::Mark onto = ex.mark();
+              try {
+                reached = go(r[j]);
+              } catch (const NoTurnHere&) {
+                ex.Rollback(onto);
+                continue;
+              }
+              if (reached) {
+                approach = onto;
+                break;
+              }
+            }
+            if (reached) {
+              trail.push_back({approach, at_corner});
+              at_corner = j;
+              missed = 0;
+            } else {
+              // The corner r[j] is left out: back on the corner the machine was at, as it came
+              // there (the approach is laid again, deterministically, if a moved one replaced it),
+              // and on to the next corner from there.
+              if (replaced) {
+                ex.Rollback(approach);
+                go(r[at_corner]);
+              } else {
+                ex.Rollback(before);
+              }
+              // Two corners in a row out of reach: the machine is stuck where it is (in a bay or
+              // a neck too narrow to turn in), and every later move would fail from there. The
+              // run goes back corner by corner (at most kStuckBacktrack of them) to one where a
+              // quarter turn either way fits, and goes on from there to the corners after the
+              // ones it could not reach: the bay is left to the lanes and the mop-up, or reported.
+              if (++missed >= 2 && at_corner != from) {
+                for (size_t back = 0; back < kStuckBacktrack && !trail.empty(); ++back) {
+                  ex.Rollback(trail.back().before);
+                  at_corner = trail.back().came_from;
+                  trail.pop_back();
+                  approach = trail.empty() ? start : trail.back().before;
+                  if (CanTurn(ex, k)) break;
+                }
+                missed = 0;
+              }
+              continue;
+            }
+            missed = 0;
+          }
+        };
+        // The edging run first, from the ring's corner nearest the machine, round and back to it.
+        size_t first = 0;
+        for (size_t i = 1; i < ring.size(); ++i)
+          if (std::hypot(ring[i].x_m - here.x_m, ring[i].y_m - here.y_m) <
+              std::hypot(ring[first].x_m - here.x_m, ring[first].y_m - here.y_m))
+            first = i;
+        // Without turns in place the run starts instead on the edge nearest the machine, clear of
+        // its corners: a three-point turn onto the edge needs room behind or ahead, which a corner
+        // of the admissible centres does not leave.
+        if (!options.rotation_in_place && ring.size() >= 3) {
+          size_t edge = 0;
+          coverage::Point2 best{};
+          double best_d = kInf;
+          for (size_t i = 0; i < ring.size(); ++i) {
+            const coverage::Point2 a = ring[i], b = ring[(i + 1) % ring.size()];
+            const double len = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+            if (!(len > 1e-6)) continue;
+            const double ux = (b.x_m - a.x_m) / len, uy = (b.y_m - a.y_m) / len;
+            const double keep = std::min(1.5, 0.5 * len);
+            const double t =
+                std::clamp((here.x_m - a.x_m) * ux + (here.y_m - a.y_m) * uy, keep, len - keep);
+            const coverage::Point2 q{a.x_m + t * ux, a.y_m + t * uy};
+            const double d = std::hypot(q.x_m - here.x_m, q.y_m - here.y_m);
+            if (d < best_d) {
+              best_d = d;
+              best = q;
+              edge = i;
+            }
+          }
+          ring.insert(ring.begin() + static_cast<long>(edge) + 1, best);
+          first = edge + 1;
+          // The run goes the way the machine faces along that edge, so that it starts without a
+          // turn: a half turn on the edge, clear of its corners or not, may find no room.
+          const coverage::Point2 a = ring[edge], b = ring[(edge + 2) % ring.size()];
+          if (std::fabs(WrapAngle(here.heading_rad - std::atan2(b.y_m - a.y_m, b.x_m - a.x_m))) >
+              0.5 * dynamics::kPi) {
+            std::reverse(ring.begin(), ring.end());
+            first = ring.size() - 1 - first;
+          }
+        }
+        const coverage::Point2 corner = ring.empty() ? coverage::Point2{} : ring[first];
+        const Route to_ring = router.Plan({here.x_m, here.y_m, here.heading_rad},
+                                          {corner.x_m, corner.y_m, 0.0}, false);
+        // Without lanes inside the edging run a pass would be the edging run alone, in the same
+        // direction every pass: not the cross-trowelling the passes are for.
+        // Without turns in place there is no other layout, and a slab too narrow for lanes inside
+        // the edging run gets the edging run alone.
+        if (inner_strips.issues.empty() &&
+            (!inner_strips.ways.empty() || !options.rotation_in_place) && ring.size() >= 3 &&
+            to_ring.found) {
+          try {
+            follow(to_ring, SegmentRole::kTransit, k, v_max);
+            edging_run(ring, first);
+            // The holes' edging runs, nearest first.
+            std::vector<std::vector<coverage::Point2>> hole_rings;
+            for (const coverage::Ring& hole : headland_piece.holes) {
+              std::vector<coverage::Point2> r = inset(hole);
+              if (r.size() >= 3) hole_rings.push_back(std::move(r));
+            }
+            while (!hole_rings.empty()) {
+              size_t best_ring = 0, best_vertex = 0;
+              double best_d = kInf;
+              for (size_t h = 0; h < hole_rings.size(); ++h)
+                for (size_t i = 0; i < hole_rings[h].size(); ++i) {
+                  const double d = std::hypot(hole_rings[h][i].x_m - ex.state().x_m,
+                                              hole_rings[h][i].y_m - ex.state().y_m);
+                  if (d < best_d) {
+                    best_d = d;
+                    best_ring = h;
+                    best_vertex = i;
+                  }
+                }
+              const std::vector<coverage::Point2> r = hole_rings[best_ring];
+              hole_rings.erase(hole_rings.begin() + static_cast<long>(best_ring));
+              const Route to_hole =
+                  router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                              {r[best_vertex].x_m, r[best_vertex].y_m, 0.0}, false);
+              if (!to_hole.found) continue;
+              // A hole with no room to turn round it is left to the lanes and the mop-up
+              // (the pass's coverage is verified either way).
+              const Executor::Mark before_hole = ex.mark();
+              try {
+                follow(to_hole, SegmentRole::kTransit, k, v_max);
+                edging_run(r, best_vertex);
+                // Without turns in place a run may end in a pocket between a column and its
+                // neighbours, facing along the ring, with no room to turn: every later move would
+                // fail from there. A run is kept only if the machine can drive from its end to the
+                // first lane of the pass (tried, then taken back).
+                if (!options.rotation_in_place && !inner_strips.tour_ways.empty()) {
+                  const Executor::Mark run_end = ex.mark();
+                  const TourPose lane = inner_strips.tour_ways.front().entry.front();
+                  const Route away =
+                      router.Plan({ex.state().x_m, ex.state().y_m, ex.state().heading_rad},
+                                  {lane.x_m, lane.y_m, lane.heading_rad}, false);
+                  if (!away.found) throw NoTurnHere("no way on from the edging run");
+                  follow(away, SegmentRole::kTransit, k, v_max);  // throws where it has no room
+                  ex.Rollback(run_end);
+                }
+              } catch (const NoTurnHere&) {
+                ex.Rollback(before_hole);
+              }
+            }
+            const TourPose at{ex.state().x_m, ex.state().y_m, ex.state().heading_rad};
+            Drive headland = drive(OrderCells(at, finish, inner_strips.tour_ways, hop, hop_bound),
+                                   inner_strips, true);
+            double headland_ratio = mop_up();
+            // (Stabs finish what the edging run and the lanes leave; where they laid nothing,
+            // the pass is not planned, and stabs are no plan of it.)
+            if (!options.rotation_in_place && headland_ratio < kMopUpTargetRatio &&
+                ex.samples().size() > pass_first_sample)
+              headland_ratio = stab_up(headland_ratio);
+            keep_better(std::move(headland), headland_ratio, standard);
+          } catch (const NoTurnHere& e) {
+            ex = standard;
+            no_headland =
+                std::string("the headland layout needs a turn where none fits: ") + e.what();
+          }
+        } else {
+          ex = standard;
+        }
+      }
+      // Without turns in place and with no headland pass, a corridor can still be shuttled.
+      if (!options.rotation_in_place && driven.lanes == 0) {
+        // What the headland layout did drive (an edging run that got part of the way round) is
+        // kept if the shuttle does not apply: a pass is never dropped for what it could not do.
+        const Executor headland_end = ex;
+        const double headland_ratio = ratio;
+        start_over(before_pass);
+        bool shuttled = false;
+        try {
+          shuttled = shuttle();
+        } catch (const NoTurnHere&) {  // a move of the shuttle left the corridor
+        }
+        if (shuttled) {
+          driven.lanes = 2;
+          driven.turns = 2;
+          ratio = mop_up();
+          // What a shuttled pass cannot finish (the corridor's ends, where finishing needs the
+          // machine square to the end); the shortfall itself is reported at the end.
+          if (ratio < options.min_coverage)
+            short_why[k] =
+                "the rest (a corridor's ends, which need the machine square to them) cannot be "
+                "reached without turning in place, and is left for the edger";
+        } else {
+          ex = headland_end;
+          ratio = headland_ratio;
+          not_planned_issue[k] = static_cast<int>(plan.issues.size());
+          plan.issues.push_back({k, -1,
+                                 "pass " + std::to_string(k) + " has no lanes: " + no_headland +
+                                     "; nor is the slab a corridor to shuttle along"});
+        }
+      }
+      // (The executor may have gone back to an earlier candidate's end: pass_coverage is not used
+      // again.)
+      plan.issues.insert(plan.issues.end(), driven.issues.begin(), driven.issues.end());
+      plan.metrics.lane_count += driven.lanes;
+      plan.metrics.turn_count += driven.turns;
     }
-    // Without turns in place and with no headland pass, a corridor can still be shuttled.
-    if (!options.rotation_in_place && driven.lanes == 0) {
-      // What the headland layout did drive (an edging run that got part of the way round) is
-      // kept if the shuttle does not apply: a pass is never dropped for what it could not do.
-      const Executor headland_end = ex;
-      const double headland_ratio = ratio;
-      start_over(before_pass);
-      bool shuttled = false;
-      try {
-        shuttled = shuttle();
-      } catch (const NoTurnHere&) {  // a move of the shuttle left the corridor
-      }
-      if (shuttled) {
-        driven.lanes = 2;
-        driven.turns = 2;
-        ratio = mop_up();
-        // What a shuttled pass cannot finish (the corridor's ends, where finishing needs the
-        // machine square to the end); the shortfall itself is reported at the end.
-        if (ratio < options.min_coverage)
-          short_why[k] =
-              "the rest (a corridor's ends, which need the machine square to them) cannot be "
-              "reached without turning in place, and is left for the edger";
-      } else {
-        ex = headland_end;
-        ratio = headland_ratio;
-        not_planned_issue[k] = static_cast<int>(plan.issues.size());
-        plan.issues.push_back({k, -1,
-                               "pass " + std::to_string(k) + " has no lanes: " + no_headland +
-                                   "; nor is the slab a corridor to shuttle along"});
-      }
-    }
-    // (The executor may have gone back to an earlier candidate's end: pass_coverage is not used
-    // again.)
-    plan.issues.insert(plan.issues.end(), driven.issues.begin(), driven.issues.end());
-    plan.metrics.lane_count += driven.lanes;
-    plan.metrics.turn_count += driven.turns;
-  }
   }
   if (site.exit) {
     const Route out =
@@ -2016,9 +2030,9 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   for (const PlanSegment& seg : plan.segments) {
     if (seg.role != SegmentRole::kLift) continue;
     const double end_s = seg.start_s + seg.duration_s;
-    const auto it = std::lower_bound(
-        poses.begin(), poses.end(), end_s - 1e-9,
-        [](const coverage::TimedPose& q, double t) { return q.t_s < t; });
+    const auto it =
+        std::lower_bound(poses.begin(), poses.end(), end_s - 1e-9,
+                         [](const coverage::TimedPose& q, double t) { return q.t_s < t; });
     if (it != poses.end()) it->set_down = true;
   }
   const coverage::CoverageReport covered =

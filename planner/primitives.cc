@@ -239,8 +239,8 @@ void Executor::Lift(const dynamics::State& to, double duration_s, int pass) {
   const int settle_pass = segments_.empty() ? pass : segments_.back().pass;
   for (int i = 0; i < 40 && moving(); ++i)
     Hold(idle, 0.25, Primitive::kLine, SegmentRole::kTransit, settle_pass);
-  const PlanSegment segment{Primitive::kLine, SegmentRole::kLift, pass, time_s_, duration_s, idle,
-                            down};
+  const PlanSegment segment{
+      Primitive::kLine, SegmentRole::kLift, pass, time_s_, duration_s, idle, down};
   segments_.push_back(segment);
   time_s_ += duration_s;
   state_ = down;
@@ -250,8 +250,9 @@ void Executor::Lift(const dynamics::State& to, double duration_s, int pass) {
   }
   if (within_ && !within_(down)) {
     char where[160];
-    std::snprintf(where, sizeof where, "the machine is set down off the admissible centres at (%.3f, %.3f)",
-                  down.x_m, down.y_m);
+    std::snprintf(where, sizeof where,
+                  "the machine is set down off the admissible centres at (%.3f, %.3f)", down.x_m,
+                  down.y_m);
     throw NoTurnHere(where);
   }
 }

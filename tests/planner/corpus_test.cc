@@ -126,8 +126,8 @@ TEST_P(Corpus, PlanIsWholeAndTheCheckAgrees) {
   EXPECT_GE(duration_s, lower_bound_s);
   if (lower_bound_s > 0.0)
     RecordProperty("duration_over_lower_bound", std::to_string(duration_s / lower_bound_s));
-  const bool in_pieces = std::find(std::begin(kInPieces), std::end(kInPieces), c.site) !=
-                         std::end(kInPieces);
+  const bool in_pieces =
+      std::find(std::begin(kInPieces), std::end(kInPieces), c.site) != std::end(kInPieces);
   const int lifts = metrics.value("lift_count", 0);
   if (in_pieces) {
     EXPECT_GE(lifts, 1) << "a slab in pieces planned without a lift";

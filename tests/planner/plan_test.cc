@@ -401,7 +401,7 @@ TEST(Plan, AnOutlineTheSkeletonFailsOnIsStillPlanned) {
   ASSERT_TRUE(site) << error;
   const Plan plan = PlanSite(*site, dynamics::Machine{}, PlanOptions{});
   EXPECT_EQ(plan.coverage.region.admissible_centres.size(), 2u);  // both sides of the neck
-  EXPECT_EQ(plan.metrics.lift_count, 1);  // the far side reached by a lift
+  EXPECT_EQ(plan.metrics.lift_count, 1);                          // the far side reached by a lift
   const CheckReport r = CheckPlan(*site, RecordOf(plan));
   EXPECT_TRUE(r.contact_ok) << r.first_violation;
   EXPECT_TRUE(r.replay_ok);
