@@ -166,6 +166,7 @@ void Replay::Step(const dynamics::State& from, const dynamics::State& to, double
 
 void Replay::Lift(size_t i, const dynamics::State& from, double t) {
   const PlanSegment& seg = plan_.segments[i];
+  ++r_.lifts;
   s_before_lift_ = from;
   const dynamics::State& to = seg.set_down;
   if (!(seg.duration_s > 0.0))

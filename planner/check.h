@@ -98,6 +98,7 @@ struct CheckReport {
   std::string first_violation;   // where and what, if any
   bool turning_ok = false;
   int turns_in_place = 0;          // segments turning tighter than radius L
+  int lifts = 0;                   // segments of role lift: the machine carried, not driven
   double min_turn_radius_m = 0.0;  // smallest |steady turn radius| of any segment
   bool coverage_ok = false;
   std::vector<double> pass_coverage_ratio;

@@ -145,6 +145,13 @@ int RunCheck(const CheckArgs& a) {
       "%.3g rad\n",
       verdict(r.replay_ok), r.samples_compared, plan.trajectory.size(), plan.segments.size(),
       r.commands_end_s, r.max_replay_error_m, r.max_replay_heading_error_rad);
+  // A lift is the plan's word that the machine is carried: the check replays it as a jump and
+  // says how many there are, so that a reader sees what no drive does.
+  if (r.lifts > 0)
+    std::printf(
+        "     lifts: %d, the machine carried between pieces of the slab (set down at rest, "
+        "off everything)\n",
+        r.lifts);
   std::printf("%s sampling: %zu samples, max spacing %.3f s\n", verdict(r.sampling_ok),
               plan.trajectory.size(), r.max_sample_spacing_s);
   std::printf("%s contact: %d violations, smallest disc clearance %.4f m (planned %.4f m)\n",

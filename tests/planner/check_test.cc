@@ -338,6 +338,7 @@ TEST_F(LiftCheckTest, APlanWithALiftPassesAndCoversBothRooms) {
   EXPECT_EQ(record.trajectory[k].state.x_m, record.segments[i].set_down.x_m);
   const CheckReport r = CheckPlan(*site_, record);
   EXPECT_TRUE(r.ok()) << r.first_violation;
+  EXPECT_EQ(r.lifts, 1);
   EXPECT_EQ(r.max_replay_error_m, 0.0);
   ASSERT_EQ(r.pass_coverage_ratio.size(), 1u);
   EXPECT_GE(r.pass_coverage_ratio[0], 0.995);
