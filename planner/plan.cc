@@ -306,12 +306,7 @@ double DistanceTo(const coverage::PolygonWithHoles& polygon, coverage::Point2 p)
   auto visit = [&](const coverage::Ring& ring) {
     const auto& q = ring.points;
     for (size_t i = 0; i < q.size(); ++i) {
-      const coverage::Point2 a = q[i], b = q[(i + 1) % q.size()];
-      const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
-      const double t =
-          len2 > 0 ? std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0)
-                   : 0.0;
-      best = std::min(best, std::hypot(a.x_m + t * dx - p.x_m, a.y_m + t * dy - p.y_m));
+      best = std::min(best, coverage::DistanceToSegment(p, q[i], q[(i + 1) % q.size()]));
     }
   };
   visit(polygon.outer);
@@ -326,13 +321,11 @@ double NearestEdgeBearing(const coverage::Region& region, coverage::Point2 p) {
     const auto& q = ring.points;
     for (size_t i = 0; i < q.size(); ++i) {
       const coverage::Point2 a = q[i], b = q[(i + 1) % q.size()];
-      const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
-      if (!(len2 > 0)) continue;
-      const double t = std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0);
-      const double d = std::hypot(a.x_m + t * dx - p.x_m, a.y_m + t * dy - p.y_m);
+      if (a.x_m == b.x_m && a.y_m == b.y_m) continue;
+      const double d = coverage::DistanceToSegment(p, a, b);
       if (d < best_d) {
         best_d = d;
-        bearing = std::atan2(dy, dx);
+        bearing = std::atan2(b.y_m - a.y_m, b.x_m - a.x_m);
       }
     }
   };
@@ -1308,13 +1301,6 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
         double ratio = known_ratio;
         const double r2 = footprint.disc_radius_m - kStabSweepMargin_m;
         const double half = footprint.half_spacing_m;
-        auto to_segment = [](coverage::Point2 p, coverage::Point2 a, coverage::Point2 b) {
-          const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m, len2 = dx * dx + dy * dy;
-          const double t =
-              len2 > 0 ? std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / len2, 0.0, 1.0)
-                       : 0.0;
-          return std::hypot(a.x_m + t * dx - p.x_m, a.y_m + t * dy - p.y_m);
-        };
         struct Stab {
           coverage::Point2 from, to;  // the stab's start (where it backs out to) and its end
           int score = 0;
@@ -1328,7 +1314,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
           for (const double side : {-half, half}) {
             const coverage::Point2 a{st.from.x_m + side * nx, st.from.y_m + side * ny};
             const coverage::Point2 b{st.to.x_m + side * nx, st.to.y_m + side * ny};
-            if (to_segment(p, a, b) <= r2) return true;
+            if (coverage::DistanceToSegment(p, a, b) <= r2) return true;
           }
           return false;
         };

@@ -37,6 +37,8 @@ BARE_SUFFIXES = ("md",)
 # A path under one of ROOTS: not preceded by a character that would make it part of a longer
 # path or word (a path under /tmp or build/ is not a repository path).
 ROOTED = re.compile(r"(?<![\w./-])((?:%s)/[\w.*/-]*[\w*])" % "|".join(re.escape(r) for r in ROOTS))
+# A relative path going up a folder or more (`../x/y`).
+UPWARD = re.compile(r"(?<![\w.])((?:\.\./)+[\w.-]+(?:/[\w.*-]+)*)")
 BARE = re.compile(r"(?<![\w./<>*-])([\w-]+\.(?:%s))(?![\w/-])" % "|".join(BARE_SUFFIXES))
 NAMES = set()  # every file name in the repository, for bare document names
 LINK = re.compile(r"\]\(([^)\s]+)\)")
@@ -158,8 +160,11 @@ def check_line(root, rel, text, problems, number, markdown):
         seen.add(token)
         if token not in NAMES:
             problems.append("%s:%d: cites %s, which does not exist" % (rel, number, token))
-    if "../shared" in text or "shared/docs" in text or "shared/seed" in text:
-        problems.append("%s:%d: points outside the repository (shared/)" % (rel, number))
+    # A relative path that climbs out of the repository names a file users do not have.
+    for token in UPWARD.findall(text):
+        target = os.path.normpath(os.path.join(base_dir, token))
+        if os.path.relpath(target, root).startswith(".."):
+            problems.append("%s:%d: %s points outside the repository" % (rel, number, token))
 
 
 def files(root):

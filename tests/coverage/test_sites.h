@@ -31,6 +31,25 @@ inline Site LShape() {
   return SiteFromOuter(Ring{{{0, 0}, {40, 0}, {40, 12}, {16, 12}, {16, 30}, {0, 30}}});
 }
 
+// Two 10 x 10 m rooms joined by a doorway 1 m wide, narrower than the reference machine, with
+// the entry in the left room.
+inline Site TwoRoomsAndANarrowDoorway() {
+  Site site = SiteFromOuter(Ring{{{0, 0},
+                                  {10, 0},
+                                  {10, 4.5},
+                                  {14, 4.5},
+                                  {14, 0},
+                                  {24, 0},
+                                  {24, 10},
+                                  {14, 10},
+                                  {14, 5.5},
+                                  {10, 5.5},
+                                  {10, 10},
+                                  {0, 10}}});
+  site.entry = Pose2{2.0, 2.0, 0.0};
+  return site;
+}
+
 // A strip length x width whose long side runs at angle_rad from (x0, y0).
 inline Site Strip(double length_m, double width_m, double angle_rad) {
   const double c = std::cos(angle_rad), s = std::sin(angle_rad);

@@ -295,19 +295,7 @@ TEST_F(CheckTest, ASmallerSlabIsContactAndAMissingPassIsCoverage) {
 class LiftCheckTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    site_ = new coverage::Site(coverage::testing::SiteFromOuter(coverage::Ring{{{0, 0},
-                                                                                {10, 0},
-                                                                                {10, 4.5},
-                                                                                {14, 4.5},
-                                                                                {14, 0},
-                                                                                {24, 0},
-                                                                                {24, 10},
-                                                                                {14, 10},
-                                                                                {14, 5.5},
-                                                                                {10, 5.5},
-                                                                                {10, 10},
-                                                                                {0, 10}}}));
-    site_->entry = coverage::Pose2{2.0, 2.0, 0.0};
+    site_ = new coverage::Site(coverage::testing::TwoRoomsAndANarrowDoorway());
     PlanOptions options;
     options.passes = 1;
     plan_ = new Plan(PlanSite(*site_, dynamics::Machine{}, options));

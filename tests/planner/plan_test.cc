@@ -291,19 +291,7 @@ TEST(Plan, SameInputsSameSeedSamePlan) {
 // Two rooms joined by a doorway narrower than the machine: the far room is reached by a lift and
 // planned in full; no cell is left unreachable.
 TEST(Plan, ARoomBeyondADoorwayNarrowerThanTheMachineIsReachedByALift) {
-  coverage::Site site = coverage::testing::SiteFromOuter(coverage::Ring{{{0, 0},
-                                                                         {10, 0},
-                                                                         {10, 4.5},
-                                                                         {14, 4.5},
-                                                                         {14, 0},
-                                                                         {24, 0},
-                                                                         {24, 10},
-                                                                         {14, 10},
-                                                                         {14, 5.5},
-                                                                         {10, 5.5},
-                                                                         {10, 10},
-                                                                         {0, 10}}});
-  site.entry = coverage::Pose2{2.0, 2.0, 0.0};
+  const coverage::Site site = coverage::testing::TwoRoomsAndANarrowDoorway();
   PlanOptions options;
   options.passes = 1;
   const Plan plan = PlanSite(site, dynamics::Machine{}, options);
