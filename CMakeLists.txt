@@ -50,6 +50,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)          # ZLIB::ZLIB: gzip'd plan files
 find_package(Protobuf REQUIRED)     # protobuf::libprotobuf, protobuf::protoc
 find_package(gRPC CONFIG REQUIRED)  # gRPC::grpc++, gRPC::grpc++_reflection, gRPC::grpc_cpp_plugin
 

@@ -21,7 +21,6 @@ using internal::ToCgal;  // the ring overload, beside the one below
 // Vertices this close (a nanometre) are one; see Simplified in geometry.h.
 constexpr double kSliver_m = 1e-9;
 
-
 PolygonHoles ToCgal(const PolygonWithHoles& polygon) {
   PolygonHoles out(ToCgal(polygon.outer, true));
   for (const Ring& hole : polygon.holes) {

@@ -159,13 +159,10 @@ std::vector<std::pair<double, double>> VerticalSlice(const Ring& ring, double x_
   return Pair(&ys);
 }
 
-double DistanceToSegment(Point2 p, Point2 a, Point2 b) {
-  const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m;
-  const double length2 = dx * dx + dy * dy;
-  double t = 0.0;
-  if (length2 > 0.0)
-    t = std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / length2, 0.0, 1.0);
-  return std::hypot(p.x_m - (a.x_m + t * dx), p.y_m - (a.y_m + t * dy));
+double WrapAngle(double angle_rad) {
+  // std::remainder is exact and lands in [−π, π]; −π (at a tie) is moved to +π.
+  const double a = std::remainder(angle_rad, 2.0 * M_PI);
+  return a <= -M_PI ? a + 2.0 * M_PI : a;
 }
 
 Ring Simplified(const Ring& ring, double tolerance_m) {

@@ -7,6 +7,8 @@
 // no CGAL header leaks into a user of this library.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -72,8 +74,39 @@ Box2 Bounds(const Ring& ring);
 std::vector<std::pair<double, double>> VerticalSlice(const Region& region, double x_m);
 std::vector<std::pair<double, double>> VerticalSlice(const Ring& ring, double x_m);
 
-// Euclidean distance from p to segment ab.
-double DistanceToSegment(Point2 p, Point2 a, Point2 b);
+// An angle wrapped to (−π, π]: the same heading, as the signed turn from 0 of least size
+// (an odd multiple of π gives +π).
+double WrapAngle(double angle_rad);
+
+// Euclidean distance from p to segment ab. With sqrt, not hypot: coordinates are metres on a
+// slab, far from overflow, and hypot's care costs a fifth of a plan's time in the route
+// planner's clearance tests; inline for the same reason.
+inline double DistanceToSegment(Point2 p, Point2 a, Point2 b) {
+  const double dx = b.x_m - a.x_m, dy = b.y_m - a.y_m;
+  const double length2 = dx * dx + dy * dy;
+  double t = 0.0;
+  if (length2 > 0.0)
+    t = std::clamp(((p.x_m - a.x_m) * dx + (p.y_m - a.y_m) * dy) / length2, 0.0, 1.0);
+  const double ex = p.x_m - (a.x_m + t * dx), ey = p.y_m - (a.y_m + t * dy);
+  return std::sqrt(ex * ex + ey * ey);
+}
+
+// Least distance between segments ab and cd: 0 when they cross properly, else the least
+// distance from an end of one to the other (the closest pair of two disjoint segments always
+// includes an end).
+inline double DistanceBetweenSegments(Point2 a, Point2 b, Point2 c, Point2 d) {
+  // Twice the signed area of triangle o, p, q: > 0 when q is left of o -> p.
+  auto orient = [](Point2 o, Point2 p, Point2 q) {
+    return (p.x_m - o.x_m) * (q.y_m - o.y_m) - (p.y_m - o.y_m) * (q.x_m - o.x_m);
+  };
+  const double o1 = orient(a, b, c), o2 = orient(a, b, d);
+  const double o3 = orient(c, d, a), o4 = orient(c, d, b);
+  if (((o1 < 0.0 && o2 > 0.0) || (o1 > 0.0 && o2 < 0.0)) &&
+      ((o3 < 0.0 && o4 > 0.0) || (o3 > 0.0 && o4 < 0.0)))
+    return 0.0;
+  return std::min({DistanceToSegment(c, a, b), DistanceToSegment(d, a, b),
+                   DistanceToSegment(a, c, d), DistanceToSegment(b, c, d)});
+}
 
 // The ring without vertices closer than `tolerance_m` to the previous one or to the line through
 // their neighbours. Exact booleans return vertices a few ulps apart where two boundaries nearly

@@ -56,8 +56,7 @@ CoveragePlan PlanCoverage(const Site& site, const Footprint& footprint,
     if (options.checkpoint) options.checkpoint();
     PassPlan pass;
     pass.pass = k;
-    pass.sweep_angle_rad =
-        std::remainder(angle + (options.cross_passes ? k * M_PI / 2.0 : 0.0), 2.0 * M_PI);
+    pass.sweep_angle_rad = WrapAngle(angle + (options.cross_passes ? k * M_PI / 2.0 : 0.0));
     // The search has already decomposed exactly at its best angle.
     if (plan.sweep_search && pass.sweep_angle_rad == plan.sweep_search->best_sweep_angle_rad &&
         !plan.sweep_search->best_decomposition.cells.empty())

@@ -58,7 +58,7 @@ struct CoverageOptions {
 
 struct PassPlan {
   int pass = 0;
-  double sweep_angle_rad = 0.0;
+  double sweep_angle_rad = 0.0;  // in (−π, π] (WrapAngle)
   Decomposition decomposition;
   std::vector<Lane> lanes;
   std::vector<Link> links;                   // LinkLanes(lanes, admissible centres)

@@ -134,10 +134,9 @@ class ArrayLengthGuard {
     if (open_.size() == 6 && open_[1].array && open_[4].array) {
       const size_t ring = open_[4].entries;
       throw SiteError{"feature " + Count(open_[1].entries) + ": ring " + Count(ring) +
-                      (ring == 0 ? " (outer)" : " (hole " + Count(ring) + ")") +
-                      " has more than " + Count(kMaxRingVertices) +
-                      " points, beyond the limit of " + Count(kMaxRingVertices) +
-                      " vertices a ring may have"};
+                      (ring == 0 ? " (outer)" : " (hole " + Count(ring) + ")") + " has more than " +
+                      Count(kMaxRingVertices) + " points, beyond the limit of " +
+                      Count(kMaxRingVertices) + " vertices a ring may have"};
     }
     throw SiteError{"an array of more than " + Count(kMaxRingVertices + 1) +
                     " entries: beyond what a site within the limits holds (" +
@@ -365,8 +364,7 @@ class FeatureReader {
       list += (list.empty() ? "" : " or ") + std::string(a);
     }
     Fail("geometry " + Printable(geometry_type_) + " is not allowed for role \"" +
-         Printable(role_) + "\" (expected " +
-         list + ")");
+         Printable(role_) + "\" (expected " + list + ")");
   }
 
   // A number property; nullopt if absent. Fails on a non-number or a non-finite value.

@@ -12,7 +12,6 @@
 #pragma once
 
 #include <functional>
-
 #include <vector>
 
 #include "coverage/decomposition.h"

@@ -1,6 +1,5 @@
 #include "dynamics/calibration_log.h"
 
-#include <fstream>
 #include <sstream>
 
 #include "dynamics/csv.h"
@@ -84,29 +83,6 @@ std::optional<CalibrationRun> ParseCalibrationLog(const std::string& text,
     run.samples.push_back(s);
   }
   return run;
-}
-
-std::optional<CalibrationRun> ReadCalibrationLog(const std::string& path, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    if (error) *error = path + ": cannot open calibration log";
-    return std::nullopt;
-  }
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return ParseCalibrationLog(buffer.str(), path, error);
-}
-
-std::optional<std::vector<CalibrationRun>> ReadCalibrationLogs(
-    const std::vector<std::string>& paths, std::string* error) {
-  std::vector<CalibrationRun> runs;
-  runs.reserve(paths.size());
-  for (const std::string& path : paths) {
-    auto run = ReadCalibrationLog(path, error);
-    if (!run) return std::nullopt;
-    runs.push_back(std::move(*run));
-  }
-  return runs;
 }
 
 }  // namespace trowel::dynamics

@@ -45,11 +45,4 @@ struct CalibrationRun {
 std::optional<CalibrationRun> ParseCalibrationLog(const std::string& text,
                                                   const std::string& source, std::string* error);
 
-// Reads and parses one log file; the path is the run's source.
-std::optional<CalibrationRun> ReadCalibrationLog(const std::string& path, std::string* error);
-
-// Reads several log files, stopping at the first bad one (its message in *error).
-std::optional<std::vector<CalibrationRun>> ReadCalibrationLogs(
-    const std::vector<std::string>& paths, std::string* error);
-
 }  // namespace trowel::dynamics

@@ -72,19 +72,25 @@ std::vector<Sample> Simulate(const Machine& machine, const State& start,
   return Simulate(machine, start, schedule, options, 0.0);
 }
 
+bool ValidateSchedule(const Machine& machine, const std::vector<HeldCommand>& schedule,
+                      std::string* error) {
+  for (size_t k = 0; k < schedule.size(); ++k) {
+    const double d = schedule[k].duration_s;
+    std::string why;
+    if (!std::isfinite(d) || d < 0.0) why = "duration_s must be a non-negative number";
+    if (why.empty() && ValidateCommand(machine, schedule[k].command, &why)) continue;
+    if (error) *error = "segment " + std::to_string(k) + ": " + why;
+    return false;
+  }
+  return true;
+}
+
 std::vector<Sample> Simulate(const Machine& machine, const State& start,
                              const std::vector<HeldCommand>& schedule,
                              const SimulationOptions& options, double t0_s) {
   std::string error;
   if (!options.IsValid(&error)) throw std::invalid_argument("simulation options: " + error);
-  for (size_t k = 0; k < schedule.size(); ++k) {
-    const double d = schedule[k].duration_s;
-    if (!std::isfinite(d) || d < 0.0)
-      throw std::invalid_argument("segment " + std::to_string(k) +
-                                  ": duration_s must be a non-negative number");
-    if (!ValidateCommand(machine, schedule[k].command, &error))
-      throw std::invalid_argument("segment " + std::to_string(k) + ": " + error);
-  }
+  if (!ValidateSchedule(machine, schedule, &error)) throw std::invalid_argument(error);
 
   const double inertia = machine.YawInertia();
   const long every = StepsPerSample(options);

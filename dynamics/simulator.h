@@ -38,9 +38,14 @@ struct Sample {
   DiscCommand command;
 };
 
+// Whether every segment of the schedule can be played: a finite, non-negative duration and a
+// command passing ValidateCommand. Else false with "segment K: " and the reason in *error.
+bool ValidateSchedule(const Machine& machine, const std::vector<HeldCommand>& schedule,
+                      std::string* error);
+
 // Simulates the schedule. Throws std::invalid_argument (message naming the segment and field)
-// when the options are invalid, a duration is negative or not finite, or a command fails
-// ValidateCommand: bad input is for callers to reject first, with their own message.
+// when the options are invalid ("simulation options: " + the reason) or the schedule is
+// (ValidateSchedule's message): bad input is for callers to reject first, with their own message.
 std::vector<Sample> Simulate(const Machine& machine, const State& start,
                              const std::vector<HeldCommand>& schedule,
                              const SimulationOptions& options = {});

@@ -257,16 +257,6 @@ bool ValidateCommand(const Machine& m, const DiscCommand& c, std::string* error)
   return true;
 }
 
-Footprint FootprintOf(const Machine& m) {
-  Footprint f;
-  f.disc_radius_m = m.ring_outer_radius_m;
-  f.half_spacing_m = m.disc_half_spacing_m;
-  f.swath_width_m = 2.0 * (m.disc_half_spacing_m + m.ring_outer_radius_m);
-  f.gap_m = std::max(0.0, 2.0 * (m.disc_half_spacing_m - m.ring_outer_radius_m));
-  f.reach_m = m.disc_half_spacing_m + m.ring_outer_radius_m;
-  return f;
-}
-
 DiscCentres DiscCentresAt(const Machine& m, double x_m, double y_m, double heading_rad) {
   // Body +y (left) in the site frame is (−sin ψ, cos ψ).
   const double lx = -std::sin(heading_rad) * m.disc_half_spacing_m;

@@ -71,16 +71,6 @@ std::optional<double> TiltForSpeed(const Machine& m, double target_mps, double d
 // offending field (theta1_rad, ..., omega2_radps).
 bool ValidateCommand(const Machine& m, const DiscCommand& command, std::string* error);
 
-// The machine's footprint as plain numbers for coverage: each disc sweeps a circle of radius R2.
-struct Footprint {
-  double disc_radius_m = 0.0;   // R2
-  double half_spacing_m = 0.0;  // L
-  double swath_width_m = 0.0;   // 2L + 2R2: the strip finished moving straight
-  double gap_m = 0.0;           // 2L − 2R2 when positive: unfinished strip between the discs
-  double reach_m = 0.0;         // L + R2: from the centre to the far edge of a disc
-};
-Footprint FootprintOf(const Machine& m);
-
 struct DiscCentres {
   double left_x_m = 0.0, left_y_m = 0.0;    // disc 1, body (0, +L)
   double right_x_m = 0.0, right_y_m = 0.0;  // disc 2, body (0, −L)

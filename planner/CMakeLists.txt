@@ -13,7 +13,13 @@ add_library(trowel_planner STATIC
   ordering.cc
   plan.cc
   check.cc
+  trajectory.cc
   internal/check_geometry.cc
+  internal/plan_context.cc
+  internal/pass_planner.cc
+  internal/headland.cc
+  internal/flow.cc
+  internal/stabs.cc
 )
 target_include_directories(trowel_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(trowel_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

@@ -33,8 +33,6 @@ std::string Format(const char* format, ...) {
   return buffer;
 }
 
-double Wrap(double a) { return std::remainder(a, 2.0 * dynamics::kPi); }
-
 bool Finite(const dynamics::State& s) {
   return std::isfinite(s.x_m) && std::isfinite(s.y_m) && std::isfinite(s.heading_rad);
 }
@@ -106,6 +104,17 @@ class Replay {
   void Lift(size_t i, const dynamics::State& from, double t);
   // Contact and sweep of the step from `from` to `to`, ending at t.
   void Step(const dynamics::State& from, const dynamics::State& to, double t, int pass);
+  // What must hold before the replay can start (samples, segments, step, the start at rest);
+  // marks the samples in time order. False where there is nothing to replay.
+  bool Preconditions();
+  // Whether a sample sits at this time (a segment boundary).
+  bool SampleAt(double t_s) const;
+  // Replays segments[i] from the cursor (state_, t_, next_sample_), comparing the samples it
+  // passes; false where the replay diverges and cannot go on.
+  bool ReplayLift(size_t i);
+  bool ReplayHeld(size_t i);
+  // Sample spacing and segment boundaries, once the replay has ended at t_.
+  void CheckSampling(int missing_boundaries, bool diverged);
 
   const PlanRecord& plan_;
   const dynamics::Machine& m_;
@@ -117,13 +126,18 @@ class Replay {
   geo::CapsuleChain left_, right_;
   bool left_free_ = false, right_free_ = false;
   dynamics::State s_before_lift_;  // the state a lift starts from, for a sample at its start
+  std::vector<char> in_order_;     // samples in time order (the others are left out)
+  // The replay's cursor: the replayed state at time t_, and the next sample to compare.
+  dynamics::State state_;
+  double t_ = 0.0;
+  size_t next_sample_ = 0;
   std::string replay_problem_, sampling_problem_, contact_problem_;
 };
 
 void Replay::Compare(size_t k, const dynamics::State& replayed) {
   const dynamics::State& sampled = plan_.trajectory[k].state;
   const double position = std::hypot(sampled.x_m - replayed.x_m, sampled.y_m - replayed.y_m);
-  const double heading = std::fabs(Wrap(sampled.heading_rad - replayed.heading_rad));
+  const double heading = std::fabs(geo::WrapAngle(sampled.heading_rad - replayed.heading_rad));
   ++r_.samples_compared;
   r_.max_replay_error_m = std::max(r_.max_replay_error_m, position);
   r_.max_replay_heading_error_rad = std::max(r_.max_replay_heading_error_rad, heading);
@@ -196,23 +210,21 @@ void Replay::Lift(size_t i, const dynamics::State& from, double t) {
   Step(down, down, t + seg.duration_s, seg.pass);
 }
 
-void Replay::Run() {
+bool Replay::Preconditions() {
   const std::vector<dynamics::Sample>& samples = plan_.trajectory;
   const std::vector<PlanSegment>& segments = plan_.segments;
-  r_.replay_ok = r_.sampling_ok = true;
-  r_.min_clearance_m = kInf;
   if (samples.empty()) {
     ReplayProblem("the trajectory has no samples: there is no start pose to replay from");
     r_.sampling_ok = false;
-    return;
+    return false;
   }
   if (segments.empty()) {
     ReplayProblem("the plan has no segments: there are no commands to replay");
-    return;
+    return false;
   }
   if (!(plan_.step_s > 0.0) || !std::isfinite(plan_.step_s)) {
     ReplayProblem(Format("the step %g s is not a positive number", plan_.step_s));
-    return;
+    return false;
   }
   const double t0 = samples.front().t_s;
   const dynamics::State& first = samples.front().state;
@@ -228,11 +240,11 @@ void Replay::Run() {
                "m/s, omega = %g rad/s)",
                first.u_mps, first.w_mps, first.omega_radps));
   // Samples out of time order are refused, and left out of the comparison.
-  std::vector<char> in_order(samples.size(), 1);
+  in_order_.assign(samples.size(), 1);
   double last_t = t0;
   for (size_t k = 1; k < samples.size(); ++k) {
     if (!(samples[k].t_s > last_t)) {
-      in_order[k] = 0;
+      in_order_[k] = 0;
       ReplayProblem(
           Format("trajectory[%zu] (t = %.6f s) is not after the sample before it "
                  "(t = %.6f s)",
@@ -241,7 +253,6 @@ void Replay::Run() {
       last_t = samples[k].t_s;
     }
   }
-
   // The segments must follow one another from the first sample on.
   for (size_t i = 1; i < segments.size(); ++i) {
     const double end = segments[i - 1].start_s + segments[i - 1].duration_s;
@@ -253,29 +264,137 @@ void Replay::Run() {
       break;
     }
   }
+  return true;
+}
+
+bool Replay::SampleAt(double t_s) const {
+  const std::vector<dynamics::Sample>& samples = plan_.trajectory;
+  const auto it = std::lower_bound(samples.begin(), samples.end(), t_s - kSameTime_s,
+                                   [](const dynamics::Sample& p, double v) { return p.t_s < v; });
+  return it != samples.end() && std::fabs(it->t_s - t_s) <= kSameTime_s;
+}
+
+bool Replay::ReplayLift(size_t i) {
+  const std::vector<dynamics::Sample>& samples = plan_.trajectory;
+  const PlanSegment& seg = plan_.segments[i];
+  const double t0 = samples.front().t_s, t = t_;
+  Lift(i, state_, t);
+  if (!Finite(seg.set_down)) return false;
+  state_ = seg.set_down;
+  state_.u_mps = state_.w_mps = state_.omega_radps = 0.0;
+  const double t_to = t + seg.duration_s;
+  // No sample while the machine is in the air; the one at the end is the set-down pose.
+  size_t& k = next_sample_;
+  for (; k < samples.size() && samples[k].t_s <= t_to + kSameTime_s; ++k) {
+    if (!in_order_[k]) continue;
+    if (samples[k].t_s < t - kSameTime_s)
+      ReplayProblem(Format("trajectory[%zu] (t = %.6f s) is before the start (t = %.6f s)", k,
+                           samples[k].t_s, t0));
+    else if (samples[k].t_s <= t + kSameTime_s)
+      Compare(k, s_before_lift_);
+    else if (samples[k].t_s < t_to - kSameTime_s)
+      ReplayProblem(
+          Format("trajectory[%zu] (t = %.6f s) is during the lift of segments[%zu]: "
+                 "the machine is off the slab from t = %.6f to %.6f s",
+                 k, samples[k].t_s, i, t, t_to));
+    else
+      Compare(k, state_);
+  }
+  t_ = t_to;
+  return true;
+}
+
+bool Replay::ReplayHeld(size_t i) {
+  const std::vector<dynamics::Sample>& samples = plan_.trajectory;
+  const PlanSegment& seg = plan_.segments[i];
+  const double t0 = samples.front().t_s;
+  std::string why;
+  if (!dynamics::ValidateCommand(m_, seg.command, &why))
+    ReplayProblem(Format("segments[%zu] (t = %.3f s): %s", i, t_, why.c_str()));
+  // The commands carry the disc speeds, so the replay alone would not see a machine whose
+  // discs run at other speeds than those the plan was made for.
+  auto other = [](double commanded, double machine) {
+    return std::fabs(commanded - machine) > 1e-9 * std::max(1.0, std::fabs(machine));
+  };
+  if (options_.require_machine_disc_speeds &&
+      (other(seg.command.omega1_radps, m_.disc_speed_radps[0]) ||
+       other(seg.command.omega2_radps, m_.disc_speed_radps[1])))
+    ReplayProblem(
+        Format("segments[%zu] (t = %.3f s) runs the discs at (%.6g, %.6g) rad/s, not "
+               "at the machine's (%.6g, %.6g) rad/s",
+               i, t_, seg.command.omega1_radps, seg.command.omega2_radps, m_.disc_speed_radps[0],
+               m_.disc_speed_radps[1]));
+  const long steps = StepCount(seg.duration_s, plan_.step_s);
+  const double seg_t0 = t_;
+  dynamics::State& s = state_;
+  size_t& k = next_sample_;
+  for (long n = 0; n < steps; ++n) {
+    const bool last = n + 1 == steps;
+    const double h =
+        last ? seg.duration_s - plan_.step_s * static_cast<double>(steps - 1) : plan_.step_s;
+    const double t_from = seg_t0 + plan_.step_s * static_cast<double>(n);
+    const double t_to =
+        last ? seg_t0 + seg.duration_s : seg_t0 + plan_.step_s * static_cast<double>(n + 1);
+    const dynamics::State next = dynamics::Propagate(m_, s, seg.command, h, plan_.step_s);
+    // Samples up to this step's end: at its start, at its end, or between (a part step from
+    // its start, as the simulator would take it; no interpolation).
+    for (; k < samples.size() && samples[k].t_s <= t_to + kSameTime_s; ++k) {
+      if (!in_order_[k]) continue;
+      const double ts = samples[k].t_s;
+      if (ts < t_from - kSameTime_s) {
+        ReplayProblem(
+            Format("trajectory[%zu] (t = %.6f s) is before the start (t = %.6f s)", k, ts, t0));
+      } else if (ts <= t_from + kSameTime_s) {
+        Compare(k, s);
+      } else if (ts >= t_to - kSameTime_s) {
+        Compare(k, next);
+      } else {
+        Compare(k, dynamics::Propagate(m_, s, seg.command, ts - t_from, plan_.step_s));
+      }
+    }
+    if (!Finite(next)) {
+      ++r_.contact_violations;
+      r_.min_clearance_m = -kInf;
+      if (contact_problem_.empty())
+        contact_problem_ = Format("at t = %.3f s the replayed disc position is not finite", t_to);
+      ReplayProblem(
+          Format("the replay diverges at t = %.3f s (segments[%zu]): its position "
+                 "is not finite",
+                 t_to, i));
+      left_.Flush();
+      right_.Flush();
+      t_ = seg_t0 + seg.duration_s;
+      return false;
+    }
+    Step(s, next, t_to, seg.pass);
+    s = next;
+  }
+  t_ = seg_t0 + seg.duration_s;
+  return true;
+}
+
+void Replay::Run() {
+  const std::vector<dynamics::Sample>& samples = plan_.trajectory;
+  const std::vector<PlanSegment>& segments = plan_.segments;
+  r_.replay_ok = r_.sampling_ok = true;
+  r_.min_clearance_m = kInf;
+  if (!Preconditions()) return;
 
   // The replay proper. Times are the first sample's plus the durations, summed as the
   // simulator sums them.
-  dynamics::State s = first;
-  s.u_mps = s.w_mps = s.omega_radps = 0.0;
-  double t = t0;
-  size_t k = 0;  // next sample to compare
-  auto boundary_sample = [&](double at) {
-    // Whether a sample sits at this segment boundary.
-    const auto it = std::lower_bound(samples.begin(), samples.end(), at - kSameTime_s,
-                                     [](const dynamics::Sample& p, double v) { return p.t_s < v; });
-    return it != samples.end() && std::fabs(it->t_s - at) <= kSameTime_s;
-  };
+  state_ = samples.front().state;
+  state_.u_mps = state_.w_mps = state_.omega_radps = 0.0;
+  t_ = samples.front().t_s;
+  next_sample_ = 0;
   int missing_boundaries = 0;
-  if (!boundary_sample(t0)) ++missing_boundaries;
-  const auto discs = dynamics::DiscCentresAt(m_, s.x_m, s.y_m, s.heading_rad);
+  if (!SampleAt(t_)) ++missing_boundaries;
+  const auto discs = dynamics::DiscCentresAt(m_, state_.x_m, state_.y_m, state_.heading_rad);
   left_.Restart({discs.left_x_m, discs.left_y_m}, segments.front().pass);
   right_.Restart({discs.right_x_m, discs.right_y_m}, segments.front().pass);
-  Step(s, s, t, segments.front().pass);
+  Step(state_, state_, t_, segments.front().pass);
   bool diverged = false;
   for (size_t i = 0; i < segments.size() && !diverged; ++i) {
     const PlanSegment& seg = segments[i];
-    std::string why;
     if (!std::isfinite(seg.duration_s) || seg.duration_s < 0.0) {
       ReplayProblem(
           Format("segments[%zu]: duration_s %g is not a non-negative number", i, seg.duration_s));
@@ -283,110 +402,36 @@ void Replay::Run() {
       break;
     }
     if (seg.role == SegmentRole::kLift) {
-      Lift(i, s, t);
-      if (!Finite(seg.set_down)) {
+      if (!ReplayLift(i)) {
         diverged = true;
         break;
       }
-      s = seg.set_down;
-      s.u_mps = s.w_mps = s.omega_radps = 0.0;
-      const double t_to = t + seg.duration_s;
-      // No sample while the machine is in the air; the one at the end is the set-down pose.
-      for (; k < samples.size() && samples[k].t_s <= t_to + kSameTime_s; ++k) {
-        if (!in_order[k]) continue;
-        if (samples[k].t_s < t - kSameTime_s)
-          ReplayProblem(Format("trajectory[%zu] (t = %.6f s) is before the start (t = %.6f s)", k,
-                               samples[k].t_s, t0));
-        else if (samples[k].t_s <= t + kSameTime_s)
-          Compare(k, s_before_lift_);
-        else if (samples[k].t_s < t_to - kSameTime_s)
-          ReplayProblem(
-              Format("trajectory[%zu] (t = %.6f s) is during the lift of segments[%zu]: "
-                     "the machine is off the slab from t = %.6f to %.6f s",
-                     k, samples[k].t_s, i, t, t_to));
-        else
-          Compare(k, s);
-      }
-      t = t_to;
-      if (!boundary_sample(t)) ++missing_boundaries;
+      if (!SampleAt(t_)) ++missing_boundaries;
       continue;
     }
-    if (!dynamics::ValidateCommand(m_, seg.command, &why))
-      ReplayProblem(Format("segments[%zu] (t = %.3f s): %s", i, t, why.c_str()));
-    // The commands carry the disc speeds, so the replay alone would not see a machine whose
-    // discs run at other speeds than those the plan was made for.
-    auto other = [](double commanded, double machine) {
-      return std::fabs(commanded - machine) > 1e-9 * std::max(1.0, std::fabs(machine));
-    };
-    if (options_.require_machine_disc_speeds &&
-        (other(seg.command.omega1_radps, m_.disc_speed_radps[0]) ||
-         other(seg.command.omega2_radps, m_.disc_speed_radps[1])))
-      ReplayProblem(
-          Format("segments[%zu] (t = %.3f s) runs the discs at (%.6g, %.6g) rad/s, not "
-                 "at the machine's (%.6g, %.6g) rad/s",
-                 i, t, seg.command.omega1_radps, seg.command.omega2_radps, m_.disc_speed_radps[0],
-                 m_.disc_speed_radps[1]));
-    const long steps = StepCount(seg.duration_s, plan_.step_s);
-    const double seg_t0 = t;
-    for (long n = 0; n < steps; ++n) {
-      const bool last = n + 1 == steps;
-      const double h =
-          last ? seg.duration_s - plan_.step_s * static_cast<double>(steps - 1) : plan_.step_s;
-      const double t_from = seg_t0 + plan_.step_s * static_cast<double>(n);
-      const double t_to =
-          last ? seg_t0 + seg.duration_s : seg_t0 + plan_.step_s * static_cast<double>(n + 1);
-      const dynamics::State next = dynamics::Propagate(m_, s, seg.command, h, plan_.step_s);
-      // Samples up to this step's end: at its start, at its end, or between (a part step from
-      // its start, as the simulator would take it; no interpolation).
-      for (; k < samples.size() && samples[k].t_s <= t_to + kSameTime_s; ++k) {
-        if (!in_order[k]) continue;
-        const double ts = samples[k].t_s;
-        if (ts < t_from - kSameTime_s) {
-          ReplayProblem(
-              Format("trajectory[%zu] (t = %.6f s) is before the start (t = %.6f s)", k, ts, t0));
-        } else if (ts <= t_from + kSameTime_s) {
-          Compare(k, s);
-        } else if (ts >= t_to - kSameTime_s) {
-          Compare(k, next);
-        } else {
-          Compare(k, dynamics::Propagate(m_, s, seg.command, ts - t_from, plan_.step_s));
-        }
-      }
-      if (!Finite(next)) {
-        ++r_.contact_violations;
-        r_.min_clearance_m = -kInf;
-        if (contact_problem_.empty())
-          contact_problem_ = Format("at t = %.3f s the replayed disc position is not finite", t_to);
-        ReplayProblem(
-            Format("the replay diverges at t = %.3f s (segments[%zu]): its position "
-                   "is not finite",
-                   t_to, i));
-        left_.Flush();
-        right_.Flush();
-        diverged = true;
-        break;
-      }
-      Step(s, next, t_to, seg.pass);
-      s = next;
-    }
-    t = seg_t0 + seg.duration_s;
-    if (!diverged && !boundary_sample(t)) ++missing_boundaries;
+    diverged = !ReplayHeld(i);
+    if (!diverged && !SampleAt(t_)) ++missing_boundaries;
   }
   left_.Flush();
   right_.Flush();
-  r_.commands_end_s = t;
-  for (; k < samples.size(); ++k)
-    if (in_order[k] && !diverged) {
+  r_.commands_end_s = t_;
+  for (size_t& k = next_sample_; k < samples.size(); ++k)
+    if (in_order_[k] && !diverged) {
       ReplayProblem(
           Format("trajectory[%zu] (t = %.6f s) is beyond the end of the last command "
                  "(t = %.6f s)",
-                 k, samples[k].t_s, t));
+                 k, samples[k].t_s, t_));
       break;
     }
   if (diverged && r_.samples_compared < static_cast<int>(samples.size()))
     ReplayProblem(Format("%d of %zu samples could not be compared",
                          static_cast<int>(samples.size()) - r_.samples_compared, samples.size()));
+  CheckSampling(missing_boundaries, diverged);
+}
 
+void Replay::CheckSampling(int missing_boundaries, bool diverged) {
+  const std::vector<dynamics::Sample>& samples = plan_.trajectory;
+  const std::vector<PlanSegment>& segments = plan_.segments;
   // Sampling (docs/formats.md): no more than 0.1 s apart, the last at the end, one at every
   // segment boundary.
   // (A lift's time has no samples: the gap from its start to its end is not a spacing.)
@@ -404,7 +449,7 @@ void Replay::Run() {
     else
       r_.max_sample_spacing_s =
           std::max(r_.max_sample_spacing_s, samples[j].t_s - samples[j - 1].t_s);
-  r_.max_sample_spacing_s = std::max(r_.max_sample_spacing_s, t - samples.back().t_s);
+  r_.max_sample_spacing_s = std::max(r_.max_sample_spacing_s, t_ - samples.back().t_s);
   if (r_.max_sample_spacing_s > options_.max_sample_spacing_s + 1e-9) {
     r_.sampling_ok = false;
     sampling_problem_ = Format("samples are up to %.3f s apart (at most %.3f s allowed)",
@@ -418,19 +463,6 @@ void Replay::Run() {
 }
 
 }  // namespace
-
-std::vector<int> SamplePasses(const std::vector<PlanSegment>& segments,
-                              const std::vector<dynamics::Sample>& trajectory) {
-  std::vector<int> passes(trajectory.size(), 0);
-  size_t seg = 0;
-  for (size_t i = 0; i < trajectory.size(); ++i) {
-    while (seg + 1 < segments.size() &&
-           trajectory[i].t_s > segments[seg].start_s + segments[seg].duration_s + 1e-9)
-      ++seg;
-    passes[i] = segments.empty() ? 0 : segments[seg].pass;
-  }
-  return passes;
-}
 
 CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
                       const CheckOptions& options) {

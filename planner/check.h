@@ -43,7 +43,6 @@ struct PlanRecord {
   int passes = 1;
   std::vector<PlanSegment> segments;
   std::vector<dynamics::Sample> trajectory;
-  std::vector<int> sample_pass;   // pass of each sample (from the segments)
   bool rotation_in_place = true;  // as the plan's options say
   // Planned clearance: every disc stays at least this far from every edge, hole and grown
   // obstacle; the reachable region is the slab less this margin (the plan's
@@ -114,11 +113,6 @@ struct CheckReport {
   std::vector<std::string> problems;
   bool ok() const { return replay_ok && sampling_ok && contact_ok && turning_ok && coverage_ok; }
 };
-
-// Assigns each sample the pass of the segment in force over the step that led to it (for
-// pictures and the planner's metrics; the check takes passes from the segments it replays).
-std::vector<int> SamplePasses(const std::vector<PlanSegment>& segments,
-                              const std::vector<dynamics::Sample>& trajectory);
 
 CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
                       const CheckOptions& options = {});

@@ -120,14 +120,7 @@ std::vector<dynamics::Sample> PropagateLagModel(const dynamics::Machine& machine
   dynamics::SimulationOptions options;
   options.step_s = step_s;
   if (!options.IsValid(&error)) throw std::invalid_argument("simulation options: " + error);
-  for (size_t k = 0; k < schedule.size(); ++k) {
-    const double d = schedule[k].duration_s;
-    if (!std::isfinite(d) || d < 0.0)
-      throw std::invalid_argument("segment " + std::to_string(k) +
-                                  ": duration_s must be a non-negative number");
-    if (!dynamics::ValidateCommand(machine, schedule[k].command, &error))
-      throw std::invalid_argument("segment " + std::to_string(k) + ": " + error);
-  }
+  if (!dynamics::ValidateSchedule(machine, schedule, &error)) throw std::invalid_argument(error);
   static std::once_flag quiet;
   std::call_once(quiet, [] { ompl::msg::setLogLevel(ompl::msg::LOG_WARN); });
 

@@ -46,17 +46,10 @@ void QuietOmpl() {
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_WARN); });
 }
 
-// Signed rotation in (-π, π] taking heading a to heading b.
-double SignedTurn(double a, double b) {
-  double d = std::remainder(b - a, 2.0 * kPi);
-  if (d <= -kPi) d += 2.0 * kPi;
-  return d;
-}
-
 // Into [-π, π), the range OMPL's SO2 bounds accept (π itself fails satisfiesBounds).
 double WrapHeading(double h) {
-  h = std::remainder(h, 2.0 * kPi);
-  return h >= kPi ? h - 2.0 * kPi : h;
+  const double wrapped = coverage::WrapAngle(h);
+  return wrapped == kPi ? -kPi : wrapped;
 }
 
 coverage::Pose2 PoseOf(const ob::State* s) {
@@ -84,8 +77,8 @@ Phases PhasesOf(const coverage::Pose2& a, const coverage::Pose2& b) {
   p.length_m = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
   p.bearing_rad =
       p.length_m > kSamePosition_m ? std::atan2(b.y_m - a.y_m, b.x_m - a.x_m) : a.heading_rad;
-  p.turn1_rad = SignedTurn(a.heading_rad, p.bearing_rad);
-  p.turn2_rad = SignedTurn(p.bearing_rad, b.heading_rad);
+  p.turn1_rad = coverage::WrapAngle(p.bearing_rad - a.heading_rad);
+  p.turn2_rad = coverage::WrapAngle(b.heading_rad - p.bearing_rad);
   return p;
 }
 

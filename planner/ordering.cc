@@ -37,7 +37,7 @@ class CostTable {
  public:
   static constexpr int kMaxWays = 4;
 
-  CostTable(const TourPose& start, const std::optional<TourPose>& finish,
+  CostTable(const coverage::Pose2& start, const std::optional<coverage::Pose2>& finish,
             const std::vector<CellWays>& cells, const HopCost& cost, const HopBound& bound)
       : start_(start),
         finish_(finish),
@@ -75,7 +75,7 @@ class CostTable {
   }
 
  private:
-  const TourPose& From(int cell, int way) const {
+  const coverage::Pose2& From(int cell, int way) const {
     return cell < 0 ? start_ : cells_[cell].exit[way];
   }
   // Rows: the start, then each (cell, way) exit; columns: each (cell, way) entry, then the finish.
@@ -86,8 +86,8 @@ class CostTable {
     return row * (to_count_ + 1) + column;
   }
 
-  TourPose start_;
-  std::optional<TourPose> finish_;
+  coverage::Pose2 start_;
+  std::optional<coverage::Pose2> finish_;
   const std::vector<CellWays>& cells_;
   const HopCost& cost_;
   const HopBound& bound_;
@@ -295,7 +295,7 @@ Tour HeuristicTour(CostTable& t, const std::vector<CellWays>& cells, std::vector
 
 }  // namespace
 
-Tour OrderCells(const TourPose& start, const std::optional<TourPose>& finish,
+Tour OrderCells(const coverage::Pose2& start, const std::optional<coverage::Pose2>& finish,
                 const std::vector<CellWays>& cells, const HopCost& cost, const HopBound& bound) {
   CostTable table(start, finish, cells, cost, bound);
   std::vector<int> ids;

@@ -15,17 +15,15 @@
 #include <optional>
 #include <vector>
 
+#include "coverage/geometry.h"
+
 namespace trowel::planner {
 
-// A place the machine can be in: an entry or exit pose of a cell way.
-struct TourPose {
-  double x_m = 0.0, y_m = 0.0, heading_rad = 0.0;
-};
-
 struct CellWays {
-  // For each way: where it enters and where it leaves, and its own (inner) time.
-  std::vector<TourPose> entry;
-  std::vector<TourPose> exit;
+  // For each way: where it enters and where it leaves (poses of the machine), and its own
+  // (inner) time.
+  std::vector<coverage::Pose2> entry;
+  std::vector<coverage::Pose2> exit;
 };
 
 struct Tour {
@@ -35,12 +33,12 @@ struct Tour {
 };
 
 // Cost of moving from one pose to another; +inf if there is no way.
-using HopCost = std::function<double(const TourPose& from, const TourPose& to)>;
+using HopCost = std::function<double(const coverage::Pose2& from, const coverage::Pose2& to)>;
 
 // A cheap bound that never exceeds HopCost (e.g. straight-line distance over top speed plus the
 // net heading change over the top turn rate). With it the search skips the real cost wherever
 // the bound alone shows a choice cannot win, and gets the same tour with far fewer calls.
-using HopBound = std::function<double(const TourPose& from, const TourPose& to)>;
+using HopBound = std::function<double(const coverage::Pose2& from, const coverage::Pose2& to)>;
 
 // Above kExactTourCells, local moves reach at most this many places along the tour: a cell is
 // moved, or a stretch reversed, among its neighbours in the tour, which is where improvements
@@ -53,7 +51,7 @@ inline constexpr int kExactTourCells = 9;
 // Orders the cells starting from `start`, optionally ending at `finish`. Every cell must be
 // reachable (the caller leaves out, and reports, cells the route planner cannot reach).
 // Deterministic.
-Tour OrderCells(const TourPose& start, const std::optional<TourPose>& finish,
+Tour OrderCells(const coverage::Pose2& start, const std::optional<coverage::Pose2>& finish,
                 const std::vector<CellWays>& cells, const HopCost& cost,
                 const HopBound& bound = {});
 

@@ -65,11 +65,30 @@ struct PlanOptions {
   // reachable region, and so the coverage a plan is measured by, stops this far short of those
   // boundaries (the strip is edge band, for the edger).
   double clearance_m = 0.01;
-  unsigned long long seed = 1;   // for any randomised step (OMPL); same seed, same plan
   double step_s = 0.01;          // simulator step
   double sample_period_s = 0.1;  // trajectory sample spacing (docs/formats.md: ≤ 0.1 s)
 
-  bool IsValid(std::string* error) const;
+  // The options IsValid checks, for callers to name them as they were given (a CLI flag, a
+  // request field).
+  enum class Option {
+    kPasses,
+    kOverlap,
+    kSweepAngle,
+    kLaneSpeed,
+    kMinCoverage,
+    kClearance,
+    kStep,
+    kSamplePeriod
+  };
+  // The first option out of its range and what it must be, without the option's name: "must be
+  // in [0, 1), got 1.2".
+  struct Fault {
+    Option option = Option::kPasses;
+    std::string what;
+  };
+  // The one check of the options. On failure writes "<field> <what>" to *error (the field's name
+  // here: "overlap must be in [0, 1), got 1.2") and the fault to *fault, when given.
+  bool IsValid(std::string* error, Fault* fault = nullptr) const;
 };
 
 struct PassMetrics {
@@ -89,7 +108,8 @@ struct PlanMetrics {
   double duration_s = 0.0;
   int lane_count = 0;
   int turn_count = 0;
-  int lift_count = 0;  // segments of role lift (the slab in pieces the machine cannot drive between)
+  // Segments of role lift (the slab in pieces the machine cannot drive between).
+  int lift_count = 0;
   // A true lower bound on the duration of any complete plan (each pass sweeping min_coverage of
   // the reachable region): per pass, (min_coverage × reachable area − the discs' standing
   // footprint) / (2·R2·S), S the bound on the disc centres' speed sum

@@ -1,7 +1,9 @@
 #include "planner/primitives.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 
 namespace trowel::planner {
@@ -131,12 +133,6 @@ const char* SegmentRoleName(SegmentRole role) {
   return "?";
 }
 
-double WrapAngle(double a) {
-  a = std::remainder(a, 2.0 * dynamics::kPi);
-  if (a <= -dynamics::kPi) a += 2.0 * dynamics::kPi;
-  return a;
-}
-
 double BangBangBrakeTime(double t1_s, double tau_s) {
   return tau_s * std::log(2.0 - std::exp(-t1_s / tau_s));
 }
@@ -192,9 +188,9 @@ void Executor::Confine(std::function<bool(const State&)> within) {
   within_ = std::move(within);
 }
 
-void Executor::Hold(const DiscCommand& command, double duration_s, Primitive primitive,
-                    SegmentRole role, int pass) {
-  if (!(duration_s > 0.0)) return;
+Moved Executor::Hold(const DiscCommand& command, double duration_s, Primitive primitive,
+                     SegmentRole role, int pass) {
+  if (!(duration_s > 0.0)) return {};
   const State* stray = nullptr;
   if (recording_) {
     // The segment's samples from the state it starts in, at its start time: the simulator steps
@@ -217,11 +213,12 @@ void Executor::Hold(const DiscCommand& command, double duration_s, Primitive pri
     char where[160];
     std::snprintf(where, sizeof where, "the move leaves the admissible centres at (%.3f, %.3f)",
                   stray->x_m, stray->y_m);
-    throw NoTurnHere(where);
+    return Moved::Refused(where);
   }
+  return {};
 }
 
-void Executor::Lift(const dynamics::State& to, double duration_s, int pass) {
+Moved Executor::Lift(const dynamics::State& to, double duration_s, int pass) {
   if (!(duration_s > 0.0) || !std::isfinite(duration_s))
     throw std::invalid_argument("Lift: duration_s must be a positive number");
   if (!std::isfinite(to.x_m) || !std::isfinite(to.y_m) || !std::isfinite(to.heading_rad))
@@ -238,7 +235,8 @@ void Executor::Lift(const dynamics::State& to, double duration_s, int pass) {
   };
   const int settle_pass = segments_.empty() ? pass : segments_.back().pass;
   for (int i = 0; i < 40 && moving(); ++i)
-    Hold(idle, 0.25, Primitive::kLine, SegmentRole::kTransit, settle_pass);
+    if (Moved m = Hold(idle, 0.25, Primitive::kLine, SegmentRole::kTransit, settle_pass); !m)
+      return m;
   const PlanSegment segment{
       Primitive::kLine, SegmentRole::kLift, pass, time_s_, duration_s, idle, down};
   segments_.push_back(segment);
@@ -253,8 +251,9 @@ void Executor::Lift(const dynamics::State& to, double duration_s, int pass) {
     std::snprintf(where, sizeof where,
                   "the machine is set down off the admissible centres at (%.3f, %.3f)", down.x_m,
                   down.y_m);
-    throw NoTurnHere(where);
+    return Moved::Refused(where);
   }
+  return {};
 }
 
 void Executor::RecordSamples(double sample_period_s) {
@@ -268,32 +267,34 @@ void Executor::RecordSamples(double sample_period_s) {
   samples_ = {{time_s_, state_, dynamics::IdleCommand(machine_)}};
 }
 
-void Executor::RotateTo(double heading_rad, SegmentRole role, int pass) {
-  RotateBy(WrapAngle(heading_rad - state_.heading_rad), role, pass);
+Moved Executor::RotateTo(double heading_rad, SegmentRole role, int pass) {
+  return RotateBy(coverage::WrapAngle(heading_rad - state_.heading_rad), role, pass);
 }
 
-void Executor::RotateBy(double angle, SegmentRole role, int pass) {
+Moved Executor::RotateBy(double angle, SegmentRole role, int pass) {
   if (!std::isfinite(angle)) throw std::invalid_argument("RotateBy: angle_rad must be finite");
-  if (std::fabs(angle) < 1e-9) return;
+  if (std::fabs(angle) < 1e-9) return {};
   if (allowed_) {
     // A full turn (and more) in parts of at most 120°, each a three-point turn (or two), all
     // about the spot the machine is on now.
-    const Point spot{state_.x_m, state_.y_m};
+    const coverage::Point2 spot{state_.x_m, state_.y_m};
     const Mark before = mark();
     const int parts =
         static_cast<int>(std::ceil(std::fabs(angle) / (2.0 * dynamics::kPi / 3.0) - 1e-9));
     for (int i = 0; i < parts; ++i) {
-      if (!ThreePointTurn(angle / parts, spot, role, pass)) {
+      const std::optional<Moved> turned = ThreePointTurn(angle / parts, spot, role, pass);
+      if (turned && !*turned) return *turned;  // its samples left where the executor is confined
+      if (!turned) {
         char where[160];
         std::snprintf(where, sizeof where,
                       "no three-point turn by %.1f° fits at (%.2f, %.2f) heading %.1f°",
                       angle / parts * 180.0 / dynamics::kPi, state_.x_m, state_.y_m,
                       state_.heading_rad * 180.0 / dynamics::kPi);
         Rollback(before);  // nothing of the turn is left laid
-        throw NoTurnHere(where);
+        return Moved::Refused(where);
       }
     }
-    return;
+    return {};
   }
   const double target = state_.heading_rad + angle;
   const DiscCommand& go = angle > 0 ? turn_left_ : turn_right_;
@@ -307,15 +308,17 @@ void Executor::RotateBy(double angle, SegmentRole role, int pass) {
   const State trial = PlayPhases(machine_, state_, phases(t1), step_s_);
   const double error = target - trial.heading_rad;
   t1 += (angle > 0 ? error : -error) / AmountRate(t1, yaw_max_radps_, yaw_tau_s_);
-  for (const Phase& p : phases(t1)) Hold(p.command, p.duration_s, p.primitive, role, pass);
+  for (const Phase& p : phases(t1))
+    if (Moved m = Hold(p.command, p.duration_s, p.primitive, role, pass); !m) return m;
+  return {};
 }
 
-void Executor::Advance(double distance_m, double speed_mps, SegmentRole role, int pass) {
+Moved Executor::Advance(double distance_m, double speed_mps, SegmentRole role, int pass) {
   if (!std::isfinite(distance_m) || distance_m < 0.0)
     throw std::invalid_argument("Advance: distance_m must be a non-negative number");
   if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
     throw std::invalid_argument("Advance: speed_mps must be in (0, v_max]");
-  if (distance_m < 1e-9) return;
+  if (distance_m < 1e-9) return {};
   const double tau = surge_tau_s_, v = v_max_mps_;
   const bool cruise = speed_mps < v * (1.0 - 1e-9);
   const double accel_s = cruise ? tau * std::log(v / (v - speed_mps)) : 0.0;
@@ -340,13 +343,15 @@ void Executor::Advance(double distance_m, double speed_mps, SegmentRole role, in
   const double covered = (trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * s;
   const double rate = with_cruise ? speed_mps : AmountRate(free_s, v, tau);
   free_s = std::max(0.0, free_s + (distance_m - covered) / rate);
-  for (const Phase& p : phases(free_s)) Hold(p.command, p.duration_s, p.primitive, role, pass);
+  for (const Phase& p : phases(free_s))
+    if (Moved m = Hold(p.command, p.duration_s, p.primitive, role, pass); !m) return m;
+  return {};
 }
 
-void Executor::Back(double distance_m, SegmentRole role, int pass) {
+Moved Executor::Back(double distance_m, SegmentRole role, int pass) {
   if (!std::isfinite(distance_m) || distance_m < 0.0)
     throw std::invalid_argument("Back: distance_m must be a non-negative number");
-  if (distance_m < 1e-9) return;
+  if (distance_m < 1e-9) return {};
   const double tau = surge_tau_s_, v = v_max_mps_;
   double t1 = BangBangSwitchTime(distance_m, v, tau);
   auto phases = [&](double x) {
@@ -357,7 +362,9 @@ void Executor::Back(double distance_m, SegmentRole role, int pass) {
   const State trial = PlayPhases(machine_, state_, phases(t1), step_s_);
   const double covered = -((trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * s);
   t1 = std::max(0.0, t1 + (distance_m - covered) / AmountRate(t1, v, tau));
-  for (const Phase& p : phases(t1)) Hold(p.command, p.duration_s, p.primitive, role, pass);
+  for (const Phase& p : phases(t1))
+    if (Moved m = Hold(p.command, p.duration_s, p.primitive, role, pass); !m) return m;
+  return {};
 }
 
 namespace {
@@ -366,10 +373,10 @@ namespace {
 constexpr double kRoomSteps_m[] = {0.0, 0.6, -0.6, 1.2, -1.2, 2.4, -2.4};
 }  // namespace
 
-void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass) {
+Moved Executor::MoveTo(coverage::Point2 target, double speed_mps, SegmentRole role, int pass) {
   const double dx = target.x_m - state_.x_m, dy = target.y_m - state_.y_m;
   const double distance = std::hypot(dx, dy);
-  if (distance < 1e-6) return;
+  if (distance < 1e-6) return {};
   const double bearing = std::atan2(dy, dx);
   if (allowed_) {
     // Facing the target or backing up to it, the smaller turn first; the other if it does not
@@ -384,36 +391,41 @@ void Executor::MoveTo(Point target, double speed_mps, SegmentRole role, int pass
         // The smaller turn first, facing or backing as it gives; then the other; then each of
         // them the long way round (away from a wall on the short side).
         const bool smaller = way % 2 == 0, long_way = way >= 2;
-        try {
-          if (step_m > 0.0) Advance(step_m, v_max_mps_, role, pass);
-          if (step_m < 0.0) Back(-step_m, role, pass);
-          if (step_m != 0.0 && !allowed_(state_)) throw NoTurnHere("no room to move on first");
+        auto attempt = [&]() -> Moved {
+          if (step_m > 0.0) {
+            if (Moved m = Advance(step_m, v_max_mps_, role, pass); !m) return m;
+          } else if (step_m < 0.0) {
+            if (Moved m = Back(-step_m, role, pass); !m) return m;
+          }
+          if (step_m != 0.0 && !allowed_(state_)) return Moved::Refused("no room to move on first");
           const double to = std::atan2(target.y_m - state_.y_m, target.x_m - state_.x_m);
-          const bool back =
-              (std::fabs(WrapAngle(to - state_.heading_rad)) > 0.5 * dynamics::kPi) == smaller;
-          const double turn = WrapAngle((back ? to + dynamics::kPi : to) - state_.heading_rad);
-          RotateBy(long_way ? turn - std::copysign(2.0 * dynamics::kPi, turn) : turn, role, pass);
+          const bool back = (std::fabs(coverage::WrapAngle(to - state_.heading_rad)) >
+                             0.5 * dynamics::kPi) == smaller;
+          const double turn =
+              coverage::WrapAngle((back ? to + dynamics::kPi : to) - state_.heading_rad);
+          if (Moved m = RotateBy(long_way ? turn - std::copysign(2.0 * dynamics::kPi, turn) : turn,
+                                 role, pass);
+              !m)
+            return m;
           const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
           const double along =
               dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad);
-          if (back)
-            Back(std::max(0.0, -along), role, pass);
-          else
-            Advance(std::max(0.0, along), speed_mps, role, pass);
-          return;
-        } catch (const NoTurnHere& e) {
-          Rollback(before);
-          if (step_m == 0.0) why = e.what();
-        }
+          return back ? Back(std::max(0.0, -along), role, pass)
+                      : Advance(std::max(0.0, along), speed_mps, role, pass);
+        };
+        Moved moved = attempt();
+        if (moved) return moved;
+        Rollback(before);
+        if (step_m == 0.0) why = moved.why();
       }
     }
-    throw NoTurnHere(why);
+    return Moved::Refused(why);
   }
-  RotateTo(bearing, role, pass);
+  if (Moved m = RotateTo(bearing, role, pass); !m) return m;
   // Measure again after the rotation (it leaves the centre where it was, to rounding).
   const double dx2 = target.x_m - state_.x_m, dy2 = target.y_m - state_.y_m;
-  Advance(dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad), speed_mps, role,
-          pass);
+  return Advance(dx2 * std::cos(state_.heading_rad) + dy2 * std::sin(state_.heading_rad), speed_mps,
+                 role, pass);
 }
 
 void Executor::Rollback(const Mark& m) {
@@ -446,32 +458,29 @@ double CruiseTime(double distance, double s, double u0, double tau) {
 
 }  // namespace
 
-void Executor::Cruise(double distance_m, double along_heading_rad, double speed_mps,
-                      SegmentRole role, int pass) {
+Moved Executor::Cruise(double distance_m, double along_heading_rad, double speed_mps,
+                       SegmentRole role, int pass) {
   if (!std::isfinite(distance_m) || distance_m < 0.0)
     throw std::invalid_argument("Cruise: distance_m must be a non-negative number");
   if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
     throw std::invalid_argument("Cruise: speed_mps must be in (0, v_max]");
-  if (distance_m < 1e-9) return;
+  if (distance_m < 1e-9) return {};
   const DiscCommand hold = MustAllocate(machine_, speed_mps, 0.0);
   double t = CruiseTime(distance_m, speed_mps, state_.u_mps, surge_tau_s_);
   const double c = std::cos(along_heading_rad), s = std::sin(along_heading_rad);
   const State trial = dynamics::Propagate(machine_, state_, hold, t, step_s_);
   const double covered = (trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * s;
   t = std::max(0.0, t + (distance_m - covered) / std::max(trial.u_mps, 1e-3));
-  Hold(hold, t, Primitive::kLine, role, pass);
+  return Hold(hold, t, Primitive::kLine, role, pass);
 }
 
-void Executor::CruiseToStop(double distance_m, double along_heading_rad, double speed_mps,
-                            SegmentRole role, int pass) {
+Moved Executor::CruiseToStop(double distance_m, double along_heading_rad, double speed_mps,
+                             SegmentRole role, int pass) {
   if (!std::isfinite(distance_m) || distance_m < 0.0)
     throw std::invalid_argument("CruiseToStop: distance_m must be a non-negative number");
   if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
     throw std::invalid_argument("CruiseToStop: speed_mps must be in (0, v_max]");
-  if (std::fabs(state_.u_mps) < 1e-9) {
-    Advance(distance_m, speed_mps, role, pass);
-    return;
-  }
+  if (std::fabs(state_.u_mps) < 1e-9) return Advance(distance_m, speed_mps, role, pass);
   const double tau = surge_tau_s_, v = v_max_mps_, s = speed_mps, u0 = state_.u_mps;
   const DiscCommand hold = MustAllocate(machine_, speed_mps, 0.0);
   // Distance of hold x then full reverse until rest: d(x) + u1·τ − v·τ·ln((u1 + v)/v).
@@ -493,12 +502,13 @@ void Executor::CruiseToStop(double distance_m, double along_heading_rad, double 
   const double covered = (trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * sn;
   x = std::max(0.0, x + (distance_m - covered) / std::max(speed_after(x), 1e-3));
   const double b = brake_s(x);
-  Hold(hold, x, Primitive::kLine, role, pass);
-  Hold(backward_, b, Primitive::kLine, role, pass);
+  if (Moved m = Hold(hold, x, Primitive::kLine, role, pass); !m) return m;
+  return Hold(backward_, b, Primitive::kLine, role, pass);
 }
 
-bool Executor::UTurn(Point lane_start, double lane_heading_rad, double speed_mps,
-                     const std::function<bool(const State&)>& allowed, SegmentRole role, int pass) {
+Moved Executor::UTurn(coverage::Point2 lane_start, double lane_heading_rad, double speed_mps,
+                      const std::function<bool(const State&)>& allowed, SegmentRole role,
+                      int pass) {
   if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
     throw std::invalid_argument("UTurn: speed_mps must be in (0, v_max]");
   const double dx = lane_start.x_m - state_.x_m, dy = lane_start.y_m - state_.y_m;
@@ -522,7 +532,7 @@ bool Executor::UTurn(Point lane_start, double lane_heading_rad, double speed_mps
     State s = dynamics::Propagate(machine_, braked, yaw, t1, step_s_);
     s = dynamics::Propagate(machine_, s, counter, t2, step_s_);
     s = dynamics::Propagate(machine_, s, lane, settle_s, step_s_);
-    return Miss{WrapAngle(s.heading_rad - lane_heading_rad),
+    return Miss{coverage::WrapAngle(s.heading_rad - lane_heading_rad),
                 lc * (s.y_m - lane_start.y_m) - ls * (s.x_m - lane_start.x_m)};
   };
   // Start from the switch times measured at 0.9 m spacing on the reference machine (t1 ≈ 1.7 s,
@@ -549,9 +559,10 @@ bool Executor::UTurn(Point lane_start, double lane_heading_rad, double speed_mps
     const double scale = std::min(1.0, 0.3 / std::max(std::fabs(d1), std::fabs(d2)));
     t1 -= scale * d1;
     t2 -= scale * d2;
-    if (!(t1 > 0.0) || !(t2 >= 0.0) || t1 > 10.0 || t2 > 10.0) return false;
+    if (!(t1 > 0.0) || !(t2 >= 0.0) || t1 > 10.0 || t2 > 10.0)
+      return Moved::Refused("no U-turn onto the lane found");
   }
-  if (!converged) return false;
+  if (!converged) return Moved::Refused("no U-turn onto the lane found");
   // Every state of the turn and of the lane's first seconds must be allowed.
   const double check_s = step_s_;
   State s = state_;
@@ -560,24 +571,169 @@ bool Executor::UTurn(Point lane_start, double lane_heading_rad, double speed_mps
         std::pair{lane, 2.0 * yaw_tau_s_}}) {
     for (double t = 0.0; t < duration - 1e-12; t += check_s) {
       s = dynamics::Propagate(machine_, s, command, std::min(check_s, duration - t), step_s_);
-      if (!allowed(s)) return false;
+      if (!allowed(s)) return Moved::Refused("no room for a U-turn onto the lane");
     }
   }
-  Hold(backward_, brake_s, Primitive::kLine, role, pass);
-  Hold(yaw, t1, allowed_ ? Primitive::kArc : Primitive::kRotate, role, pass);
-  Hold(counter, t2, Primitive::kArc, role, pass);
-  return true;
+  if (Moved m = Hold(backward_, brake_s, Primitive::kLine, role, pass); !m) return m;
+  if (Moved m = Hold(yaw, t1, allowed_ ? Primitive::kArc : Primitive::kRotate, role, pass); !m)
+    return m;
+  return Hold(counter, t2, Primitive::kArc, role, pass);
 }
 
-bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pass) {
-  if (std::fabs(angle) < 1e-9) return true;
+std::optional<Executor::SwerveArcs> Executor::SolveSwerve(const State& from,
+                                                          coverage::Point2 line_point,
+                                                          double line_heading_rad, double speed_mps,
+                                                          const double* guess) const {
+  if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
+    throw std::invalid_argument("Swerve: speed_mps must be in (0, v_max]");
+  const double h0 = line_heading_rad, c = std::cos(h0), s = std::sin(h0);
+  // Where the machine is, across the line (left positive) and along it.
+  auto lateral = [&](const State& q) {
+    return c * (q.y_m - line_point.y_m) - s * (q.x_m - line_point.x_m);
+  };
+  auto along = [&](const State& q) {
+    return c * (q.x_m - line_point.x_m) + s * (q.y_m - line_point.y_m);
+  };
+  const double offset_m = -lateral(from);
+  if (!std::isfinite(offset_m) || std::fabs(offset_m) > kMaxSwerve_m || std::fabs(offset_m) < 1e-3)
+    return std::nullopt;
+  const double radius = kSwerveRadius_m, side = offset_m > 0.0 ? 1.0 : -1.0;
+  // The fastest arc of this radius: on the diamond's edge, u + L·|Ω| = v_max.
+  const double u =
+      std::min(speed_mps, v_max_mps_ * radius / (radius + machine_.disc_half_spacing_m));
+  SwerveArcs arcs;
+  std::string error;
+  const auto toward = dynamics::Allocate(machine_, u, side * u / radius, &error);
+  const auto away = dynamics::Allocate(machine_, u, -side * u / radius, &error);
+  if (!toward || !away) return std::nullopt;
+  arcs.toward = *toward;
+  arcs.away = *away;
+  arcs.line = MustAllocate(machine_, speed_mps, 0.0);
+  const double settle_s = 4.0 * yaw_tau_s_;
+  // Three arcs: towards the line, away (the heading back), and towards again until the yaw
+  // rate is zero, so that nothing is left for the yaw lag to carry on under the line command
+  // (two arcs alone end yawing, and the lag then turns the machine on for metres).
+  auto miss = [&](const double t[3], double m[3]) {
+    State q = dynamics::Propagate(machine_, from, arcs.toward, t[0], step_s_);
+    q = dynamics::Propagate(machine_, q, arcs.away, t[1], step_s_);
+    q = dynamics::Propagate(machine_, q, arcs.toward, t[2], step_s_);
+    m[2] = q.omega_radps * yaw_tau_s_;  // the heading the lag would still add
+    q = dynamics::Propagate(machine_, q, arcs.line, settle_s, step_s_);
+    m[0] = coverage::WrapAngle(q.heading_rad - h0);
+    m[1] = lateral(q);
+  };
+  auto det3 = [](const double a[3][3]) {
+    return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+           a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+           a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  };
+  // Two arcs of radius R through φ each move the line by 2R(1 − cos φ); the third starts short.
+  const double phi = std::acos(1.0 - std::min(1.0, std::fabs(offset_m) / (2.0 * radius)));
+  double t[3] = {radius * phi / u, radius * phi / u, 0.3 * yaw_tau_s_};
+  if (guess) std::copy(guess, guess + 3, t);
+  bool converged = false;
+  for (int i = 0; i < 24; ++i) {
+    double m[3];
+    miss(t, m);
+    if (std::fabs(m[0]) < 1e-5 && std::fabs(m[1]) < 1e-3 && std::fabs(m[2]) < 1e-3) {
+      converged = true;
+      break;
+    }
+    // Newton's method, the Jacobian by finite differences, the step by Cramer's rule.
+    double j[3][3];
+    const double h = 1e-4;
+    for (int col = 0; col < 3; ++col) {
+      double tp[3] = {t[0], t[1], t[2]}, mp[3];
+      tp[col] += h;
+      miss(tp, mp);
+      for (int row = 0; row < 3; ++row) j[row][col] = (mp[row] - m[row]) / h;
+    }
+    const double det = det3(j);
+    if (!std::isfinite(det) || std::fabs(det) < 1e-15) break;
+    double d[3], largest = 0.0;
+    for (int col = 0; col < 3; ++col) {
+      double a[3][3];
+      for (int r = 0; r < 3; ++r)
+        for (int q = 0; q < 3; ++q) a[r][q] = q == col ? m[r] : j[r][q];
+      d[col] = det3(a) / det;
+      largest = std::max(largest, std::fabs(d[col]));
+    }
+    const double scale = std::min(1.0, 0.3 / largest);  // damped: at most 0.3 s a step
+    for (int col = 0; col < 3; ++col) t[col] -= scale * d[col];
+    if (!(t[0] > 0.0) || !(t[1] > 0.0) || t[2] < 0.0 || t[0] > 10.0 || t[1] > 10.0 || t[2] > 10.0)
+      return std::nullopt;
+  }
+  if (!converged) return std::nullopt;
+  arcs.t1_s = t[0];
+  arcs.t2_s = t[1];
+  arcs.t3_s = t[2];
+  State q = dynamics::Propagate(machine_, from, arcs.toward, t[0], step_s_);
+  q = dynamics::Propagate(machine_, q, arcs.away, t[1], step_s_);
+  q = dynamics::Propagate(machine_, q, arcs.toward, t[2], step_s_);
+  for (double tt = 0.0; tt < settle_s && std::fabs(lateral(q)) > 0.03; tt += step_s_)
+    q = dynamics::Propagate(machine_, q, arcs.line, step_s_, step_s_);
+  arcs.along_m = along(q) - along(from);
+  return arcs;
+}
+
+const std::optional<Executor::SwerveArcs>& Executor::SteadySwerve(double offset_m,
+                                                                  double speed_mps) const {
+  const std::pair<long, long> key{std::lround(offset_m * 1e2), std::lround(speed_mps * 1e6)};
+  auto it = steady_swerves_.find(key);
+  if (it == steady_swerves_.end()) {
+    // (A plan holds one lane speed: the key's speed is the one solved for.)
+    State cruising;
+    cruising.u_mps = speed_mps;
+    it =
+        steady_swerves_.emplace(key, SolveSwerve(cruising, {0.0, key.first * 1e-2}, 0.0, speed_mps))
+            .first;
+  }
+  return it->second;
+}
+
+double Executor::SwerveLength_m(double offset_m, double speed_mps) const {
+  const std::optional<SwerveArcs>& arcs = SteadySwerve(offset_m, speed_mps);
+  return arcs ? arcs->along_m : std::numeric_limits<double>::infinity();
+}
+
+Moved Executor::Swerve(coverage::Point2 line_point, double line_heading_rad, double speed_mps,
+                       const std::function<bool(const State&)>& allowed, SegmentRole role,
+                       int pass) {
+  // Newton's method starts from the swerve by the same offset from a steady cruise.
+  const double across = std::cos(line_heading_rad) * (line_point.y_m - state_.y_m) -
+                        std::sin(line_heading_rad) * (line_point.x_m - state_.x_m);
+  if (!(std::fabs(across) <= kMaxSwerve_m)) return Moved::Refused("no swerve that wide");
+  const std::optional<SwerveArcs>& steady = SteadySwerve(across, speed_mps);
+  const double guess[3] = {steady ? steady->t1_s : 0.0, steady ? steady->t2_s : 0.0,
+                           steady ? steady->t3_s : 0.0};
+  const std::optional<SwerveArcs> arcs =
+      SolveSwerve(state_, line_point, line_heading_rad, speed_mps, steady ? guess : nullptr);
+  if (!arcs) return Moved::Refused("no swerve onto the line found");
+  const std::vector<Phase> phases{{arcs->toward, arcs->t1_s, Primitive::kArc},
+                                  {arcs->away, arcs->t2_s, Primitive::kArc},
+                                  {arcs->toward, arcs->t3_s, Primitive::kArc},
+                                  {arcs->line, yaw_tau_s_, Primitive::kLine}};
+  if (!StaysAllowed(machine_, state_, phases, step_s_, allowed))
+    return Moved::Refused("no room to swerve round an obstacle");
+  if (Moved m = Hold(arcs->toward, arcs->t1_s, Primitive::kArc, role, pass); !m) return m;
+  if (Moved m = Hold(arcs->away, arcs->t2_s, Primitive::kArc, role, pass); !m) return m;
+  return Hold(arcs->toward, arcs->t3_s, Primitive::kArc, role, pass);
+}
+
+std::optional<Moved> Executor::ThreePointTurn(double angle, coverage::Point2 spot, SegmentRole role,
+                                              int pass) {
+  if (std::fabs(angle) < 1e-9) return Moved{};
   const Mark before = mark();
-  auto halves = [&]() {
-    if (ThreePointTurn(0.5 * angle, spot, role, pass) &&
-        ThreePointTurn(0.5 * angle, spot, role, pass))
-      return true;
-    Rollback(before);
-    return false;
+  auto halves = [&]() -> std::optional<Moved> {
+    for (int half = 0; half < 2; ++half) {
+      const std::optional<Moved> turned = ThreePointTurn(0.5 * angle, spot, role, pass);
+      if (!turned) {
+        Rollback(before);
+        return std::nullopt;
+      }
+      if (!*turned || half == 1) return turned;
+    }
+    return std::nullopt;
   };
   const State start = state_;
   const double target = start.heading_rad + angle;
@@ -621,8 +777,9 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
       // Too small a turn to aim with straight moves (they would grow as 1/sin(angle)): the arc
       // alone, which moves the centre by millimetres.
       if (!StaysAllowed(machine_, start, arc_phases, step_s_, allowed_)) continue;
-      for (const Phase& p : arc_phases) Hold(p.command, p.duration_s, p.primitive, role, pass);
-      return true;
+      for (const Phase& p : arc_phases)
+        if (Moved m = Hold(p.command, p.duration_s, p.primitive, role, pass); !m) return m;
+      return Moved{};
     }
     const State end0 = arc(start, t1, &arc_phases);
     double d = (nx * (end0.x_m - spot.x_m) + ny * (end0.y_m - spot.y_m)) / std::sin(angle);
@@ -638,7 +795,7 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
       const std::vector<Phase> last = line(e);
       all.insert(all.end(), last.begin(), last.end());
       s = PlayPhases(machine_, s, last, step_s_);
-      const double heading_miss = WrapAngle(s.heading_rad - target) * (left ? 1.0 : -1.0);
+      const double heading_miss = coverage::WrapAngle(s.heading_rad - target) * (left ? 1.0 : -1.0);
       // The lateral slip still left dies out under the next straight move, as the surge lag
       // does (m/(D1 + D2)), carrying the centre w·τ_u further sideways.
       const double offset =
@@ -652,18 +809,19 @@ bool Executor::ThreePointTurn(double angle, Point spot, SegmentRole role, int pa
       e -= along;
     }
     if (!converged || !StaysAllowed(machine_, start, all, step_s_, allowed_)) continue;
-    for (const Phase& p : all) Hold(p.command, p.duration_s, p.primitive, role, pass);
-    return true;
+    for (const Phase& p : all)
+      if (Moved m = Hold(p.command, p.duration_s, p.primitive, role, pass); !m) return m;
+    return Moved{};
   }
   // Neither arc fits whole: two smaller turns keep closer to the spot.
   if (std::fabs(angle) > dynamics::kPi / 6.0) return halves();
-  return false;
+  return std::nullopt;
 }
 
-bool Executor::Sidestep(double offset_m, const std::function<bool(const State&)>& allowed,
-                        SegmentRole role, int pass) {
+Moved Executor::Sidestep(double offset_m, const std::function<bool(const State&)>& allowed,
+                         SegmentRole role, int pass) {
   if (!std::isfinite(offset_m)) throw std::invalid_argument("Sidestep: offset_m must be finite");
-  if (std::fabs(offset_m) < 1e-6) return true;
+  if (std::fabs(offset_m) < 1e-6) return {};
   const bool left = offset_m > 0.0;
   auto commands_for = [&](bool turn_left) {
     return turn_left
@@ -678,25 +836,26 @@ bool Executor::Sidestep(double offset_m, const std::function<bool(const State&)>
   // The second arc, for t_out of the first: its switch time brings the heading back (secant).
   auto pair = [&](double t_out, State* end) {
     const State mid = PivotArc(machine_, start, t_out, out, v, tau, step_s_, &first);
-    const double turned = std::fabs(WrapAngle(mid.heading_rad - h0));
+    const double turned = std::fabs(coverage::WrapAngle(mid.heading_rad - h0));
     auto back_by = [&](double t) {
-      return std::fabs(
-                 WrapAngle(PivotArc(machine_, mid, t, back, v, tau, step_s_, &second).heading_rad -
-                           mid.heading_rad)) -
+      return std::fabs(coverage::WrapAngle(
+                 PivotArc(machine_, mid, t, back, v, tau, step_s_, &second).heading_rad -
+                 mid.heading_rad)) -
              turned;
     };
     const double t_guess = BangBangSwitchTime(turned, 0.5 * yaw_max_radps_, yaw_tau_s_);
     double miss = 0.0, slope = 0.0;
     const double t_back = Secant(back_by, t_guess, 1.1 * t_guess, 1e-7, &miss, &slope);
     *end = PivotArc(machine_, mid, t_back, back, v, tau, step_s_, &second);
-    return std::fabs(WrapAngle(end->heading_rad - h0)) < 1e-5;
+    return std::fabs(coverage::WrapAngle(end->heading_rad - h0)) < 1e-5;
   };
   auto moved = [&](const State& end) {
     return nx * (end.x_m - start.x_m) + ny * (end.y_m - start.y_m) + end.w_mps * tau;
   };
   // The first arc's angle for the offset, were both arcs of radius 0.55 m (slip widens L).
   const double cos_angle = 1.0 - std::fabs(offset_m) / (2.0 * 0.55);
-  if (!(cos_angle > -0.5)) return false;  // more than two 120° arcs: not a sidestep
+  if (!(cos_angle > -0.5))  // more than two 120° arcs: not a sidestep
+    return Moved::Refused("the offset is too wide for a sidestep");
   const double t_guess = BangBangSwitchTime(std::acos(cos_angle), 0.5 * yaw_max_radps_, yaw_tau_s_);
   auto miss_by = [&](double t_out) {
     State end;
@@ -705,12 +864,14 @@ bool Executor::Sidestep(double offset_m, const std::function<bool(const State&)>
   };
   double miss = 0.0, slope = 0.0;
   Secant(miss_by, t_guess, 1.1 * t_guess, 1e-3, &miss, &slope);
-  if (!(std::fabs(miss) <= 1e-3)) return false;
+  if (!(std::fabs(miss) <= 1e-3)) return Moved::Refused("no sidestep by the offset found");
   std::vector<Phase> all = first;
   all.insert(all.end(), second.begin(), second.end());
-  if (!StaysAllowed(machine_, start, all, step_s_, allowed)) return false;
-  for (const Phase& p : all) Hold(p.command, p.duration_s, p.primitive, role, pass);
-  return true;
+  if (!StaysAllowed(machine_, start, all, step_s_, allowed))
+    return Moved::Refused("no room for the sidestep");
+  for (const Phase& p : all)
+    if (Moved m = Hold(p.command, p.duration_s, p.primitive, role, pass); !m) return m;
+  return {};
 }
 
 double Executor::UTurnBrakeDistance(double speed_mps) const {

@@ -20,10 +20,13 @@
 #pragma once
 
 #include <functional>
+#include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "coverage/geometry.h"
 #include "dynamics/machine.h"
 #include "dynamics/model.h"
 #include "dynamics/simulator.h"
@@ -49,16 +52,28 @@ struct PlanSegment {
   dynamics::State set_down;
 };
 
-struct Point {
-  double x_m = 0.0;
-  double y_m = 0.0;
-};
-
-// Thrown when a move has no room: turns in place are forbidden and no three-point turn fits where
-// one is needed, or a move's samples leave where the executor is confined (Executor::Confine).
-class NoTurnHere : public std::runtime_error {
+// What a move of the Executor came to: made, or refused, with the reason (turns in place are
+// forbidden and no three-point turn fits where one is needed, or the move's samples leave where
+// the executor is confined: Executor::Confine). A refused move may have laid part of itself; the
+// caller, which took a mark before it, rolls back (Executor::Rollback) and tries another way, or
+// leaves that part out and says why. Planning goes on either way: a refusal is an outcome of
+// planning, not an error.
+class [[nodiscard]] Moved {
  public:
-  using std::runtime_error::runtime_error;
+  Moved() = default;  // made
+  static Moved Refused(std::string why) {
+    Moved m;
+    m.refused_ = true;
+    m.why_ = std::move(why);
+    return m;
+  }
+  bool made() const { return !refused_; }
+  explicit operator bool() const { return made(); }
+  const std::string& why() const { return why_; }  // empty when made
+
+ private:
+  bool refused_ = false;
+  std::string why_;
 };
 
 // Lays rest-to-rest moves from the current simulated state and records their commands.
@@ -76,24 +91,24 @@ class Executor {
   // Rotates in place, rest to rest, to an absolute heading the shorter way round. Angles below
   // 1e-9 rad are not worth a command and add nothing. With turns in place forbidden, a
   // three-point turn instead (ForbidTurnsInPlace).
-  void RotateTo(double heading_rad, SegmentRole role, int pass);
+  Moved RotateTo(double heading_rad, SegmentRole role, int pass);
 
   // Rotates in place, rest to rest, by angle_rad (either sign, any size: 2π is a full turn,
   // which sweeps the whole disc of radius L + R2 about the centre).
-  void RotateBy(double angle_rad, SegmentRole role, int pass);
+  Moved RotateBy(double angle_rad, SegmentRole role, int pass);
 
   // Drives straight along the current heading by distance_m (≥ 0), rest to rest, cruising at
   // speed_mps when the distance allows (0 < speed_mps ≤ v_max).
-  void Advance(double distance_m, double speed_mps, SegmentRole role, int pass);
+  Moved Advance(double distance_m, double speed_mps, SegmentRole role, int pass);
 
   // Drives straight backward by distance_m (≥ 0) along the current heading, rest to rest, at
   // full command (a reversing move is short: no cruise).
-  void Back(double distance_m, SegmentRole role, int pass);
+  Moved Back(double distance_m, SegmentRole role, int pass);
 
   // RotateTo the bearing of the target, then Advance to it. Ends at rest on the target. With
   // turns in place forbidden, a target behind the machine is reached backing up (the smaller
   // three-point turn).
-  void MoveTo(Point target, double speed_mps, SegmentRole role, int pass);
+  Moved MoveTo(coverage::Point2 target, double speed_mps, SegmentRole role, int pass);
 
   // Forbids turning in place from now on: no command drives the discs' centres opposite ways,
   // so every command's steady turn radius (dynamics::SteadyStateOf) is at least L, and the
@@ -103,14 +118,14 @@ class Executor {
   // back to the spot (turns of more than 120° are two such turns). The straight move's length
   // and the arc's switch time are found on the simulator so that the heading is the target's
   // and the spot is on the last straight move's line. Each of the two arcs (forward, backward)
-  // is tried, every simulated state must satisfy `allowed`, and NoTurnHere is thrown, with
-  // nothing of the turn laid, when neither does. UTurn pivots instead of yawing.
+  // is tried, every simulated state must satisfy `allowed`, and the turn is refused, with
+  // nothing of it laid, when neither does. UTurn pivots instead of yawing.
   void ForbidTurnsInPlace(std::function<bool(const dynamics::State&)> allowed);
   bool turns_in_place() const { return !allowed_; }
 
   // Confines every recorded sample from now on to where `within` holds: what is laid is judged
   // on the trajectory its commands give, not on the geometry it was aimed at. A held command
-  // whose samples leave it throws NoTurnHere ("the move leaves ... at (x, y)") with the
+  // whose samples leave it is refused ("the move leaves ... at (x, y)") with the
   // command's segment laid; the caller, which marked where the move began, rolls back and
   // tries another way, or leaves the part out. Only samples are judged (RecordSamples), every
   // sample period; `trowel check` judges every simulator step.
@@ -121,13 +136,13 @@ class Executor {
   // holding the line command at speed_mps, and arrives still moving: a lane that ends in a
   // U-turn. The hold time comes from the surge lag in closed form and one correction on the
   // simulator.
-  void Cruise(double distance_m, double along_heading_rad, double speed_mps, SegmentRole role,
-              int pass);
+  Moved Cruise(double distance_m, double along_heading_rad, double speed_mps, SegmentRole role,
+               int pass);
 
   // The same, then full reverse command until the machine stops, at rest distance_m on: a lane
   // entered at speed (out of a U-turn) that ends in a turn in place.
-  void CruiseToStop(double distance_m, double along_heading_rad, double speed_mps, SegmentRole role,
-                    int pass);
+  Moved CruiseToStop(double distance_m, double along_heading_rad, double speed_mps,
+                     SegmentRole role, int pass);
 
   // A U-turn at speed onto the lane through lane_start with heading lane_heading_rad (about a
   // half turn from the current heading, to either side), from a lane cruised at speed_mps: full
@@ -138,29 +153,48 @@ class Executor {
   // the centre on the lane's line. (Measured on the reference machine at 0.9 m spacing: the
   // turn costs about 3.4 s over an instant reversal, against about 6.4 s for stopping, turning
   // in place twice and starting again, and it stays behind the lane's end.) Commits the three
-  // phases and returns true; the caller then Cruises the lane. Commits nothing and returns
-  // false when no such t1, t2 are found or `allowed` refuses a state along the turn or in the
-  // first seconds of the lane.
-  bool UTurn(Point lane_start, double lane_heading_rad, double speed_mps,
-             const std::function<bool(const dynamics::State&)>& allowed, SegmentRole role,
-             int pass);
+  // phases; the caller then Cruises the lane. Commits nothing and is refused when no such t1, t2
+  // are found or `allowed` refuses a state along the turn or in the first seconds of the lane;
+  // refused too, its phases laid, when their samples leave where the executor is confined.
+  Moved UTurn(coverage::Point2 lane_start, double lane_heading_rad, double speed_mps,
+              const std::function<bool(const dynamics::State&)>& allowed, SegmentRole role,
+              int pass);
+
+  // A swerve at speed: from a lane cruised at speed_mps, onto the parallel line through
+  // line_point with heading line_heading_rad (at most kMaxSwerve_m aside), without stopping:
+  // an arc of radius kSwerveRadius_m towards it, one of the same radius away from it, and one
+  // towards it again until the yaw rate is zero (two arcs alone leave the machine yawing, and
+  // the yaw lag then carries it on for metres), each at the fastest speed the diamond allows on
+  // that radius (u = v_max·R/(R + L)); then the lane's line command. The three durations are
+  // found by Newton's method on the simulator so that the yaw rate is zero after the third arc
+  // and, once the lags have died out under the line command, the machine runs on the line (a
+  // machine still settling onto its lane out of a U-turn swerves from where it is). Every
+  // simulator step of the arcs and of the first τ_Ω of the line after them must satisfy
+  // `allowed`. Commits the arcs; commits nothing and is refused when no such arcs are found or
+  // a state is not allowed. The caller then Cruises on.
+  Moved Swerve(coverage::Point2 line_point, double line_heading_rad, double speed_mps,
+               const std::function<bool(const dynamics::State&)>& allowed, SegmentRole role,
+               int pass);
+  // How far along the lane a swerve by offset_m takes a machine in a steady cruise at speed_mps
+  // before its line is within 3 cm of the new one; infinite where no swerve is found.
+  double SwerveLength_m(double offset_m, double speed_mps) const;
 
   // Moves sideways from rest by offset_m (left positive) to the same heading, at rest again: a
   // forward pivot arc towards the side, then one back (backing up, the pivots measured wider
   // than the corridors this is for, and the search for them failed at 0.76 m). The first arc's
   // switch time is found on the simulator for the offset (the lateral slip left at the end
   // included: it dies out under the next straight move), the second's for the heading. Every
-  // state must satisfy `allowed`. Commits the arcs and returns true, or lays nothing and returns
-  // false. Needs no turn in place, whether those are forbidden or not.
-  bool Sidestep(double offset_m, const std::function<bool(const dynamics::State&)>& allowed,
-                SegmentRole role, int pass);
+  // state must satisfy `allowed`. Commits the arcs, or lays nothing and is refused. Needs no turn
+  // in place, whether those are forbidden or not.
+  Moved Sidestep(double offset_m, const std::function<bool(const dynamics::State&)>& allowed,
+                 SegmentRole role, int pass);
 
   // Lifts the machine off the slab and sets it down at rest at `to` after duration_s (> 0):
   // the way from one piece of a slab to another that no drive joins (a neck narrower than the
   // machine). The segment holds the idle command (no tilt); the samples jump from the state
   // before to one at `to`, duration_s later, with nothing between. Confined (Confine), a
-  // set-down pose outside the region throws NoTurnHere, the segment laid.
-  void Lift(const dynamics::State& to, double duration_s, int pass);
+  // set-down pose outside the region is refused, the segment laid.
+  Moved Lift(const dynamics::State& to, double duration_s, int pass);
 
   // How far the U-turn's braking phase carries a machine cruising at speed_mps.
   double UTurnBrakeDistance(double speed_mps) const;
@@ -187,14 +221,32 @@ class Executor {
   const std::vector<dynamics::Sample>& samples() const { return samples_; }
 
  private:
-  // Holds a command for duration_s from the current state and records it.
-  void Hold(const dynamics::DiscCommand& command, double duration_s, dynamics::Primitive primitive,
-            SegmentRole role, int pass);
+  // Holds a command for duration_s from the current state and records it; refused, the segment
+  // laid, when a recorded sample leaves where the executor is confined.
+  Moved Hold(const dynamics::DiscCommand& command, double duration_s, dynamics::Primitive primitive,
+             SegmentRole role, int pass);
   // The three-point turn of ForbidTurnsInPlace (|angle_rad| ≤ 120°: RotateBy splits larger
   // turns; where neither arc fits, it is tried in two halves), back to
   // the line through `spot` (where the turn began: a turn in parts keeps to the first part's
-  // spot). Returns false, laying nothing, when no version of it stays allowed.
-  bool ThreePointTurn(double angle_rad, Point spot, SegmentRole role, int pass);
+  // spot). Returns nothing, laying nothing, when no version of it stays allowed; else what
+  // holding it came to.
+  std::optional<Moved> ThreePointTurn(double angle_rad, coverage::Point2 spot, SegmentRole role,
+                                      int pass);
+  // The arcs of a swerve from `from` onto the line through line_point (Swerve): their
+  // durations, and how far along the line the machine is within 3 cm of it. Nothing where none
+  // is found.
+  struct SwerveArcs {
+    dynamics::DiscCommand toward, away, line;
+    double t1_s = 0.0, t2_s = 0.0, t3_s = 0.0, along_m = 0.0;
+  };
+  // `guess`, if given, holds the three arcs' durations to start Newton's method from.
+  std::optional<SwerveArcs> SolveSwerve(const dynamics::State& from, coverage::Point2 line_point,
+                                        double line_heading_rad, double speed_mps,
+                                        const double* guess = nullptr) const;
+  // The swerve by offset_m (rounded to the centimetre) from a steady cruise at speed_mps,
+  // solved once and kept: the start of Newton's method for swerves from any state, and the
+  // length SwerveLength_m gives.
+  const std::optional<SwerveArcs>& SteadySwerve(double offset_m, double speed_mps) const;
 
   dynamics::Machine machine_;
   double step_s_;
@@ -210,6 +262,7 @@ class Executor {
   // right, and their reverses (the same arcs driven backward).
   dynamics::DiscCommand pivot_forward_left_, pivot_forward_right_, pivot_back_left_,
       pivot_back_right_;
+  mutable std::map<std::pair<long, long>, std::optional<SwerveArcs>> steady_swerves_;
   std::function<bool(const dynamics::State&)> allowed_;  // set: turns in place forbidden
   std::function<bool(const dynamics::State&)> within_;   // set: samples confined (Confine)
   double v_max_mps_ = 0.0, yaw_max_radps_ = 0.0, surge_tau_s_ = 0.0, yaw_tau_s_ = 0.0;
@@ -221,7 +274,12 @@ class Executor {
 double BangBangSwitchTime(double amount, double w, double tau_s);
 double BangBangBrakeTime(double t1_s, double tau_s);
 
-// Wraps an angle to (−π, π].
-double WrapAngle(double angle_rad);
+// The radius of a swerve's arcs (Executor::Swerve). The lags, not the radius, set how long a
+// swerve takes, so the arcs are tight and slow (0.57 v_max on the reference machine): measured
+// there, 0.9 m aside takes 3.4 m of lane at 0.6 m, 3.9 m at 0.8 m, 5.1 m at 1.5 m and 6.6 m at
+// 3 m; of 0.6, 1.0 and 1.5 m, 0.6 m gave the fastest plans of the bundled maps with columns.
+inline constexpr double kSwerveRadius_m = 0.6;
+// The widest swerve (Executor::Swerve).
+inline constexpr double kMaxSwerve_m = 3.0;
 
 }  // namespace trowel::planner

@@ -10,7 +10,6 @@
 namespace trowel::planner::internal {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Nodes sit this much further out than the clearance, so that rounding never puts a node just
 // under the threshold it is tested against (rounding here is ~1e-14 m).
@@ -24,33 +23,11 @@ double Cross(Point2 a, Point2 b) { return a.x_m * b.y_m - a.y_m * b.x_m; }
 // sqrt, not hypot: coordinates here are metres on a slab, far from overflow, and hypot's
 // care costs a fifth of a plan's time in the clearance tests.
 double Norm(Point2 a) { return std::sqrt(a.x_m * a.x_m + a.y_m * a.y_m); }
-double Orient(Point2 a, Point2 b, Point2 c) { return Cross(Sub(b, a), Sub(c, a)); }
 // Unit normal on the left of a -> b (toward the region's interior).
 Point2 LeftNormal(Point2 a, Point2 b) {
   const Point2 d = Sub(b, a);
   const double n = Norm(d);
   return {-d.y_m / n, d.x_m / n};
-}
-
-double PointSegmentDistance(Point2 p, Point2 a, Point2 b) {
-  const Point2 ab = Sub(b, a), ap = Sub(p, a);
-  const double len2 = Dot(ab, ab);
-  double t = len2 > 0.0 ? Dot(ap, ab) / len2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return Norm(Sub(p, Add(a, Scale(ab, t))));
-}
-
-// Exact distance between segments ab and cd: zero if they cross or touch, else the smallest
-// distance from an end point of one to the other (the closest pair of two disjoint segments
-// always includes an end point).
-double SegmentSegmentDistance(Point2 a, Point2 b, Point2 c, Point2 d) {
-  const double o1 = Orient(a, b, c), o2 = Orient(a, b, d);
-  const double o3 = Orient(c, d, a), o4 = Orient(c, d, b);
-  if (((o1 < 0.0 && o2 > 0.0) || (o1 > 0.0 && o2 < 0.0)) &&
-      ((o3 < 0.0 && o4 > 0.0) || (o3 > 0.0 && o4 < 0.0)))
-    return 0.0;
-  return std::min(std::min(PointSegmentDistance(c, a, b), PointSegmentDistance(d, a, b)),
-                  std::min(PointSegmentDistance(a, c, d), PointSegmentDistance(b, c, d)));
 }
 
 // Mitred offset of vertex v between edges (prev -> v) and (v -> next), interior on the left:
@@ -62,11 +39,9 @@ std::optional<Point2> MitredOffset(Point2 prev, Point2 v, Point2 next, double of
   return Add(v, Scale(Add(n1, n2), offset / denom));
 }
 
+// Smallest rotation between the two headings, in [0, π].
 double TurnAngle(double from_rad, double to_rad) {
-  double d = std::fmod(to_rad - from_rad, 2.0 * kPi);
-  if (d > kPi) d -= 2.0 * kPi;
-  if (d < -kPi) d += 2.0 * kPi;
-  return std::fabs(d);
+  return std::fabs(coverage::WrapAngle(to_rad - from_rad));
 }
 
 double Bearing(Point2 from, Point2 to) { return std::atan2(to.y_m - from.y_m, to.x_m - from.x_m); }
@@ -169,12 +144,13 @@ double BoundaryIndex::Clearance(Point2 p) const {
     double best = kInf;
     for (int k = cell_start_[cell]; k < cell_start_[cell + 1]; ++k) {
       const BoundaryEdge& e = edges_[static_cast<size_t>(cell_edges_[static_cast<size_t>(k)])];
-      best = std::min(best, PointSegmentDistance(p, e.a, e.b));
+      best = std::min(best, coverage::DistanceToSegment(p, e.a, e.b));
     }
     if (best <= max_clearance_m_) return best;
   }
   double best = kInf;
-  for (const BoundaryEdge& e : edges_) best = std::min(best, PointSegmentDistance(p, e.a, e.b));
+  for (const BoundaryEdge& e : edges_)
+    best = std::min(best, coverage::DistanceToSegment(p, e.a, e.b));
   return best;
 }
 
@@ -233,7 +209,7 @@ bool BoundaryIndex::SegmentClear(Point2 a, Point2 b, double threshold_m) const {
         if (std::max(e.a.x_m, e.b.x_m) < seg_min_x || std::min(e.a.x_m, e.b.x_m) > seg_max_x ||
             std::max(e.a.y_m, e.b.y_m) < seg_min_y || std::min(e.a.y_m, e.b.y_m) > seg_max_y)
           continue;
-        if (SegmentSegmentDistance(a, b, e.a, e.b) < threshold_m) return false;
+        if (coverage::DistanceBetweenSegments(a, b, e.a, e.b) < threshold_m) return false;
       }
     }
   }

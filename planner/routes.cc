@@ -12,8 +12,6 @@
 namespace trowel::planner {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 std::string Number(double v) {
   std::ostringstream s;
   s.precision(3);
@@ -57,8 +55,7 @@ bool RouteOptions::IsValid(std::string* error) const {
 }
 
 double HeadingChange(double from_rad, double to_rad) {
-  const double d = std::fabs(std::remainder(to_rad - from_rad, 2.0 * kPi));
-  return std::min(d, kPi);
+  return std::fabs(coverage::WrapAngle(to_rad - from_rad));
 }
 
 double StopTurnGoTime(const std::vector<coverage::Point2>& waypoints, double start_heading_rad,

@@ -37,7 +37,6 @@ def parse_args():
     p.add_argument("--min-coverage", type=float,
                    help="fraction of the reachable region each pass must cover, in (0, 1] "
                         "(default 0.995); short of it the plan is incomplete (exit status 4)")
-    p.add_argument("--seed", type=int, help="seed (default 1): same request and seed, same plan")
     p.add_argument("--timeout-s", type=float, default=600.0, help="deadline of the call")
     p.add_argument("--stubs", default=os.environ.get("TROWEL_PY_STUBS",
                                                       os.path.join(HERE, "..", "build", "python")),
@@ -81,8 +80,6 @@ def main():
         options.rotation_in_place.value = False
     if args.min_coverage is not None:
         options.min_coverage.value = args.min_coverage
-    if args.seed is not None:
-        options.seed.value = args.seed
 
     # Plans of large sites run to tens of MB: lift gRPC's 4 MB default on what we receive.
     channel = grpc.insecure_channel("unix:" + args.socket,

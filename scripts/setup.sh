@@ -15,10 +15,10 @@ case "$job" in demo|test) ;; *) echo "usage: bash scripts/setup.sh demo|test" >&
 packages=(
   g++ make cmake ccache pkg-config
   libeigen3-dev libcgal-dev libompl-dev libboost-filesystem-dev libceres-dev
-  libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc
+  libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc zlib1g-dev
   nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-grpcio python3-grpc-tools python3-protobuf
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
 )
 missing=()
 for p in "${packages[@]}"; do

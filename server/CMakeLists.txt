@@ -77,7 +77,7 @@ add_library(trowel_cli STATIC
 target_include_directories(trowel_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trowel_cli
   PUBLIC trowel_planner trowel_proto CLI11::CLI11
-  PRIVATE nlohmann_json::nlohmann_json gRPC::grpc++_reflection Threads::Threads)
+  PRIVATE nlohmann_json::nlohmann_json gRPC::grpc++_reflection Threads::Threads ZLIB::ZLIB)
 trowel_target_warnings(trowel_cli)
 
 add_executable(trowel main.cc)

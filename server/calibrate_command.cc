@@ -10,25 +10,24 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "coverage/geometry.h"
 #include "dynamics/calibration.h"
 #include "dynamics/calibration_log.h"
 #include "dynamics/machine.h"
 #include "server/commands.h"
 #include "server/inputs.h"
+#include "server/messages.h"
 #include "server/output.h"
 #include "server/svg.h"
 
 namespace trowel::cli {
 namespace {
 
-using dynamics::FitParameter;
 using dynamics::kPi;
-using Json = nlohmann::ordered_json;
 
 constexpr double kDegree = kPi / 180.0;
 
@@ -45,75 +44,6 @@ struct CalibrateArgs {
   int max_iterations = dynamics::CalibrationOptions{}.max_iterations;
 };
 
-// A number for JSON, or null when it is not finite (a not-identifiable standard error).
-Json NumberOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
-Json Report(const dynamics::Machine& start, const dynamics::CalibrationOptions& options,
-            const dynamics::CalibrationResult& r) {
-  Json report;
-  report["status"] = dynamics::CalibrationStatusName(r.status);
-  report["starting_profile"] = start.name;
-  Json estimates = Json::array();
-  for (const dynamics::ParameterEstimate& e : r.estimates) {
-    Json j;
-    j["parameter"] = dynamics::FitParameterName(e.parameter);
-    j["initial"] = e.initial;
-    j["value"] = e.value;
-    j["identifiable"] = e.identifiable;
-    j["std_error"] = NumberOrNull(e.std_error);
-    j["relative_std_error"] = NumberOrNull(e.relative_std_error);
-    if (!e.identifiable) j["reason"] = e.reason;
-    estimates.push_back(j);
-  }
-  report["estimates"] = estimates;
-  Json runs = Json::array();
-  for (const dynamics::RunFit& run : r.runs) {
-    Json j;
-    j["source"] = run.source;
-    j["samples"] = run.samples;
-    j["windows"] = run.windows;
-    j["position_rms_m"] = run.position_rms_m;
-    j["heading_rms_rad"] = run.heading_rms_rad;
-    j["outlier_samples"] = run.outlier_samples;
-    j["inlier_position_rms_m"] = run.inlier_position_rms_m;
-    runs.push_back(j);
-  }
-  report["runs"] = runs;
-  report["iterations"] = r.iterations;
-  report["termination"] = r.termination;
-  report["message"] = r.message;
-  report["residual_std"] = NumberOrNull(r.residual_std);
-  report["residual_count"] = r.residual_count;
-  report["parameter_count"] = r.parameter_count;
-  Json stages = Json::array();
-  for (const dynamics::CalibrationStage& s : r.stages) {
-    Json j;
-    j["loss"] = s.loss;
-    j["loss_scale"] = s.loss_scale;
-    j["iterations"] = s.iterations;
-    j["initial_cost"] = s.initial_cost;
-    j["final_cost"] = s.final_cost;
-    j["termination"] = s.termination;
-    stages.push_back(j);
-  }
-  report["stages"] = stages;
-  Json o;
-  Json fit = Json::array();
-  for (FitParameter p : options.fit) fit.push_back(dynamics::FitParameterName(p));
-  o["fit"] = fit;
-  o["window_s"] = options.window_s;
-  o["first_pass_window_s"] = options.first_pass_window_s;
-  o["max_step_s"] = options.max_step_s;
-  o["position_sigma_m"] = options.position_sigma_m;
-  o["heading_sigma_rad"] = options.heading_sigma_rad;
-  o["robust_loss_scale"] = options.robust_loss_scale;
-  o["robust_stages"] = options.robust_stages;
-  o["max_relative_std_error"] = options.max_relative_std_error;
-  o["max_iterations"] = options.max_iterations;
-  report["options"] = o;
-  return report;
-}
-
 // Forward speed and yaw rate from the logged poses by central differences (the log holds no
 // velocities), for comparison with the fitted replay. Glitches show as spikes, as they should.
 struct LoggedRates {
@@ -126,7 +56,7 @@ LoggedRates RatesFromPoses(const dynamics::CalibrationRun& run) {
     const double dt = s[i + 1].t_s - s[i - 1].t_s;
     const double dx = s[i + 1].x_m - s[i - 1].x_m, dy = s[i + 1].y_m - s[i - 1].y_m;
     const double h = s[i].heading_rad;
-    const double dh = std::remainder(s[i + 1].heading_rad - s[i - 1].heading_rad, 2.0 * kPi);
+    const double dh = coverage::WrapAngle(s[i + 1].heading_rad - s[i - 1].heading_rad);
     rates.speed.push_back({s[i].t_s, (dx * std::cos(h) + dy * std::sin(h)) / dt});
     rates.yaw_rate.push_back({s[i].t_s, dh / dt});
   }
@@ -145,7 +75,7 @@ std::string Picture(const std::vector<dynamics::CalibrationRun>& runs,
     logged.stroke_width_px = 1.0;
     logged.opacity = 0.6;
     logged.dash = "3 2";
-    std::vector<svg::Point> path;
+    std::vector<svg::Point2> path;
     for (const auto& s : runs[k].samples) path.push_back({s.x_m, s.y_m});
     canvas.Polyline(path, logged);
     // The fitted replay, one polyline per window (each starts from its own fitted state).
@@ -157,7 +87,7 @@ std::string Picture(const std::vector<dynamics::CalibrationRun>& runs,
       const size_t end = w + 1 < fit.window_starts.size()
                              ? static_cast<size_t>(fit.window_starts[w + 1])
                              : fit.fitted.size();
-      std::vector<svg::Point> piece;
+      std::vector<svg::Point2> piece;
       for (size_t i = begin; i < end; ++i)
         piece.push_back({fit.fitted[i].state.x_m, fit.fitted[i].state.y_m});
       canvas.Polyline(piece, fitted);
@@ -195,22 +125,24 @@ std::string Picture(const std::vector<dynamics::CalibrationRun>& runs,
 void RunCalibrate(const CalibrateArgs& a) {
   const dynamics::Machine start = LoadMachine(a.machine_path);
   dynamics::CalibrationOptions options;
-  options.fit = ParseFitList(a.fit);
+  options.fit = ParseFitList(SplitList(a.fit), Naming::kFlag);
   options.window_s = a.window_s;
   options.position_sigma_m = a.position_sigma_m;
   options.heading_sigma_rad = a.heading_sigma_deg * kDegree;
   options.max_iterations = a.max_iterations;
-  CheckCalibrationOptions(options);
+  CheckCalibrationOptions(options, Naming::kFlag);
 
   std::vector<dynamics::CalibrationRun> runs;
   for (const std::string& path : a.logs) runs.push_back(ParseLog(ReadTextFile(path), path));
 
   const dynamics::CalibrationResult result = dynamics::Calibrate(start, runs, options);
-  const dynamics::Machine fitted = FittedProfile(start, result);
+  const dynamics::Machine fitted = FittedProfile(start, result, Naming::kFlag);
 
   std::vector<PendingFile> files = {{a.out_profile, dynamics::MachineToJson(fitted)}};
   if (!a.out_report.empty())
-    files.push_back({a.out_report, Report(start, options, result).dump(2) + "\n"});
+    files.push_back(
+        {a.out_report,
+         server::ToJson(server::ReportToMessage(start, options, result), /*pretty=*/true) + "\n"});
   if (!a.out_svg.empty()) files.push_back({a.out_svg, Picture(runs, result)});
   CommitAll(files);
 

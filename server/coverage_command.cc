@@ -5,22 +5,21 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "coverage/plan.h"
 #include "dynamics/machine.h"
+#include "planner/plan.h"
 #include "server/commands.h"
 #include "server/inputs.h"
+#include "server/messages.h"
 #include "server/output.h"
 #include "server/svg.h"
 
 namespace trowel::cli {
 namespace {
-
-using nlohmann::json;
 
 constexpr double kDegree = M_PI / 180.0;
 
@@ -36,136 +35,6 @@ struct CoverageArgs {
   std::string out_svg;
 };
 
-// Coordinates to 0.1 mm: finer than any site is drawn, and it keeps the files readable.
-double Round(double v) { return std::round(v * 1e4) / 1e4; }
-
-json PointJson(coverage::Point2 p) { return {{"x_m", Round(p.x_m)}, {"y_m", Round(p.y_m)}}; }
-
-json RingJson(const coverage::Ring& ring) {
-  json out = json::array();
-  for (const coverage::Point2& p : ring.points) out.push_back({Round(p.x_m), Round(p.y_m)});
-  return out;
-}
-
-json PolygonJson(const coverage::PolygonWithHoles& polygon) {
-  json holes = json::array();
-  for (const coverage::Ring& hole : polygon.holes) holes.push_back(RingJson(hole));
-  return {{"outer", RingJson(polygon.outer)}, {"holes", holes}};
-}
-
-json RegionJson(const coverage::Region& region) {
-  json out = json::array();
-  for (const auto& polygon : region) out.push_back(PolygonJson(polygon));
-  return out;
-}
-
-json RatioJson(const coverage::CoverageReport& report) {
-  json per_pass = json::array();
-  for (const auto& p : report.passes) per_pass.push_back(p.coverage_ratio);
-  return {{"overall", report.coverage_ratio}, {"per_pass", per_pass}};
-}
-
-json PlanJson(const coverage::Site& site, const dynamics::Machine& machine,
-              const coverage::Footprint& footprint, const coverage::CoverageOptions& options,
-              const coverage::CoveragePlan& plan) {
-  double lane_length = 0.0, perimeter_length = 0.0;
-  int link_count = 0;
-  json passes = json::array();
-  for (const coverage::PassPlan& pass : plan.passes) {
-    json cells = json::array(), lanes = json::array(), links = json::array(), runs = json::array();
-    for (const coverage::Cell& cell : pass.decomposition.cells)
-      cells.push_back(
-          {{"id", cell.id},
-           {"area_m2", cell.area_m2},
-           {"neighbours", cell.neighbours},
-           {"polygon", {{"outer", RingJson(cell.boundary)}, {"holes", json::array()}}}});
-    for (const coverage::Lane& lane : pass.lanes) {
-      lane_length += lane.length_m();
-      lanes.push_back({{"cell", lane.cell},
-                       {"start", PointJson(lane.start)},
-                       {"end", PointJson(lane.end)},
-                       {"length_m", Round(lane.length_m())}});
-    }
-    for (const coverage::Link& link : pass.links)
-      links.push_back({{"cell", link.cell},
-                       {"after_lane", link.lane_before},
-                       {"start", PointJson(link.start)},
-                       {"end", PointJson(link.end)}});
-    link_count += static_cast<int>(pass.links.size());
-    for (const coverage::PerimeterRun& run : pass.perimeter_runs) {
-      perimeter_length += run.length_m();
-      runs.push_back({{"path", RingJson(run.path)}, {"length_m", Round(run.length_m())}});
-    }
-    passes.push_back({{"pass", pass.pass},
-                      {"sweep_angle_rad", pass.sweep_angle_rad},
-                      {"cell_count", pass.decomposition.cells.size()},
-                      {"lane_count", pass.lanes.size()},
-                      {"cells", cells},
-                      {"lanes", lanes},
-                      {"links", links},
-                      {"perimeter_runs", runs}});
-  }
-  json bands = json::array();
-  for (const auto& band : plan.region.edge_bands)
-    bands.push_back({{"area_m2", band.area_m2}, {"polygon", PolygonJson(band.polygon)}});
-
-  json out;
-  out["site"] = site.name;
-  out["machine"] = machine.name;
-  out["footprint"] = {{"disc_radius_m", footprint.disc_radius_m},
-                      {"half_spacing_m", footprint.half_spacing_m},
-                      {"reach_m", footprint.reach_m()},
-                      {"swath_width_m", footprint.swath_width_m()},
-                      {"gap_width_m", footprint.gap_width_m()}};
-  coverage::LaneOptions lane_options;
-  lane_options.overlap = options.overlap;
-  out["options"] = {{"passes", options.passes},
-                    {"overlap", options.overlap},
-                    {"cross_passes", options.cross_passes},
-                    {"perimeter_runs", options.perimeter_runs},
-                    {"lane_spacing_m", coverage::LaneSpacing_m(footprint, lane_options)},
-                    {"sweep_angle_rad", plan.passes.empty() ? 0.0 : plan.passes[0].sweep_angle_rad},
-                    {"sweep_angle_source", options.sweep_angle_rad ? "given" : "fewest lanes"}};
-  out["metrics"] = {{"pour_area_m2", plan.region.pour_area_m2},
-                    {"reachable_area_m2", plan.region.reachable_area_m2},
-                    {"edge_band_area_m2", plan.region.edge_band_area_m2},
-                    {"obstacle_area_m2", plan.region.obstacle_area_m2},
-                    {"cell_count", plan.cell_count()},
-                    {"lane_count", plan.lane_count()},
-                    {"link_count", link_count},
-                    {"lane_length_m", lane_length},
-                    {"perimeter_length_m", perimeter_length},
-                    {"lane_coverage_ratio", RatioJson(plan.lane_coverage)},
-                    {"lanes_only_coverage_ratio", RatioJson(plan.lanes_only_coverage)}};
-  out["reachable_region"] = RegionJson(plan.region.reachable);
-  out["admissible_centres"] = RegionJson(plan.region.admissible_centres);
-  out["edge_bands"] = bands;
-  out["passes"] = passes;
-  if (plan.sweep_search) {
-    json candidates = json::array();
-    for (const auto& c : plan.sweep_search->candidates)
-      candidates.push_back({{"sweep_angle_rad", c.sweep_angle_rad},
-                            {"altitude_m", c.altitude_m},
-                            {"lane_count", c.lane_count},
-                            {"cell_count", c.cell_count}});
-    out["sweep_search"] = {{"best_sweep_angle_rad", plan.sweep_search->best_sweep_angle_rad},
-                           {"candidates", candidates}};
-  }
-  return out;
-}
-
-std::vector<svg::Point> SvgRing(const coverage::Ring& ring) {
-  std::vector<svg::Point> out;
-  for (const auto& p : ring.points) out.push_back({p.x_m, p.y_m});
-  return out;
-}
-
-std::vector<std::vector<svg::Point>> SvgRings(const coverage::PolygonWithHoles& polygon) {
-  std::vector<std::vector<svg::Point>> rings = {SvgRing(polygon.outer)};
-  for (const auto& hole : polygon.holes) rings.push_back(SvgRing(hole));
-  return rings;
-}
-
 std::string Picture(const coverage::Site& site, const coverage::CoveragePlan& plan,
                     const std::string& title) {
   svg::Canvas canvas(900.0, 30.0);
@@ -173,7 +42,7 @@ std::string Picture(const coverage::Site& site, const coverage::CoveragePlan& pl
   slab.stroke = "#555";
   slab.fill = "#eeeeee";
   slab.stroke_width_px = 1.5;
-  canvas.Rings(SvgRings(site.pour), slab);
+  canvas.Rings(site.pour, slab);
 
   // Pass 0's cells, tinted in turn so their walls show.
   if (!plan.passes.empty()) {
@@ -184,40 +53,38 @@ std::string Picture(const coverage::Site& site, const coverage::CoveragePlan& pl
       style.stroke_width_px = 0.6;
       style.fill = svg::PaletteColour(k++);
       style.opacity = 0.12;
-      canvas.Polygon(SvgRing(cell.boundary), style);
+      canvas.Polygon(cell.boundary, style);
     }
   }
   svg::Style band;
   band.stroke = "none";
   band.fill = "#ff7f0e";
   band.opacity = 0.85;
-  for (const auto& b : plan.region.edge_bands) canvas.Rings(SvgRings(b.polygon), band);
+  for (const auto& b : plan.region.edge_bands) canvas.Rings(b.polygon, band);
   svg::Style reach;
   reach.stroke = "#2ca02c";
   reach.stroke_width_px = 0.8;
   reach.dash = "4 2";
-  for (const auto& p : plan.region.reachable) canvas.Rings(SvgRings(p), reach);
+  for (const auto& p : plan.region.reachable) canvas.Rings(p, reach);
 
   for (const auto& pass : plan.passes) {
     svg::Style lane;
     lane.stroke = svg::PaletteColour(pass.pass == 0 ? 0 : pass.pass + 3);
     lane.stroke_width_px = 1.0;
     lane.opacity = pass.pass == 0 ? 0.9 : 0.5;
-    for (const auto& l : pass.lanes)
-      canvas.Polyline({{l.start.x_m, l.start.y_m}, {l.end.x_m, l.end.y_m}}, lane);
+    for (const auto& l : pass.lanes) canvas.Polyline({l.start, l.end}, lane);
     svg::Style link = lane;
     link.dash = "2 2";
-    for (const auto& l : pass.links)
-      canvas.Polyline({{l.start.x_m, l.start.y_m}, {l.end.x_m, l.end.y_m}}, link);
+    for (const auto& l : pass.links) canvas.Polyline({l.start, l.end}, link);
   }
   svg::Style obstacle;
   obstacle.stroke = "#222";
   obstacle.fill = "#444";
   for (const auto& o : site.obstacles) {
     if (o.is_circle())
-      canvas.Circle({o.centre.x_m, o.centre.y_m}, o.radius_m, obstacle);
+      canvas.Circle(o.centre, o.radius_m, obstacle);
     else
-      canvas.Rings(SvgRings(o.polygon), obstacle);
+      canvas.Rings(o.polygon, obstacle);
   }
   if (site.entry) {
     svg::Style arrow;
@@ -240,9 +107,7 @@ std::string Picture(const coverage::Site& site, const coverage::CoveragePlan& pl
 void RunCoverage(const CoverageArgs& a) {
   const coverage::Site site = LoadSite(a.site_path);
   const dynamics::Machine machine = LoadMachine(a.machine_path);
-  coverage::Footprint footprint;
-  footprint.disc_radius_m = machine.ring_outer_radius_m;
-  footprint.half_spacing_m = machine.disc_half_spacing_m;
+  const coverage::Footprint footprint = planner::CoverageFootprintOf(machine);
   std::string error;
   if (!footprint.IsValid(&error)) throw CommandError(a.machine_path + ": " + error);
 
@@ -251,19 +116,15 @@ void RunCoverage(const CoverageArgs& a) {
   options.overlap = a.overlap;
   options.cross_passes = !a.same_direction;
   options.perimeter_runs = !a.no_perimeter;
-  if (a.angle_deg) {
-    if (!std::isfinite(*a.angle_deg)) throw CommandError("--angle-deg must be a finite number");
-    options.sweep_angle_rad = *a.angle_deg * kDegree;
-  }
-  if (a.passes < 1 || a.passes > 32)
-    throw CommandError("--passes must be 1..32, got " + std::to_string(a.passes));
-  coverage::LaneOptions lane_options;
-  lane_options.overlap = a.overlap;
-  if (!lane_options.IsValid(&error)) throw CommandError("--overlap: " + error);
+  if (a.angle_deg) options.sweep_angle_rad = *a.angle_deg * kDegree;
+  CheckCoverageOptions(options);
 
   const coverage::CoveragePlan plan = coverage::PlanCoverage(site, footprint, options);
   std::vector<PendingFile> files = {
-      {a.out_json, PlanJson(site, machine, footprint, options, plan).dump(1) + "\n"}};
+      {a.out_json,
+       server::ToJson(server::CoverageToMessage(site, machine, footprint, options, plan),
+                      /*pretty=*/true) +
+           "\n"}};
   if (!a.out_svg.empty()) {
     const std::string title = "trowel coverage: " + (site.name.empty() ? a.site_path : site.name) +
                               " (" + machine.name + ")";

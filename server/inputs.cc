@@ -1,6 +1,7 @@
 #include "server/inputs.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -32,23 +33,83 @@ coverage::Site ParseSite(const std::string& geojson, const std::string& source) 
   return *site;
 }
 
-dynamics::Machine ParseMachine(const std::string& json, const std::string& source) {
-  std::string error;
-  auto machine = dynamics::ParseMachineJson(json, &error);
-  if (!machine) throw CommandError(source + ": " + error);
-  return *machine;
+namespace {
+
+// An option as each caller names it; `key` is its name in the library's messages, which begin
+// with it ("window_s must be a positive number").
+struct OptionName {
+  const char* key;
+  const char* flag;   // the CLI's; nullptr: the CLI does not set it
+  const char* field;  // the request's
+};
+
+// A library check's message with the options' names replaced by the caller's, wherever they
+// stand as words ("sample_period_s must be a whole multiple of step_s").
+std::string Named(const std::string& message, const std::vector<OptionName>& names, Naming naming) {
+  auto in_word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  std::string out;
+  for (size_t i = 0; i < message.size();) {
+    bool replaced = false;
+    if (i == 0 || !in_word(message[i - 1]))
+      for (const OptionName& n : names) {
+        const std::string key = n.key;
+        const size_t end = i + key.size();
+        if (message.compare(i, key.size(), key) != 0 ||
+            (end < message.size() && in_word(message[end])))
+          continue;
+        const char* name = naming == Naming::kFlag ? n.flag : n.field;
+        out += name ? name : n.key;
+        i = end;
+        replaced = true;
+        break;
+      }
+    if (!replaced) out += message[i++];
+  }
+  return out;
 }
 
-void CheckPlanOptions(const planner::PlanOptions& options, const dynamics::Machine& machine) {
-  std::string error;
-  if (!options.IsValid(&error)) throw CommandError(error);
+}  // namespace
+
+std::string PlanOptionName(planner::PlanOptions::Option option, Naming naming) {
+  using Option = planner::PlanOptions::Option;
+  const bool flag = naming == Naming::kFlag;
+  switch (option) {
+    case Option::kPasses:
+      return flag ? "--passes" : "options.passes";
+    case Option::kOverlap:
+      return flag ? "--overlap" : "options.overlap";
+    case Option::kSweepAngle:
+      return flag ? "--angle-deg" : "options.sweep_angle_rad";
+    case Option::kLaneSpeed:
+      return flag ? "--lane-speed-mps" : "options.lane_speed_mps";
+    case Option::kMinCoverage:
+      return flag ? "--min-coverage" : "options.min_coverage";
+    case Option::kClearance:
+      return flag ? "--clearance-m" : "options.clearance_m";
+    // `trowel plan` has no flags for these: its defaults are valid.
+    case Option::kStep:
+      return flag ? "step_s" : "options.step_s";
+    case Option::kSamplePeriod:
+      return flag ? "sample_period_s" : "options.sample_period_s";
+  }
+  return "options";
+}
+
+void CheckPlanOptions(const planner::PlanOptions& options, Naming naming) {
+  planner::PlanOptions::Fault fault;
+  if (!options.IsValid(nullptr, &fault))
+    throw CommandError(PlanOptionName(fault.option, naming) + " " + fault.what);
+}
+
+void CheckLaneSpeed(const planner::PlanOptions& options, const dynamics::Machine& machine,
+                    Naming naming) {
   const double v_max = dynamics::MaxSpeed(machine);
   if (options.lane_speed_mps && *options.lane_speed_mps > v_max * (1 + 1e-12)) {
     char message[160];
     std::snprintf(message, sizeof message,
-                  "--lane-speed-mps %.4g exceeds the machine's v_max of %.4g m/s",
-                  *options.lane_speed_mps, v_max);
-    throw CommandError(message);
+                  " must be at most the machine's v_max of %.4g m/s, got %.6g", v_max,
+                  *options.lane_speed_mps);
+    throw CommandError(PlanOptionName(planner::PlanOptions::Option::kLaneSpeed, naming) + message);
   }
 }
 
@@ -59,9 +120,13 @@ void CheckHeldCommand(const dynamics::Machine& machine, const dynamics::HeldComm
   if (!dynamics::ValidateCommand(machine, held.command, &error)) throw CommandError(where + error);
 }
 
-void CheckSimulationOptions(const dynamics::SimulationOptions& options) {
+void CheckSimulationOptions(const dynamics::SimulationOptions& options, Naming naming) {
   std::string error;
-  if (!options.IsValid(&error)) throw CommandError("--step-s/--sample-period-s: " + error);
+  if (!options.IsValid(&error))
+    throw CommandError(Named(error,
+                             {{"step_s", "--step-s", "step_s"},
+                              {"sample_period_s", "--sample-period-s", "sample_period_s"}},
+                             naming));
 }
 
 SimulationSize SizeOf(const std::vector<dynamics::HeldCommand>& schedule,
@@ -75,12 +140,20 @@ SimulationSize SizeOf(const std::vector<dynamics::HeldCommand>& schedule,
   return size;
 }
 
-std::vector<dynamics::FitParameter> ParseFitList(const std::string& list) {
-  using dynamics::FitParameter;
-  std::vector<FitParameter> fit;
+std::vector<std::string> SplitList(const std::string& list) {
+  std::vector<std::string> names;
   std::stringstream in(list);
   std::string name;
-  while (std::getline(in, name, ',')) {
+  while (std::getline(in, name, ',')) names.push_back(name);
+  return names;
+}
+
+std::vector<dynamics::FitParameter> ParseFitList(const std::vector<std::string>& names,
+                                                 Naming naming) {
+  using dynamics::FitParameter;
+  const std::string list = naming == Naming::kFlag ? "--fit" : "options.fit";
+  std::vector<FitParameter> fit;
+  for (const std::string& name : names) {
     FitParameter p;
     if (name == "k" || name == "stiffness_n_per_m3") {
       p = FitParameter::kStiffness;
@@ -89,14 +162,14 @@ std::vector<dynamics::FitParameter> ParseFitList(const std::string& list) {
     } else if (name == "stick_ratio") {
       p = FitParameter::kStickRatio;
     } else {
-      throw CommandError("--fit: unknown parameter '" + name +
+      throw CommandError(list + ": unknown parameter '" + name +
                          "' (choose from k, mu, stick_ratio)");
     }
     for (FitParameter q : fit)
-      if (q == p) throw CommandError("--fit: " + name + " is named twice");
+      if (q == p) throw CommandError(list + ": " + name + " is named twice");
     fit.push_back(p);
   }
-  if (fit.empty()) throw CommandError("--fit: name at least one of k, mu, stick_ratio");
+  if (fit.empty()) throw CommandError(list + ": name at least one of k, mu, stick_ratio");
   return fit;
 }
 
@@ -107,13 +180,31 @@ dynamics::CalibrationRun ParseLog(const std::string& csv, const std::string& sou
   return std::move(*run);
 }
 
-void CheckCalibrationOptions(const dynamics::CalibrationOptions& options) {
+void CheckCalibrationOptions(const dynamics::CalibrationOptions& options, Naming naming) {
   std::string error;
-  if (!options.IsValid(&error)) throw CommandError(error);
+  if (!options.IsValid(&error))
+    throw CommandError(
+        Named(error,
+              {{"fit", "--fit", "options.fit"},
+               {"window_s", "--window-s", "options.window_s"},
+               {"position_sigma_m", "--position-sigma-m", "options.position_sigma_m"},
+               {"heading_sigma_rad", "--heading-sigma-deg", "options.heading_sigma_rad"},
+               {"max_iterations", "--max-iterations", "options.max_iterations"}},
+              naming));
+}
+
+void CheckCoverageOptions(const coverage::CoverageOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error))
+    throw CommandError(Named(error,
+                             {{"passes", "--passes", nullptr},
+                              {"overlap", "--overlap", nullptr},
+                              {"sweep angle", "--angle-deg", nullptr}},
+                             Naming::kFlag));
 }
 
 dynamics::Machine FittedProfile(const dynamics::Machine& start,
-                                const dynamics::CalibrationResult& result) {
+                                const dynamics::CalibrationResult& result, Naming naming) {
   switch (result.status) {
     case dynamics::CalibrationStatus::kConverged:
       break;
@@ -122,8 +213,9 @@ dynamics::Machine FittedProfile(const dynamics::Machine& start,
     case dynamics::CalibrationStatus::kFailed:
       throw CommandError("calibration failed: " + result.message + " (nothing written)");
     case dynamics::CalibrationStatus::kNoConvergence:
-      throw CommandError("calibration did not converge: " + result.message +
-                         " (nothing written; raise --max-iterations)");
+      throw CommandError(
+          "calibration did not converge: " + result.message + " (nothing written; raise " +
+          (naming == Naming::kFlag ? "--max-iterations" : "options.max_iterations") + ")");
   }
   dynamics::Machine fitted = result.machine;
   fitted.name = start.name + " (calibrated)";

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "coverage/plan.h"
 #include "coverage/site.h"
 #include "dynamics/calibration.h"
 #include "dynamics/calibration_log.h"
@@ -27,20 +28,27 @@ coverage::Site LoadSite(const std::string& path);
 // A validated site from GeoJSON text; messages are "<source>: <what ReadSite says>".
 coverage::Site ParseSite(const std::string& geojson, const std::string& source);
 
-// A validated profile from JSON text; messages are "<source>: <what ParseMachineJson says>".
-dynamics::Machine ParseMachine(const std::string& json, const std::string& source);
+// Whom a message about an option is for. Each option set has one check (its IsValid); the CLI
+// names the option by the flag it was given with (`--overlap`), the service by the request field
+// (`options.overlap`). A message is "<name> <what>": "--overlap must be in [0, 1), got 1.2".
+enum class Naming { kFlag, kField };
 
-// The checks `trowel plan` makes of its options against the machine: PlanOptions::IsValid and a
-// lane speed no faster than the machine's v_max.
-void CheckPlanOptions(const planner::PlanOptions& options, const dynamics::Machine& machine);
+// The name of a plan option: a flag of `trowel plan`, a field of PlanCoverageRequest.
+std::string PlanOptionName(planner::PlanOptions::Option option, Naming naming);
+
+// PlanOptions::IsValid, the fault named for the caller.
+void CheckPlanOptions(const planner::PlanOptions& options, Naming naming);
+// A lane speed no faster than the machine's v_max.
+void CheckLaneSpeed(const planner::PlanOptions& options, const dynamics::Machine& machine,
+                    Naming naming);
 
 // One held command of a schedule: positive duration, a command the machine can hold.
 // `where` names it, e.g. "s.csv line 4: " or "commands[3]: ".
 void CheckHeldCommand(const dynamics::Machine& machine, const dynamics::HeldCommand& held,
                       const std::string& where);
 
-// The simulator's step and sample period, as `trowel simulate` checks them.
-void CheckSimulationOptions(const dynamics::SimulationOptions& options);
+// The simulator's step and sample period (SimulationOptions::IsValid), named for the caller.
+void CheckSimulationOptions(const dynamics::SimulationOptions& options, Naming naming);
 
 // The largest simulation `trowel simulate` runs, and the service's default limits: 5 M RK4 steps
 // is 14 hours of machine time at the default 0.01 s step, 1 M samples a ~100 MB log. Beyond
@@ -56,19 +64,25 @@ struct SimulationSize {
 SimulationSize SizeOf(const std::vector<dynamics::HeldCommand>& schedule,
                       const dynamics::SimulationOptions& options);
 
-// "k,mu,stick_ratio" → parameters; the profile keys are accepted too (`--fit`).
-std::vector<dynamics::FitParameter> ParseFitList(const std::string& list);
+// Parameter names (k, mu, stick_ratio, or the profile keys) → parameters; messages name the list
+// `--fit` or `options.fit`. `SplitList` cuts the flag's "k,mu,stick_ratio" at the commas.
+std::vector<dynamics::FitParameter> ParseFitList(const std::vector<std::string>& names,
+                                                 Naming naming);
+std::vector<std::string> SplitList(const std::string& list);
 
 // One calibration log; messages name the source and line (dynamics/calibration_log.h).
 dynamics::CalibrationRun ParseLog(const std::string& csv, const std::string& source);
 
-// Calibration options as `trowel calibrate` checks them.
-void CheckCalibrationOptions(const dynamics::CalibrationOptions& options);
+// CalibrationOptions::IsValid, named for the caller.
+void CheckCalibrationOptions(const dynamics::CalibrationOptions& options, Naming naming);
+
+// CoverageOptions::IsValid, named by `trowel coverage`'s flags.
+void CheckCoverageOptions(const coverage::CoverageOptions& options);
 
 // The profile a calibration result gives (named "<start> (calibrated)"), or CommandError with
 // the CLI's message: invalid input, a failed or unconverged fit, a fitted profile that would not
 // load again.
 dynamics::Machine FittedProfile(const dynamics::Machine& start,
-                                const dynamics::CalibrationResult& result);
+                                const dynamics::CalibrationResult& result, Naming naming);
 
 }  // namespace trowel::cli

@@ -28,6 +28,34 @@ void PolygonToMessage(const coverage::PolygonWithHoles& polygon, v1::Polygon* ou
   for (const coverage::Ring& h : polygon.holes) RingToMessage(h, out->add_holes());
 }
 
+// The coverage output's coordinates: to 0.1 mm, finer than any site is drawn, and it keeps the
+// file readable.
+double Rounded(double v) { return std::round(v * 1e4) / 1e4; }
+
+void PointToMessage(coverage::Point2 p, v1::Point2* out) {
+  out->set_x_m(Rounded(p.x_m));
+  out->set_y_m(Rounded(p.y_m));
+}
+
+// A ring of the coverage output: [[x_m, y_m], ...].
+void RingToList(const coverage::Ring& ring, google::protobuf::ListValue* out) {
+  for (const coverage::Point2& p : ring.points) {
+    google::protobuf::ListValue* pair = out->add_values()->mutable_list_value();
+    pair->add_values()->set_number_value(Rounded(p.x_m));
+    pair->add_values()->set_number_value(Rounded(p.y_m));
+  }
+}
+
+void CoveragePolygonToMessage(const coverage::PolygonWithHoles& polygon, v1::CoveragePolygon* out) {
+  RingToList(polygon.outer, out->mutable_outer());
+  for (const coverage::Ring& h : polygon.holes) RingToList(h, out->add_holes());
+}
+
+void RatioToMessage(const coverage::CoverageReport& report, v1::CoverageRatio* out) {
+  out->set_overall(report.coverage_ratio);
+  for (const auto& p : report.passes) out->add_per_pass(p.coverage_ratio);
+}
+
 }  // namespace
 
 std::string ToJson(const google::protobuf::Message& message, bool pretty) {
@@ -77,11 +105,39 @@ v1::Machine MachineToMessage(const dynamics::Machine& m) {
 dynamics::Machine MachineFromMessage(const v1::Machine& message, bool present,
                                      const std::string& source) {
   if (!present) return dynamics::Machine{};
-  v1::Machine copy = message;
-  if (!copy.has_yaw_inertia_kg_m2())
-    copy.mutable_yaw_inertia_kg_m2()->set_null_value(google::protobuf::NULL_VALUE);
-  // The profile reader checks every key and names the faulty one, as for a file.
-  return cli::ParseMachine(ToJson(copy, false), source);
+  // What a message can hold and a profile file cannot, named as the profile reader names it
+  // (dynamics::ParseMachineJson) and in its order; then the reader's checks of the values.
+  auto fail = [&](const char* key, const std::string& what) {
+    throw cli::CommandError(source + ": machine profile key \"" + key + "\": " + what);
+  };
+  dynamics::Machine m;
+  m.name = message.name();
+  m.mass_kg = message.mass_kg();
+  if (message.has_yaw_inertia_kg_m2()) {
+    const google::protobuf::Value& inertia = message.yaw_inertia_kg_m2();
+    if (inertia.has_number_value())
+      m.yaw_inertia_kg_m2 = inertia.number_value();
+    else if (!inertia.has_null_value())
+      fail("yaw_inertia_kg_m2", "must be a number or null");
+  }
+  m.ring_inner_radius_m = message.ring_inner_radius_m();
+  m.ring_outer_radius_m = message.ring_outer_radius_m();
+  m.disc_half_spacing_m = message.disc_half_spacing_m();
+  m.tilt_limit_rad = message.tilt_limit_rad();
+  if (message.disc_speed_radps_size() != 2)
+    fail("disc_speed_radps", "must be an array of two numbers [left, right]");
+  m.disc_speed_radps = {message.disc_speed_radps(0), message.disc_speed_radps(1)};
+  if (!message.has_mortar()) fail("mortar", "missing");
+  const v1::Mortar& mortar = message.mortar();
+  m.mortar.stiffness_n_per_m3 = mortar.stiffness_n_per_m3();
+  m.mortar.friction = mortar.friction();
+  m.mortar.steel_surface_energy_j_per_m2 = mortar.steel_surface_energy_j_per_m2();
+  m.mortar.mortar_surface_energy_j_per_m2 = mortar.mortar_surface_energy_j_per_m2();
+  m.mortar.asperity_radius_m = mortar.asperity_radius_m();
+  m.mortar.stick_ratio = mortar.stick_ratio();
+  std::string error;
+  if (!dynamics::ValidateMachine(m, &error)) throw cli::CommandError(source + ": " + error);
+  return m;
 }
 
 planner::PlanOptions PlanOptionsFromMessage(const v1::PlanOptions& m) {
@@ -94,7 +150,6 @@ planner::PlanOptions PlanOptionsFromMessage(const v1::PlanOptions& m) {
   if (m.has_rotation_in_place()) o.rotation_in_place = m.rotation_in_place().value();
   if (m.has_min_coverage()) o.min_coverage = m.min_coverage().value();
   if (m.has_clearance_m()) o.clearance_m = m.clearance_m().value();
-  if (m.has_seed()) o.seed = m.seed().value();
   if (m.has_step_s()) o.step_s = m.step_s().value();
   if (m.has_sample_period_s()) o.sample_period_s = m.sample_period_s().value();
   return o;
@@ -116,7 +171,6 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
   options->mutable_rotation_in_place()->set_value(o.rotation_in_place);
   options->mutable_min_coverage()->set_value(Canonical(o.min_coverage));
   options->mutable_clearance_m()->set_value(Canonical(o.clearance_m));
-  options->mutable_seed()->set_value(o.seed);
   options->mutable_step_s()->set_value(Canonical(o.step_s));
   options->mutable_sample_period_s()->set_value(Canonical(o.sample_period_s));
 
@@ -221,6 +275,7 @@ v1::SimulatedSample SampleToMessage(const dynamics::Sample& s) {
 }
 
 v1::CalibrationReport ReportToMessage(const dynamics::Machine& start,
+                                      const dynamics::CalibrationOptions& options,
                                       const dynamics::CalibrationResult& r) {
   v1::CalibrationReport out;
   out.set_status(dynamics::CalibrationStatusName(r.status));
@@ -260,6 +315,114 @@ v1::CalibrationReport ReportToMessage(const dynamics::Machine& start,
     q->set_initial_cost(s.initial_cost);
     q->set_final_cost(s.final_cost);
     q->set_termination(s.termination);
+  }
+  v1::CalibrationSettings* o = out.mutable_options();
+  for (dynamics::FitParameter p : options.fit) o->add_fit(dynamics::FitParameterName(p));
+  o->set_window_s(options.window_s);
+  o->set_first_pass_window_s(options.first_pass_window_s);
+  o->set_max_step_s(options.max_step_s);
+  o->set_position_sigma_m(options.position_sigma_m);
+  o->set_heading_sigma_rad(options.heading_sigma_rad);
+  o->set_robust_loss_scale(options.robust_loss_scale);
+  o->set_robust_stages(options.robust_stages);
+  o->set_max_relative_std_error(options.max_relative_std_error);
+  o->set_max_iterations(options.max_iterations);
+  return out;
+}
+
+v1::CoverageOutput CoverageToMessage(const coverage::Site& site, const dynamics::Machine& machine,
+                                     const coverage::Footprint& footprint,
+                                     const coverage::CoverageOptions& options,
+                                     const coverage::CoveragePlan& plan) {
+  v1::CoverageOutput out;
+  out.set_site(site.name);
+  out.set_machine(machine.name);
+  v1::CoverageFootprint* f = out.mutable_footprint();
+  f->set_disc_radius_m(footprint.disc_radius_m);
+  f->set_half_spacing_m(footprint.half_spacing_m);
+  f->set_reach_m(footprint.reach_m());
+  f->set_swath_width_m(footprint.swath_width_m());
+  f->set_gap_width_m(footprint.gap_width_m());
+  coverage::LaneOptions lane_options;
+  lane_options.overlap = options.overlap;
+  v1::CoverageSettings* o = out.mutable_options();
+  o->set_passes(options.passes);
+  o->set_overlap(options.overlap);
+  o->set_cross_passes(options.cross_passes);
+  o->set_perimeter_runs(options.perimeter_runs);
+  o->set_lane_spacing_m(coverage::LaneSpacing_m(footprint, lane_options));
+  o->set_sweep_angle_rad(plan.passes.empty() ? 0.0 : plan.passes[0].sweep_angle_rad);
+  o->set_sweep_angle_source(options.sweep_angle_rad ? "given" : "fewest lanes");
+
+  double lane_length = 0.0, perimeter_length = 0.0;
+  int link_count = 0;
+  for (const coverage::PassPlan& pass : plan.passes) {
+    v1::CoveragePass* p = out.add_passes();
+    p->set_pass(pass.pass);
+    p->set_sweep_angle_rad(pass.sweep_angle_rad);
+    p->set_cell_count(static_cast<int>(pass.decomposition.cells.size()));
+    p->set_lane_count(static_cast<int>(pass.lanes.size()));
+    for (const coverage::Cell& cell : pass.decomposition.cells) {
+      v1::CoverageCell* c = p->add_cells();
+      c->set_id(cell.id);
+      c->set_area_m2(cell.area_m2);
+      for (int n : cell.neighbours) c->add_neighbours(n);
+      RingToList(cell.boundary, c->mutable_polygon()->mutable_outer());
+    }
+    for (const coverage::Lane& lane : pass.lanes) {
+      lane_length += lane.length_m();
+      v1::CoverageLane* l = p->add_lanes();
+      l->set_cell(lane.cell);
+      PointToMessage(lane.start, l->mutable_start());
+      PointToMessage(lane.end, l->mutable_end());
+      l->set_length_m(Rounded(lane.length_m()));
+    }
+    for (const coverage::Link& link : pass.links) {
+      v1::CoverageLink* l = p->add_links();
+      l->set_cell(link.cell);
+      l->set_after_lane(link.lane_before);
+      PointToMessage(link.start, l->mutable_start());
+      PointToMessage(link.end, l->mutable_end());
+    }
+    link_count += static_cast<int>(pass.links.size());
+    for (const coverage::PerimeterRun& run : pass.perimeter_runs) {
+      perimeter_length += run.length_m();
+      v1::PerimeterRun* r = p->add_perimeter_runs();
+      RingToList(run.path, r->mutable_path());
+      r->set_length_m(Rounded(run.length_m()));
+    }
+  }
+  for (const auto& band : plan.region.edge_bands) {
+    v1::CoverageEdgeBand* b = out.add_edge_bands();
+    b->set_area_m2(band.area_m2);
+    CoveragePolygonToMessage(band.polygon, b->mutable_polygon());
+  }
+  v1::CoverageMetrics* m = out.mutable_metrics();
+  m->set_pour_area_m2(plan.region.pour_area_m2);
+  m->set_reachable_area_m2(plan.region.reachable_area_m2);
+  m->set_edge_band_area_m2(plan.region.edge_band_area_m2);
+  m->set_obstacle_area_m2(plan.region.obstacle_area_m2);
+  m->set_cell_count(plan.cell_count());
+  m->set_lane_count(plan.lane_count());
+  m->set_link_count(link_count);
+  m->set_lane_length_m(lane_length);
+  m->set_perimeter_length_m(perimeter_length);
+  RatioToMessage(plan.lane_coverage, m->mutable_lane_coverage_ratio());
+  RatioToMessage(plan.lanes_only_coverage, m->mutable_lanes_only_coverage_ratio());
+  for (const auto& polygon : plan.region.reachable)
+    CoveragePolygonToMessage(polygon, out.add_reachable_region());
+  for (const auto& polygon : plan.region.admissible_centres)
+    CoveragePolygonToMessage(polygon, out.add_admissible_centres());
+  if (plan.sweep_search) {
+    v1::SweepSearch* search = out.mutable_sweep_search();
+    search->set_best_sweep_angle_rad(plan.sweep_search->best_sweep_angle_rad);
+    for (const auto& c : plan.sweep_search->candidates) {
+      v1::SweepCandidate* q = search->add_candidates();
+      q->set_sweep_angle_rad(c.sweep_angle_rad);
+      q->set_altitude_m(c.altitude_m);
+      q->set_lane_count(c.lane_count);
+      q->set_cell_count(c.cell_count);
+    }
   }
   return out;
 }

@@ -1,12 +1,62 @@
 #include "server/output.h"
 
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 namespace trowel::cli {
+
+bool EndsWithGz(const std::string& path) {
+  return path.size() > 3 && path.compare(path.size() - 3, 3, ".gz") == 0;
+}
+
+std::string Gzipped(const std::string& text) {
+  z_stream z{};
+  // windowBits 15 + 16: a gzip stream, its header without a name or a time (so the same plan
+  // gives the same bytes).
+  if (deflateInit2(&z, Z_BEST_COMPRESSION, Z_DEFLATED, 15 + 16, 9, Z_DEFAULT_STRATEGY) != Z_OK)
+    throw std::runtime_error("gzip: cannot start the compressor");
+  std::string out(deflateBound(&z, static_cast<uLong>(text.size())), '\0');
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(text.data()));
+  z.avail_in = static_cast<uInt>(text.size());
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  const int status = deflate(&z, Z_FINISH);
+  out.resize(z.total_out);
+  deflateEnd(&z);
+  if (status != Z_STREAM_END) throw std::runtime_error("gzip: the compressor did not finish");
+  return out;
+}
+
+std::string Ungzipped(const std::string& bytes, const std::string& source) {
+  if (bytes.size() < 2 || static_cast<unsigned char>(bytes[0]) != 0x1f ||
+      static_cast<unsigned char>(bytes[1]) != 0x8b)
+    return bytes;
+  z_stream z{};
+  if (inflateInit2(&z, 15 + 16) != Z_OK) throw CommandError(source + ": cannot start gunzip");
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
+  z.avail_in = static_cast<uInt>(bytes.size());
+  std::string out;
+  char chunk[1 << 16];
+  int status = Z_OK;
+  while (status == Z_OK) {
+    z.next_out = reinterpret_cast<Bytef*>(chunk);
+    z.avail_out = sizeof chunk;
+    status = inflate(&z, Z_NO_FLUSH);
+    out.append(chunk, sizeof chunk - z.avail_out);
+    if (status == Z_BUF_ERROR && z.avail_in == 0) break;  // the data ends before the stream
+  }
+  const bool whole = status == Z_STREAM_END && z.avail_in == 0;
+  inflateEnd(&z);
+  if (!whole)
+    throw CommandError(
+        source + ": gzip data that does not decompress whole (" +
+        (status == Z_STREAM_END ? "bytes after the stream" : "cut short or corrupt") + ")");
+  return out;
+}
 
 std::string ReadTextFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -38,6 +38,14 @@ class CheckFailed : public std::exception {
 std::string ReadTextFile(const std::string& path);
 
 // A file to be written, held in memory until CommitAll.
+// A plan file may be gzip'd (a name ending in .gz when written; gzip's magic bytes when read):
+// the same JSON in about a sixth of the bytes (the warehouse bay's plan: 21.1 MB, 3.7 MB gzip'd).
+bool EndsWithGz(const std::string& path);
+std::string Gzipped(const std::string& text);
+// `bytes` as they were read from `source`: ungzipped if they are gzip data, else as they are.
+// @throws CommandError naming `source` for gzip data that does not decompress whole.
+std::string Ungzipped(const std::string& bytes, const std::string& source);
+
 struct PendingFile {
   std::string path;
   std::string contents;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "planner/check.h"
@@ -25,7 +26,6 @@ struct PlanArgs {
   bool no_rotation_in_place = false;
   double min_coverage = 0.995;
   double clearance_m = 0.01;
-  unsigned long long seed = 1;
   std::string out_json, out_svg, out_geojson;
 };
 
@@ -62,21 +62,6 @@ class ProgressBar {
 // Plans and writes every requested file; returns 0 for a complete plan, kPlanIncomplete for an
 // incomplete one (planner/plan.h, PlanStatus).
 int RunPlan(const PlanArgs& a) {
-  // Named here, before any input is read, so the message names the flag.
-  auto require = [](bool ok, const char* flag, double value, const char* must) {
-    if (ok) return;
-    char message[200];
-    std::snprintf(message, sizeof message, "%s %g: must be in %s", flag, value, must);
-    throw CommandError(message);
-  };
-  require(std::isfinite(a.min_coverage) && a.min_coverage > 0.0 && a.min_coverage <= 1.0,
-          "--min-coverage", a.min_coverage,
-          "(0, 1], the fraction of the reachable region each pass must cover");
-  require(std::isfinite(a.clearance_m) && a.clearance_m >= 0.01 && a.clearance_m <= 0.5,
-          "--clearance-m", a.clearance_m,
-          "[0.01, 0.5], the least distance every disc keeps from the slab's edges and obstacles");
-  const coverage::Site site = LoadSite(a.site_path);
-  const dynamics::Machine machine = LoadMachine(a.machine_path);
   planner::PlanOptions options;
   options.passes = a.passes;
   options.overlap = a.overlap;
@@ -85,16 +70,24 @@ int RunPlan(const PlanArgs& a) {
   options.rotation_in_place = !a.no_rotation_in_place;
   options.min_coverage = a.min_coverage;
   options.clearance_m = a.clearance_m;
-  options.seed = a.seed;
-  CheckPlanOptions(options, machine);
+  // Before any input is read: a slip in the flags is named first.
+  CheckPlanOptions(options, Naming::kFlag);
+  const coverage::Site site = LoadSite(a.site_path);
+  const dynamics::Machine machine = LoadMachine(a.machine_path);
+  CheckLaneSpeed(options, machine, Naming::kFlag);
   planner::Plan plan;
-  {
+  try {
     ProgressBar bar;
     plan = planner::PlanSite(site, machine, options, [&](double f, const std::string& stage) {
       return bar.Update(f, stage);
     });
+  } catch (const std::invalid_argument& e) {
+    // The options and the machine are checked above: what the planner refuses now is the site
+    // (an entry where the machine does not fit, a slab it fits nowhere on), named in its file.
+    throw CommandError(a.site_path + ": " + e.what());
   }
-  std::vector<PendingFile> files = {{a.out_json, PlanToJson(plan)}};
+  const std::string json = PlanToJson(plan);
+  std::vector<PendingFile> files = {{a.out_json, EndsWithGz(a.out_json) ? Gzipped(json) : json}};
   if (!a.out_svg.empty()) files.push_back({a.out_svg, PlanSvg(plan, site)});
   if (!a.out_geojson.empty()) files.push_back({a.out_geojson, PlanGeoJson(plan)});
   CommitAll(files);
@@ -129,8 +122,13 @@ struct CheckArgs {
 };
 
 int RunCheck(const CheckArgs& a) {
+  // The threshold is a plan option's, checked as `trowel plan` checks it, before any input is read.
+  planner::PlanOptions threshold;
+  threshold.min_coverage = a.min_coverage;
+  CheckPlanOptions(threshold, Naming::kFlag);
   const coverage::Site site = LoadSite(a.site_path);
-  planner::PlanRecord plan = ParsePlanJson(ReadTextFile(a.plan_path), a.plan_path);
+  planner::PlanRecord plan =
+      ParsePlanJson(Ungzipped(ReadTextFile(a.plan_path), a.plan_path), a.plan_path);
   // Replayed with another machine the commands drive elsewhere, and the check says where.
   if (!a.machine_path.empty()) plan.machine = LoadMachine(a.machine_path);
   planner::CheckOptions options;
@@ -204,8 +202,9 @@ void AddPlanCommand(CLI::App& app) {
                   "Fraction of the reachable region each pass must cover, in (0, 1] (default "
                   "0.995); short of it, or failing the check, the plan is written but incomplete "
                   "(exit status 4)");
-  cmd->add_option("--seed", args->seed, "Seed (default 1): same inputs and seed, same plan");
-  cmd->add_option("-o,--output", args->out_json, "Output plan JSON")->required();
+  cmd->add_option("-o,--output", args->out_json,
+                  "Output plan JSON (gzip'd where the name ends in .gz)")
+      ->required();
   cmd->add_option("--svg", args->out_svg, "Output picture");
   cmd->add_option("--geojson", args->out_geojson, "Output path as GeoJSON");
   cmd->callback([args] {

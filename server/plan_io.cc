@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "planner/trajectory.h"
 #include "server/messages.h"
 #include "server/output.h"
 #include "server/svg.h"
@@ -16,30 +17,43 @@ namespace {
 
 using nlohmann::ordered_json;
 
-// A stretch of the trajectory driven in one pass and one role: samples [first, last], where
-// `first` is the sample the stretch leaves from (so consecutive runs join up).
-struct Run {
-  int pass = 0;
-  planner::SegmentRole role = planner::SegmentRole::kTransit;
-  size_t first = 0, last = 0;
-};
-
-std::vector<Run> RunsOf(const planner::Plan& plan) {
-  std::vector<Run> runs;
-  if (plan.trajectory.size() < 2 || plan.segments.empty()) return runs;
-  size_t seg = 0;
-  for (size_t i = 1; i < plan.trajectory.size(); ++i) {
-    // The segment in force over the step that ends at sample i.
-    while (seg + 1 < plan.segments.size() &&
-           plan.trajectory[i].t_s > plan.segments[seg].start_s + plan.segments[seg].duration_s + 1e-9)
-      ++seg;
-    const planner::PlanSegment& s = plan.segments[seg];
-    if (runs.empty() || runs.back().pass != s.pass || runs.back().role != s.role)
-      runs.push_back({s.pass, s.role, i - 1, i});
-    else
-      runs.back().last = i;
+// The keys of a machine object in a plan file, as the profile reader wants them: every field of
+// the Machine message but `name` present, no other key, numbers where numbers belong. The
+// message cannot say which of its numbers were missing from the text, so this reads the text's
+// own object; the values are then checked from the message (server::MachineFromMessage).
+void CheckProfileKeys(const google::protobuf::Struct& object,
+                      const google::protobuf::Descriptor& type, const std::string& prefix,
+                      const std::string& source) {
+  using google::protobuf::FieldDescriptor;
+  auto fail = [&](const std::string& key, const std::string& what) {
+    google::protobuf::Value quoted;
+    quoted.set_string_value(prefix + key);  // printed as JSON: escaped, one line
+    throw CommandError(source + ": machine profile key " + server::ToJson(quoted, false) + ": " +
+                       what);
+  };
+  for (const auto& [key, value] : object.fields())
+    if (!type.FindFieldByName(key)) fail(key, "unknown key");
+  for (int i = 0; i < type.field_count(); ++i) {
+    const FieldDescriptor& field = *type.field(i);
+    const auto found = object.fields().find(field.name());
+    if (found == object.fields().end()) {
+      if (field.name() != "name") fail(field.name(), "missing");
+      continue;
+    }
+    const google::protobuf::Value& value = found->second;
+    if (field.type() == FieldDescriptor::TYPE_DOUBLE) {
+      if (!field.is_repeated() && !value.has_number_value()) fail(field.name(), "must be a number");
+      if (field.is_repeated())
+        for (const google::protobuf::Value& v : value.list_value().values())
+          if (!v.has_number_value()) fail(field.name(), "must hold numbers");
+    }
+    if (field.type() == FieldDescriptor::TYPE_MESSAGE &&
+        field.message_type() != google::protobuf::Value::descriptor()) {
+      if (!value.has_struct_value()) fail(field.name(), "must be an object");
+      CheckProfileKeys(value.struct_value(), *field.message_type(), prefix + field.name() + ".",
+                       source);
+    }
   }
-  return runs;
 }
 
 }  // namespace
@@ -88,12 +102,12 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
   if (!server::FromJson(text, &plan, /*ignore_unknown=*/true, &error))
     throw CommandError(source + ": not a plan: " + error);
   planner::PlanRecord record;
-  // The profile as its own reader sees it, so its faults are named as in a profile file.
-  std::string machine_text;
-  (void)google::protobuf::util::MessageToJsonString(machine_json, &machine_text);
-  auto machine = dynamics::ParseMachineJson(machine_text, &error);
-  if (!machine) throw CommandError(source + ": machine: " + error);
-  record.machine = *machine;
+  // The profile, its faults named as in a profile file.
+  if (!machine_json.has_struct_value())
+    throw CommandError(source + ": machine: machine profile must be a JSON object");
+  CheckProfileKeys(machine_json.struct_value(), *v1::Machine::descriptor(), "",
+                   source + ": machine");
+  record.machine = server::MachineFromMessage(plan.machine(), true, source + ": machine");
 
   auto finite = [&](double v, const char* key, const std::string& where) {
     if (!std::isfinite(v))
@@ -176,63 +190,59 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
       throw CommandError(source + ": " + where + "time does not increase");
     record.trajectory.push_back(sample);
   }
-  record.sample_pass = planner::SamplePasses(record.segments, record.trajectory);
   return record;
 }
 
 std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
   svg::Canvas canvas(1100.0, 30.0);
   svg::Style slab{"#555", 1.5, "#f4f1ea", 1.0, ""};
-  std::vector<std::vector<svg::Point>> rings;
-  auto ring_points = [](const coverage::Ring& r) {
-    std::vector<svg::Point> pts;
-    for (const auto& p : r.points) pts.push_back({p.x_m, p.y_m});
-    return pts;
-  };
-  rings.push_back(ring_points(site.pour.outer));
-  for (const auto& h : site.pour.holes) rings.push_back(ring_points(h));
-  canvas.Rings(rings, slab);
+  canvas.Rings(site.pour, slab);
   svg::Style band{"none", 0.0, "#f6c28b", 0.8, ""};
-  for (const auto& b : plan.coverage.region.edge_bands) {
-    std::vector<std::vector<svg::Point>> r = {ring_points(b.polygon.outer)};
-    for (const auto& h : b.polygon.holes) r.push_back(ring_points(h));
-    canvas.Rings(r, band);
-  }
+  for (const auto& b : plan.coverage.region.edge_bands) canvas.Rings(b.polygon, band);
   svg::Style obstacle{"#222", 1.0, "#444", 1.0, ""};
   for (const auto& o : site.obstacles) {
-    if (o.is_circle()) canvas.Circle({o.centre.x_m, o.centre.y_m}, o.radius_m, obstacle);
-    else canvas.Polygon(ring_points(o.polygon.outer), obstacle);
+    if (o.is_circle())
+      canvas.Circle(o.centre, o.radius_m, obstacle);
+    else
+      canvas.Polygon(o.polygon.outer, obstacle);
   }
   svg::Style cell{"#999", 0.6, "none", 1.0, "3 3"};
   for (const auto& p : plan.coverage.passes)
-    for (const auto& c : p.decomposition.cells) canvas.Polygon(ring_points(c.boundary), cell);
+    for (const auto& c : p.decomposition.cells) canvas.Polygon(c.boundary, cell);
   // The driven path, split into runs of one pass and role.
-  for (const Run& run : RunsOf(plan)) {
-    std::vector<svg::Point> points;
-    for (size_t j = run.first; j <= run.last; ++j) points.push_back({plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m});
-    const bool lane = run.role == planner::SegmentRole::kLane, transit = run.role == planner::SegmentRole::kTransit;
+  for (const planner::TrajectoryRun& run : planner::RunsOf(plan.segments, plan.trajectory)) {
+    std::vector<coverage::Point2> points;
+    for (size_t j = run.first; j <= run.last; ++j)
+      points.push_back({plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m});
+    const bool lane = run.role == planner::SegmentRole::kLane,
+               transit = run.role == planner::SegmentRole::kTransit;
     if (run.role == planner::SegmentRole::kLift) {
       // Carried, not driven: a line from where the machine is lifted to where it is set down.
       canvas.Polyline(points, {"#d95f02", 2.0, "none", 1.0, "1 4"});
       if (!points.empty()) canvas.Text(points.back(), "set down", 12);
       continue;
     }
-    svg::Style s{transit ? "#111" : svg::PaletteColour(run.pass), lane ? 1.2 : 0.9, "none", transit ? 0.9 : 0.8,
-                 transit ? "6 3" : (lane ? "" : "2 2")};
+    svg::Style s{transit ? "#111" : svg::PaletteColour(run.pass), lane ? 1.2 : 0.9, "none",
+                 transit ? 0.9 : 0.8, transit ? "6 3" : (lane ? "" : "2 2")};
     canvas.Polyline(points, s);
   }
   if (!plan.trajectory.empty()) {
     const auto& a = plan.trajectory.front().state;
     const auto& b = plan.trajectory.back().state;
     svg::Style mark{"#000", 2.0, "none", 1.0, ""};
-    canvas.Circle({a.x_m, a.y_m}, plan.machine.disc_half_spacing_m + plan.machine.ring_outer_radius_m, {"#0a0", 2.0, "none", 1.0, ""});
+    canvas.Circle({a.x_m, a.y_m},
+                  plan.machine.disc_half_spacing_m + plan.machine.ring_outer_radius_m,
+                  {"#0a0", 2.0, "none", 1.0, ""});
     canvas.Heading({a.x_m, a.y_m}, a.heading_rad, 22, mark);
     canvas.Text({a.x_m, a.y_m}, "start", 12);
-    canvas.Circle({b.x_m, b.y_m}, plan.machine.disc_half_spacing_m + plan.machine.ring_outer_radius_m, {"#c00", 2.0, "none", 1.0, ""});
+    canvas.Circle({b.x_m, b.y_m},
+                  plan.machine.disc_half_spacing_m + plan.machine.ring_outer_radius_m,
+                  {"#c00", 2.0, "none", 1.0, ""});
     canvas.Text({b.x_m, b.y_m}, "end", 12);
   }
   for (size_t k = 0; k < plan.metrics.passes.size(); ++k)
-    canvas.Legend("pass " + std::to_string(k + 1) + " lanes (solid) and turns (dotted)", svg::PaletteColour(static_cast<int>(k)));
+    canvas.Legend("pass " + std::to_string(k + 1) + " lanes (solid) and turns (dotted)",
+                  svg::PaletteColour(static_cast<int>(k)));
   canvas.Legend("transits (dashed)", "#111");
   if (plan.metrics.lift_count > 0)
     canvas.Legend("lifts (dotted): carried between pieces of the slab no drive joins", "#d95f02");
@@ -250,15 +260,17 @@ std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
 
 std::string PlanGeoJson(const planner::Plan& plan) {
   ordered_json features = ordered_json::array();
-  for (const Run& run : RunsOf(plan)) {
+  for (const planner::TrajectoryRun& run : planner::RunsOf(plan.segments, plan.trajectory)) {
     ordered_json coordinates = ordered_json::array();
     for (size_t j = run.first; j <= run.last; ++j)
       coordinates.push_back({plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m});
-    features.push_back({{"type", "Feature"},
-                        {"properties", {{"pass", run.pass}, {"role", planner::SegmentRoleName(run.role)}}},
-                        {"geometry", {{"type", "LineString"}, {"coordinates", coordinates}}}});
+    features.push_back(
+        {{"type", "Feature"},
+         {"properties", {{"pass", run.pass}, {"role", planner::SegmentRoleName(run.role)}}},
+         {"geometry", {{"type", "LineString"}, {"coordinates", coordinates}}}});
   }
-  ordered_json doc = {{"type", "FeatureCollection"}, {"name", plan.site_name + " path"}, {"features", features}};
+  ordered_json doc = {
+      {"type", "FeatureCollection"}, {"name", plan.site_name + " path"}, {"features", features}};
   return doc.dump() + "\n";
 }
 

@@ -232,7 +232,8 @@ grpc::Status PlanningService::PlanCoverage(grpc::ServerContext* context,
     const dynamics::Machine machine =
         MachineFromMessage(request->machine(), request->has_machine(), "machine");
     const planner::PlanOptions options = PlanOptionsFromMessage(request->options());
-    cli::CheckPlanOptions(options, machine);
+    cli::CheckPlanOptions(options, cli::Naming::kField);
+    cli::CheckLaneSpeed(options, machine, cli::Naming::kField);
 
     const SlotGuard slot(&slots_, call);
     if (!slot.held()) return call.StoppedStatus("PlanCoverage");
@@ -305,7 +306,7 @@ grpc::Status PlanningService::Simulate(grpc::ServerContext* context,
     if (request->has_step_s()) options.step_s = request->step_s().value();
     if (request->has_sample_period_s())
       options.sample_period_s = request->sample_period_s().value();
-    cli::CheckSimulationOptions(options);
+    cli::CheckSimulationOptions(options, cli::Naming::kField);
     CheckPose(request->start(), "start");
     if (request->commands().empty())
       throw cli::CommandError("commands: give at least one held command");
@@ -361,16 +362,13 @@ grpc::Status PlanningService::Calibrate(grpc::ServerContext* context,
         MachineFromMessage(request->machine(), request->has_machine(), "machine");
     const v1::CalibrationOptions& o = request->options();
     dynamics::CalibrationOptions options;
-    if (!o.fit().empty()) {
-      std::string list;
-      for (const std::string& name : o.fit()) list += (list.empty() ? "" : ",") + name;
-      options.fit = cli::ParseFitList(list);
-    }
+    if (!o.fit().empty())
+      options.fit = cli::ParseFitList({o.fit().begin(), o.fit().end()}, cli::Naming::kField);
     if (o.has_window_s()) options.window_s = o.window_s().value();
     if (o.has_position_sigma_m()) options.position_sigma_m = o.position_sigma_m().value();
     if (o.has_heading_sigma_rad()) options.heading_sigma_rad = o.heading_sigma_rad().value();
     if (o.has_max_iterations()) options.max_iterations = o.max_iterations().value();
-    cli::CheckCalibrationOptions(options);
+    cli::CheckCalibrationOptions(options, cli::Naming::kField);
 
     std::vector<dynamics::CalibrationRun> runs;
     long long samples = 0;
@@ -392,14 +390,14 @@ grpc::Status PlanningService::Calibrate(grpc::ServerContext* context,
     if (call.Stopped()) return call.StoppedStatus("Calibrate");
     dynamics::Machine fitted;
     try {
-      fitted = cli::FittedProfile(start, result);
+      fitted = cli::FittedProfile(start, result, cli::Naming::kField);
     } catch (const cli::CommandError& e) {
       // Logs that were read but do not support a fit are not malformed input.
       if (result.status == dynamics::CalibrationStatus::kInvalidInput) throw;
       return {grpc::StatusCode::FAILED_PRECONDITION, e.what()};
     }
     *response->mutable_machine() = MachineToMessage(fitted);
-    *response->mutable_report() = ReportToMessage(start, result);
+    *response->mutable_report() = ReportToMessage(start, options, result);
     return grpc::Status::OK;
   });
 }

@@ -3,7 +3,7 @@
 // Each method reads its request with the CLI's own readers and checks (inputs.h, messages.h),
 // so bad input gets INVALID_ARGUMENT with the message the CLI prints for the same input (the
 // file's path replaced by the request field's name), then runs the same library call the CLI
-// makes, so the same request and seed give the CLI's plan.
+// makes, so the same request gives the CLI's plan.
 //
 // Threading: gRPC's synchronous server runs each call on its own thread. The work itself
 // (planning, simulating, fitting) runs only in one of `ServiceLimits::worker_slots` slots; a call

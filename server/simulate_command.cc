@@ -136,7 +136,7 @@ void AddMeasurementNoise(const SimulateArgs& a, std::vector<dynamics::Sample>* s
 std::string Picture(const dynamics::Machine& m, const std::vector<dynamics::Sample>& samples,
                     const std::string& title) {
   svg::Canvas canvas(900.0, 40.0);
-  std::vector<svg::Point> path;
+  std::vector<svg::Point2> path;
   for (const auto& s : samples) path.push_back({s.state.x_m, s.state.y_m});
   svg::Style trace;
   trace.stroke = svg::PaletteColour(0);
@@ -202,7 +202,7 @@ void RunSimulate(const SimulateArgs& a) {
   dynamics::SimulationOptions options;
   options.step_s = a.step_s;
   options.sample_period_s = a.sample_period_s;
-  CheckSimulationOptions(options);
+  CheckSimulationOptions(options, Naming::kFlag);
   std::string error;
 
   std::vector<dynamics::HeldCommand> schedule;
@@ -228,8 +228,8 @@ void RunSimulate(const SimulateArgs& a) {
     throw CommandError(Limit("simulator steps", size.steps, kMaxSimulationSteps,
                              "shorten the run or raise --step-s"));
   if (size.samples > kMaxSimulationSamples)
-    throw CommandError(Limit("samples", size.samples, kMaxSimulationSamples,
-                             "raise --sample-period-s"));
+    throw CommandError(
+        Limit("samples", size.samples, kMaxSimulationSamples, "raise --sample-period-s"));
 
   dynamics::State start;
   start.x_m = a.start_x_m;

@@ -136,43 +136,45 @@ void DrawChart(std::ostringstream& out, const Chart& chart, double x0, double y0
 
 Canvas::Canvas(double width_px, double margin_px) : width_px_(width_px), margin_px_(margin_px) {}
 
-void Canvas::Extend(Point p) {
-  if (!std::isfinite(p.x) || !std::isfinite(p.y)) return;
-  min_x_ = std::min(min_x_, p.x);
-  max_x_ = std::max(max_x_, p.x);
-  min_y_ = std::min(min_y_, p.y);
-  max_y_ = std::max(max_y_, p.y);
+void Canvas::Extend(Point2 p) {
+  if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m)) return;
+  min_x_ = std::min(min_x_, p.x_m);
+  max_x_ = std::max(max_x_, p.x_m);
+  min_y_ = std::min(min_y_, p.y_m);
+  max_y_ = std::max(max_y_, p.y_m);
 }
 
-void Canvas::Polyline(const std::vector<Point>& points, const Style& style) {
-  for (const Point& p : points) Extend(p);
+void Canvas::Polyline(const std::vector<Point2>& points, const Style& style) {
+  for (const Point2& p : points) Extend(p);
   elements_.push_back({"path", {points}, false, {}, 0, 0, 0, "", style});
 }
 
-void Canvas::Polygon(const std::vector<Point>& ring, const Style& style) {
-  for (const Point& p : ring) Extend(p);
-  elements_.push_back({"path", {ring}, true, {}, 0, 0, 0, "", style});
+void Canvas::Polygon(const coverage::Ring& ring, const Style& style) {
+  for (const Point2& p : ring.points) Extend(p);
+  elements_.push_back({"path", {ring.points}, true, {}, 0, 0, 0, "", style});
 }
 
-void Canvas::Rings(const std::vector<std::vector<Point>>& rings, const Style& style) {
+void Canvas::Rings(const coverage::PolygonWithHoles& polygon, const Style& style) {
+  std::vector<std::vector<Point2>> rings = {polygon.outer.points};
+  for (const coverage::Ring& hole : polygon.holes) rings.push_back(hole.points);
   for (const auto& ring : rings)
-    for (const Point& p : ring) Extend(p);
+    for (const Point2& p : ring) Extend(p);
   elements_.push_back({"path", rings, true, {}, 0, 0, 0, "", style});
 }
 
-void Canvas::Circle(Point centre, double radius, const Style& style) {
-  Extend({centre.x - radius, centre.y - radius});
-  Extend({centre.x + radius, centre.y + radius});
+void Canvas::Circle(Point2 centre, double radius, const Style& style) {
+  Extend({centre.x_m - radius, centre.y_m - radius});
+  Extend({centre.x_m + radius, centre.y_m + radius});
   elements_.push_back({"circle", {}, false, centre, radius, 0, 0, "", style});
 }
 
-void Canvas::Text(Point at, const std::string& text, double size_px, const std::string& colour) {
+void Canvas::Text(Point2 at, const std::string& text, double size_px, const std::string& colour) {
   Style style;
   style.fill = colour;
   elements_.push_back({"text", {}, false, at, 0, 0, size_px, text, style});
 }
 
-void Canvas::Heading(Point at, double heading_rad, double length_px, const Style& style) {
+void Canvas::Heading(Point2 at, double heading_rad, double length_px, const Style& style) {
   Extend(at);
   elements_.push_back({"arrow", {}, false, at, 0, heading_rad, length_px, "", style});
 }
@@ -188,8 +190,9 @@ std::string Canvas::Render(const std::string& title) const {
   const double header = 30.0 + 16.0 * legend_.size();
   const double scale = (width_px_ - 2 * margin_px_) / span_x;
   const double height_px = span_y * scale + 2 * margin_px_ + header;
-  auto px = [&](Point p) {
-    return Point{margin_px_ + (p.x - min_x) * scale, header + margin_px_ + (max_y - p.y) * scale};
+  auto px = [&](Point2 p) {
+    return Point{margin_px_ + (p.x_m - min_x) * scale,
+                 header + margin_px_ + (max_y - p.y_m) * scale};
   };
   std::ostringstream out;
   out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(width_px_) << "\" height=\""

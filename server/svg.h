@@ -1,6 +1,6 @@
 // A small SVG writer for the pictures the CLI draws (plans, coverage, simulations, fits).
 //
-// Pictures are drawn in world units (site frame, metres, y north) on a `Canvas`, which flips y
+// Pictures are drawn in site units (site frame, metres, y north) on a `Canvas`, which flips y
 // so north is up and fits the drawing into a fixed pixel width. Charts of a quantity against
 // time use `Chart`, which draws axes with tick labels. Both render to a self-contained SVG
 // string; the caller decides where it goes (see `WriteFileAtomically` in output.h).
@@ -10,8 +10,14 @@
 #include <utility>
 #include <vector>
 
+#include "coverage/geometry.h"
+
 namespace trowel::svg {
 
+// A point of the site (site frame, metres): what a Canvas draws.
+using coverage::Point2;
+
+// A point of a chart (its x against its y, in the chart's units) or of the page (pixels).
 struct Point {
   double x = 0.0;
   double y = 0.0;
@@ -26,22 +32,22 @@ struct Style {
   std::string dash;  // e.g. "4 2"; empty for a solid line
 };
 
-// A drawing in world coordinates. Call Include() for everything that must be visible (or
+// A drawing in site coordinates. Call Include() for everything that must be visible (or
 // draw first: every shape extends the bounds), then Render().
 class Canvas {
  public:
   explicit Canvas(double width_px = 900.0, double margin_px = 20.0);
 
-  void Polyline(const std::vector<Point>& points, const Style& style);
-  void Polygon(const std::vector<Point>& ring, const Style& style);
-  // Several rings drawn as one path with the even-odd rule (an outer ring and its holes).
-  void Rings(const std::vector<std::vector<Point>>& rings, const Style& style);
-  void Circle(Point centre, double radius, const Style& style);
-  // Text at a world point; size in pixels.
-  void Text(Point at, const std::string& text, double size_px = 12.0,
+  void Polyline(const std::vector<Point2>& points, const Style& style);
+  void Polygon(const coverage::Ring& ring, const Style& style);
+  // An outer ring and its holes, drawn as one path with the even-odd rule.
+  void Rings(const coverage::PolygonWithHoles& polygon, const Style& style);
+  void Circle(Point2 centre, double radius, const Style& style);
+  // Text at a site point; size in pixels.
+  void Text(Point2 at, const std::string& text, double size_px = 12.0,
             const std::string& colour = "black");
   // An arrow of fixed pixel length showing a heading (radians, CCW from +x).
-  void Heading(Point at, double heading_rad, double length_px, const Style& style);
+  void Heading(Point2 at, double heading_rad, double length_px, const Style& style);
   // A legend entry in the picture's top-left corner (in order of calls).
   void Legend(const std::string& label, const std::string& colour);
 
@@ -50,16 +56,16 @@ class Canvas {
  private:
   struct Element {
     std::string kind;  // "path", "circle", "text", "arrow"
-    std::vector<std::vector<Point>> rings;
+    std::vector<std::vector<Point2>> rings;
     bool closed = false;
-    Point at;
+    Point2 at;
     double radius = 0.0;
     double angle_rad = 0.0;
     double size = 0.0;
     std::string text;
     Style style;
   };
-  void Extend(Point p);
+  void Extend(Point2 p);
 
   double width_px_;
   double margin_px_;

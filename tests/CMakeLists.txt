@@ -61,3 +61,9 @@ endif()
 # also runs it before building).
 add_test(NAME check_citations
          COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_citations.py ${PROJECT_SOURCE_DIR})
+# Every tracked .cc and .h is laid out as .clang-format says (scripts/check_format.sh; skipped,
+# exit status 77, where clang-format or git is missing).
+add_test(NAME check_format
+         COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(check_format PROPERTIES SKIP_RETURN_CODE 77)
+set_tests_properties(check_citations check_format PROPERTIES LABELS lint)

@@ -7,7 +7,6 @@
 #pragma once
 
 #include <stdexcept>
-
 #include <vector>
 
 #include "coverage/geometry.h"

@@ -96,6 +96,8 @@ double SegmentSegmentDistance(Point2 a, Point2 b, Point2 c, Point2 d) {
                    PointSegmentDistance(c, a, b), PointSegmentDistance(d, a, b)});
 }
 
+double WrapAngle(double angle_rad) { return std::remainder(angle_rad, 2.0 * M_PI); }
+
 bool RingContains(const std::vector<Point2>& ring, Point2 p) {
   bool inside = false;
   const size_t n = ring.size();

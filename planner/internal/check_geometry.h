@@ -2,7 +2,10 @@
 //
 // A check that measured a plan with the code that made it would repeat the planner's mistakes,
 // so contact and coverage are computed here afresh: plain double arithmetic on the site's
-// outline (no CGAL, nothing from coverage/ but its plain data types).
+// outline (no CGAL, nothing from coverage/ but its plain data types). That is why the check has
+// its own point-segment and segment-segment distances, point-in-ring test and angle wrap below,
+// alike in kind to coverage/geometry.h's DistanceToSegment, DistanceBetweenSegments, Contains and
+// WrapAngle, which the planner uses: keep them apart, do not merge them into the planner's.
 //
 //  - Contact: distances from a disc's centre path (straight between simulator steps) to every
 //    edge of the pour, its blockouts and the obstacles (each obstacle's edges carrying its
@@ -31,6 +34,8 @@ double PointSegmentDistance(Point2 p, Point2 a, Point2 b);
 double SegmentSegmentDistance(Point2 a, Point2 b, Point2 c, Point2 d);
 // Even-odd point-in-ring test (the ring stored open).
 bool RingContains(const std::vector<Point2>& ring, Point2 p);
+// The angle wrapped to [−π, π] (std::remainder: either end at an odd multiple of π).
+double WrapAngle(double angle_rad);
 
 // ---- The site as the check reads it ----
 

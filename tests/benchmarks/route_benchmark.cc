@@ -14,6 +14,7 @@
 #include "coverage/region.h"
 #include "coverage/site.h"
 #include "dynamics/steady_state.h"
+#include "planner/plan.h"
 #include "planner/routes.h"
 
 namespace {
@@ -31,10 +32,8 @@ const coverage::Region& Admissible(const std::string& map) {
   const auto site =
       coverage::ReadSiteFile(std::string(TROWEL_SOURCE_DIR) + "/maps/" + map + ".geojson", &error);
   if (!site) throw std::runtime_error(error);
-  const auto fp = trowel::dynamics::FootprintOf(trowel::dynamics::Machine{});
-  cache.emplace_back(
-      map,
-      coverage::ReachableRegion(*site, {fp.disc_radius_m, fp.half_spacing_m}).admissible_centres);
+  const coverage::Footprint footprint = planner::CoverageFootprintOf(trowel::dynamics::Machine{});
+  cache.emplace_back(map, coverage::ReachableRegion(*site, footprint).admissible_centres);
   return cache.back().second;
 }
 

@@ -113,7 +113,7 @@ TEST(CoverageCliTest, EachBadSiteFailsWithOneLineAndNoFile) {
 TEST(CoverageCliTest, BadOptionsFailWithOneLineAndNoFile) {
   const std::string site = SourcePath("maps/rectangle.geojson");
   ExpectOneLineErrorAndNoOutput({site, "--overlap", "1.2"},
-                                "--overlap: overlap must be in [0, 1), got 1.200000");
+                                "--overlap must be in [0, 1), got 1.200000");
   ExpectOneLineErrorAndNoOutput({site, "--passes", "0"}, "--passes must be 1..32, got 0");
   ExpectOneLineErrorAndNoOutput({site, "--machine", "/nonexistent/m.json"},
                                 "/nonexistent/m.json: cannot open machine profile");

@@ -72,8 +72,7 @@ TEST(CoveragePlanTest, PassesCrossAtRightAnglesByDefault) {
   const CoveragePlan crossed = PlanCoverage(site, Footprint{}, options);
   ASSERT_EQ(crossed.passes.size(), 3u);
   for (int k = 0; k < 3; ++k) {
-    EXPECT_NEAR(std::remainder(crossed.passes[k].sweep_angle_rad - 0.25 - k * M_PI / 2, 2 * M_PI),
-                0.0, 1e-12);
+    EXPECT_NEAR(WrapAngle(crossed.passes[k].sweep_angle_rad - 0.25 - k * M_PI / 2), 0.0, 1e-12);
     for (const Lane& lane : crossed.passes[k].lanes) EXPECT_EQ(lane.pass, k);
   }
   options.cross_passes = false;

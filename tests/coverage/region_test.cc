@@ -72,8 +72,18 @@ TEST(CoverageRegionTest, SlabSmallerThanTheMachineIsAllEdgeBand) {
 // the centres come from capsules round the edges instead, and every one of them is at least the
 // reach from the pour's boundary.
 TEST(CoverageRegionTest, CentresOfAnOutlineTheSkeletonFailsOnKeepTheReach) {
-  const Ring outline{{{0, 0}, {3.5, 0}, {3.2, 1.5}, {4.5, 1.0}, {4.5, 0}, {8, 0}, {8, 8},
-                      {4.5, 4}, {4.5, 2.5}, {3.5, 2.5}, {3.5, 4}, {0, 4}}};
+  const Ring outline{{{0, 0},
+                      {3.5, 0},
+                      {3.2, 1.5},
+                      {4.5, 1.0},
+                      {4.5, 0},
+                      {8, 0},
+                      {8, 8},
+                      {4.5, 4},
+                      {4.5, 2.5},
+                      {3.5, 2.5},
+                      {3.5, 4},
+                      {0, 4}}};
   EXPECT_THROW(internal::Inset({outline, {}}, 0.9), internal::InsetFailed);
   const Reachability region = ReachableRegion(SiteFromOuter(outline), Footprint{});
   ASSERT_EQ(region.admissible_centres.size(), 2u);
@@ -81,8 +91,9 @@ TEST(CoverageRegionTest, CentresOfAnOutlineTheSkeletonFailsOnKeepTheReach) {
   for (const PolygonWithHoles& part : region.admissible_centres)
     for (const Point2& v : part.outer.points)
       for (size_t i = 0; i < outline.points.size(); ++i)
-        nearest = std::min(nearest, DistanceToSegment(v, outline.points[i],
-                                                      outline.points[(i + 1) % outline.points.size()]));
+        nearest =
+            std::min(nearest, DistanceToSegment(v, outline.points[i],
+                                                outline.points[(i + 1) % outline.points.size()]));
   EXPECT_GE(nearest, 0.9 - 1e-9);
   EXPECT_LT(nearest, 0.91);  // and not needlessly far
   EXPECT_GT(region.reachable_area_m2, 25.0);

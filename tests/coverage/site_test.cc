@@ -156,8 +156,8 @@ TEST(CoverageSiteTest, ValidateSiteChecksSitesBuiltInCode) {
 // the JSON parser throw out_of_range, which the reader did not catch, and the program died.
 TEST(CoverageSiteTest, FuzzNumberTooLargeForADoubleIsAnError) {
   std::string error;
-  EXPECT_FALSE(ReadSiteFile(SourcePath("tests/data/fuzz/site_reader_number_overflow.geojson"),
-                            &error));
+  EXPECT_FALSE(
+      ReadSiteFile(SourcePath("tests/data/fuzz/site_reader_number_overflow.geojson"), &error));
   EXPECT_NE(error.find("number overflow parsing '51e308': a number too large for a double "
                        "(coordinates must be finite)"),
             std::string::npos)
@@ -175,8 +175,9 @@ TEST(CoverageSiteTest, NamesAndRolesAreEscapedInMessages) {
                         R"( "properties": {"role": "col\numn", "name": "C\n4"}, "geometry":)"
                         R"( {"type": "Point", "coordinates": [1, 1]}}]})",
                         &error));
-  EXPECT_EQ(error,
-            R"(feature 0 ("C\n4"): unknown role "col\numn" (expected pour, obstacle, entry or exit))");
+  EXPECT_EQ(
+      error,
+      R"(feature 0 ("C\n4"): unknown role "col\numn" (expected pour, obstacle, entry or exit))");
 }
 
 std::string Square(double side) {
@@ -234,7 +235,8 @@ TEST(CoverageSiteTest, RingsAndSitesBeyondTheVertexLimitsAreRefused) {
   // Any other array that long is beyond the limits too.
   std::string features = "0";
   for (size_t i = 0; i < kMaxRingVertices + 1; ++i) features += ", 0";
-  EXPECT_FALSE(ReadSite(R"({"type": "FeatureCollection", "features": [)" + features + "]}", &error));
+  EXPECT_FALSE(
+      ReadSite(R"({"type": "FeatureCollection", "features": [)" + features + "]}", &error));
   EXPECT_EQ(error,
             "an array of more than 10001 entries: beyond what a site within the limits holds "
             "(10000 vertices a ring, 20000 a site)");

@@ -144,23 +144,11 @@ inline Site RandomSite(unsigned seed) {
   }
 }
 
-// Distance between segments ab and cd (0 if they cross).
-inline double SegmentDistance(Point2 a, Point2 b, Point2 c, Point2 d) {
-  auto cross = [](Point2 o, Point2 p, Point2 q) {
-    return (p.x_m - o.x_m) * (q.y_m - o.y_m) - (p.y_m - o.y_m) * (q.x_m - o.x_m);
-  };
-  const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
-  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
-    return 0.0;
-  return std::min({DistanceToSegment(a, c, d), DistanceToSegment(b, c, d),
-                   DistanceToSegment(c, a, b), DistanceToSegment(d, a, b)});
-}
-
 inline double RingDistance(Point2 a, Point2 b, const Ring& ring) {
   double d = 1e300;
   for (size_t i = 0; i < ring.points.size(); ++i)
-    d = std::min(d,
-                 SegmentDistance(a, b, ring.points[i], ring.points[(i + 1) % ring.points.size()]));
+    d = std::min(d, DistanceBetweenSegments(a, b, ring.points[i],
+                                            ring.points[(i + 1) % ring.points.size()]));
   return d;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "coverage/geometry.h"
 #include "coverage/lanes.h"
 #include "coverage/verification.h"
 
@@ -21,7 +22,7 @@ inline std::vector<TimedPose> DriveLanes(const std::vector<Lane>& lanes, double 
     t += period_s;
   };
   auto turn = [&](Point2 at, double from, double to, int pass) {
-    const double delta = std::remainder(to - from, 2 * M_PI);
+    const double delta = WrapAngle(to - from);
     const int steps = static_cast<int>(std::ceil(std::fabs(delta) / turn_step_rad));
     for (int k = 1; k <= steps; ++k) add(at, from + delta * k / steps, pass);
   };

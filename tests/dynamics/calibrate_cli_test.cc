@@ -180,7 +180,9 @@ TEST(CalibrateCli, SteadyStateRunSaysFrictionIsNotIdentifiable) {
   const auto& mu = report["estimates"][1];
   EXPECT_EQ(mu["parameter"], "friction");
   EXPECT_FALSE(mu["identifiable"].get<bool>());
-  EXPECT_TRUE(mu["std_error"].is_null());
+  // Not identifiable: no standard errors (left out, as protobuf prints an unset wrapper).
+  EXPECT_FALSE(mu.contains("std_error"));
+  EXPECT_FALSE(mu.contains("relative_std_error"));
   EXPECT_NE(mu["reason"].get<std::string>().find("rise time"), std::string::npos);
   EXPECT_DOUBLE_EQ(LoadProfile(dir.File("fitted.json")).mortar.friction, 0.30);  // held
   EXPECT_NEAR(LoadProfile(dir.File("fitted.json")).mortar.stiffness_n_per_m3 / 1.6e5, 1.0, 1e-4);
@@ -273,7 +275,7 @@ INSTANTIATE_TEST_SUITE_P(
                 {"--fit", "k,nu"},
                 "--fit: unknown parameter 'nu' (choose from k, mu, stick_ratio)"},
         BadCase{"RepeatedFitParameter", {"--fit", "mu,friction"}, "--fit: friction is named twice"},
-        BadCase{"BadWindow", {"--window-s", "0"}, "window_s must be a positive number"}));
+        BadCase{"BadWindow", {"--window-s", "0"}, "--window-s must be a positive number"}));
 
 }  // namespace
 }  // namespace trowel

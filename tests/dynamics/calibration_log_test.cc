@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "tests/support/run_trowel.h"
 
 namespace trowel::dynamics {
@@ -19,14 +22,13 @@ std::string ErrorOf(const std::string& text, const std::string& source = "run.cs
   return error;
 }
 
+// The message for a bad log of tests/data/logs, named by its file name.
 std::string FileErrorOf(const std::string& fixture) {
-  std::string error;
-  const std::string path = SourcePath("tests/data/logs/" + fixture);
-  EXPECT_FALSE(ReadCalibrationLog(path, &error));
-  // Messages name the file as given; strip the directory for the comparison.
-  const std::string prefix = SourcePath("tests/data/logs/");
-  if (error.rfind(prefix, 0) == 0) error = error.substr(prefix.size());
-  return error;
+  std::ifstream in(SourcePath("tests/data/logs/" + fixture), std::ios::binary);
+  EXPECT_TRUE(in) << fixture;
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ErrorOf(text.str(), fixture);
 }
 
 TEST(CalibrationLog, ReadsSamplesAndIgnoresExtraColumns) {
@@ -84,15 +86,6 @@ TEST(CalibrationLog, OtherBadRows) {
             "run.csv line 3: 7 fields, but the header has 8");
   EXPECT_EQ(ErrorOf(std::string(kHeader) + "0,0,0,inf,0,0,3,-3\n"),
             "run.csv line 2, column heading_rad: 'inf' is not a finite number");
-}
-
-TEST(CalibrationLog, ReadsSeveralFilesAndStopsAtTheFirstBadOne) {
-  std::string error;
-  const std::string dir = SourcePath("tests/data/logs/");
-  EXPECT_FALSE(ReadCalibrationLogs({dir + "header_only.csv", dir + "empty.csv"}, &error));
-  EXPECT_EQ(error, dir + "header_only.csv: no samples (header only)");
-  EXPECT_FALSE(ReadCalibrationLogs({dir + "no_such_file.csv"}, &error));
-  EXPECT_EQ(error, dir + "no_such_file.csv: cannot open calibration log");
 }
 
 }  // namespace

@@ -184,7 +184,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"BadSamplePeriod",
                 {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "--sample-period-s",
                  "0.015", "-o", "{dir}/o.csv"},
-                "--step-s/--sample-period-s: sample_period_s must be a whole multiple of step_s"},
+                "--sample-period-s must be a whole multiple of --step-s"},
         BadCase{
             "UnwritableOutput",
             {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "-o", "{dir}/missing/o.csv"},

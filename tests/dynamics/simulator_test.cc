@@ -145,9 +145,12 @@ TEST(Simulator, RejectsBadScheduleAndOptions) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "segment 0: duration_s must be a non-negative number");
   }
+  std::string error;
+  EXPECT_TRUE(ValidateSchedule(m, {{Tilts(3, -3), 1.0}, {Tilts(3, -3), 0.0}}, &error));
+  EXPECT_FALSE(ValidateSchedule(m, {{Tilts(3, -3), 1.0}, {Tilts(3, -3), std::nan("")}}, &error));
+  EXPECT_EQ(error, "segment 1: duration_s must be a non-negative number");
   SimulationOptions o;
   o.sample_period_s = 0.015;
-  std::string error;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "sample_period_s must be a whole multiple of step_s");
   EXPECT_THROW(Simulate(m, State{}, {}, o), std::invalid_argument);

@@ -197,20 +197,6 @@ TEST(ValidateCommand, ModelLimitWhenThePushRodsReachFurther) {
   EXPECT_TRUE(ValidateCommand(m, {m.tilt_limit_rad, 0.0, kPi, -kPi}, &error)) << error;
 }
 
-TEST(Footprint, TouchingAndSeparatedDiscs) {
-  const Machine m;
-  const Footprint f = FootprintOf(m);
-  EXPECT_DOUBLE_EQ(f.disc_radius_m, 0.45);
-  EXPECT_DOUBLE_EQ(f.half_spacing_m, 0.45);
-  EXPECT_DOUBLE_EQ(f.swath_width_m, 1.8);
-  EXPECT_DOUBLE_EQ(f.gap_m, 0.0);
-  EXPECT_DOUBLE_EQ(f.reach_m, 0.9);
-  Machine wide = m;
-  wide.disc_half_spacing_m = 0.6;
-  EXPECT_NEAR(FootprintOf(wide).gap_m, 0.3, 1e-12);
-  EXPECT_NEAR(FootprintOf(wide).swath_width_m, 2.1, 1e-12);
-}
-
 TEST(Footprint, DiscCentresFollowHeading) {
   const Machine m;
   const DiscCentres east = DiscCentresAt(m, 1.0, 2.0, 0.0);

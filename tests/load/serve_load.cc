@@ -3,7 +3,7 @@
 // requests. It checks every answer, not just that one came:
 //  - a route must be the library's route for the same query (planner/routes.h), field by field;
 //  - a simulation must print, at the CLI's %.10g, the lines `trowel simulate` writes;
-//  - a plan must be the plan file `trowel plan` writes for the same site and seed;
+//  - a plan must be the plan file `trowel plan` writes for the same site;
 //  - a bad request must get its status code (INVALID_ARGUMENT or RESOURCE_EXHAUSTED) and a
 //    message naming the fault;
 // and it watches the server: alive throughout, its resident memory sampled every 250 ms (flat
@@ -171,9 +171,8 @@ std::vector<SimulateCase> MakeSimulations(const TempDir& dir) {
     }
     const std::string name = "s" + std::to_string(k);
     const auto run = RunTrowel({"simulate", "--commands", dir.Write(name + ".csv", csv),
-                                "--sample-period-s", "0.05", "--start-x-m",
-                                std::to_string(1.0 + k), "--start-y-m", "2", "-o",
-                                dir.File(name + ".out.csv")});
+                                "--sample-period-s", "0.05", "--start-x-m", std::to_string(1.0 + k),
+                                "--start-y-m", "2", "-o", dir.File(name + ".out.csv")});
     if (run.exit_code != 0) Fatal("trowel simulate: " + run.err);
     c.expected_lines = CsvRows(ReadFile(dir.File(name + ".out.csv")));
     cases.push_back(std::move(c));
@@ -222,8 +221,7 @@ std::vector<BadCase> MakeBadRequests() {
     };
   };
   auto route = [](const std::string& site, double start_x_m) {
-    return [site, start_x_m](v1::Planning::Stub& stub, grpc::ClientContext& context,
-                             std::string*) {
+    return [site, start_x_m](v1::Planning::Stub& stub, grpc::ClientContext& context, std::string*) {
       v1::PlanRouteRequest request;
       request.set_site_geojson(site);
       request.mutable_start()->set_x_m(start_x_m);
@@ -269,18 +267,18 @@ std::vector<BadCase> MakeBadRequests() {
   bad.push_back({"plan: bow-tie pour", Code::INVALID_ARGUMENT, "intersects itself", plan(crossed)});
   bad.push_back({"plan: 10^12 m slab", Code::INVALID_ARGUMENT, "beyond the 1000 m limit",
                  plan(Square(1e12))});
-  bad.push_back({"plan: 200 m square (area limit)", Code::RESOURCE_EXHAUSTED,
-                 "--max-site-area-m2", plan(Square(200))});
+  bad.push_back({"plan: 200 m square (area limit)", Code::RESOURCE_EXHAUSTED, "--max-site-area-m2",
+                 plan(Square(200))});
   bad.push_back({"plan: 10^5-vertex outline", Code::INVALID_ARGUMENT,
                  "beyond the limit of 10000 vertices", plan(fine)});
   bad.push_back({"route: NaN start", Code::INVALID_ARGUMENT, "start: x_m must be a finite number",
                  route(small, std::nan(""))});
-  bad.push_back({"route: empty site", Code::INVALID_ARGUMENT, "site: not valid JSON",
-                 route("", 1)});
-  bad.push_back({"simulate: tilt beyond the push-rod limit", Code::INVALID_ARGUMENT,
-                 "commands[0]", simulate(2, 0.5)});
-  bad.push_back({"simulate: 10^12 s", Code::RESOURCE_EXHAUSTED, "simulator steps",
-                 simulate(1e12, 0.05)});
+  bad.push_back(
+      {"route: empty site", Code::INVALID_ARGUMENT, "site: not valid JSON", route("", 1)});
+  bad.push_back({"simulate: tilt beyond the push-rod limit", Code::INVALID_ARGUMENT, "commands[0]",
+                 simulate(2, 0.5)});
+  bad.push_back(
+      {"simulate: 10^12 s", Code::RESOURCE_EXHAUSTED, "simulator steps", simulate(1e12, 0.05)});
   bad.push_back({"calibrate: empty log", Code::INVALID_ARGUMENT, "run.csv: empty file",
                  [](v1::Planning::Stub& stub, grpc::ClientContext& context, std::string*) {
                    v1::CalibrateRequest request;
@@ -394,9 +392,8 @@ int Run(const Options& options) {
   if (options.threads > 0) extra = {"--threads", std::to_string(options.threads)};
   testing::ServeProcess server(dir.File("trowel.sock"), extra);
   if (!server.WaitServing()) Fatal("the server did not come up: " + server.Stderr());
-  std::printf("server pid %d on unix:%s; %d clients for %.0f s (at most %ld calls)\n",
-              server.pid(), server.socket().c_str(), options.clients, options.duration_s,
-              options.max_calls);
+  std::printf("server pid %d on unix:%s; %d clients for %.0f s (at most %ld calls)\n", server.pid(),
+              server.socket().c_str(), options.clients, options.duration_s, options.max_calls);
 
   Tally tally;
   std::atomic<long> calls{0};
@@ -464,8 +461,8 @@ int Run(const Options& options) {
             error = c.name + ": status " + std::to_string(status.error_code()) + " (expected " +
                     std::to_string(c.code) + ") " + status.error_message().substr(0, 200);
           else if (status.error_message().find(c.message) == std::string::npos)
-            error = c.name + ": message without \"" + c.message + "\": " +
-                    status.error_message().substr(0, 200);
+            error = c.name + ": message without \"" + c.message +
+                    "\": " + status.error_message().substr(0, 200);
           std::lock_guard<std::mutex> lock(tally.mutex);
           ++tally.bad_by_case[c.name];
           break;
@@ -497,20 +494,21 @@ int Run(const Options& options) {
     const auto& v = tally.latency_s[m];
     total += static_cast<long>(v.size());
     std::printf("%-12s %8zu %10.1f %10.1f %10.1f %10.1f\n", kMethodNames[m], v.size(),
-                1e3 * Percentile(v, 0.5), 1e3 * Percentile(v, 0.99),
-                1e3 * Percentile(v, 1.0), v.size() / elapsed_s);
+                1e3 * Percentile(v, 0.5), 1e3 * Percentile(v, 0.99), 1e3 * Percentile(v, 1.0),
+                v.size() / elapsed_s);
     if (v.empty()) {
       std::printf("  no %s calls were made\n", kMethodNames[m]);
       ok = false;
     }
   }
   std::printf("all          %8ld\n", total);
-  std::printf("bad requests by case (each rejected with its status and message unless listed "
-              "under errors):\n");
-  for (const auto& [name, count] : tally.bad_by_case) std::printf("  %-45s %6ld\n", name.c_str(), count);
+  std::printf(
+      "bad requests by case (each rejected with its status and message unless listed "
+      "under errors):\n");
+  for (const auto& [name, count] : tally.bad_by_case)
+    std::printf("  %-45s %6ld\n", name.c_str(), count);
   std::printf("wrong answers or statuses: %ld\n", tally.wrong_answers);
-  for (const auto& [kind, count] : tally.errors)
-    std::printf("  %6ld x %s\n", count, kind.c_str());
+  for (const auto& [kind, count] : tally.errors) std::printf("  %6ld x %s\n", count, kind.c_str());
   if (tally.wrong_answers > 0) ok = false;
 
   // Memory: warm-up is the first quarter of the run (allocator arenas, route-planner cache).
@@ -522,10 +520,11 @@ int Run(const Options& options) {
       peak_after = std::max(peak_after, kib);
     }
   }
-  std::printf("server RSS: %.1f MiB after warm-up (%.0f s), peak %.1f MiB (%.1f MiB after "
-              "warm-up), final %.1f MiB; %zu samples\n",
-              warm / 1024.0, 0.25 * elapsed_s, peak / 1024.0, peak_after / 1024.0,
-              final_rss / 1024.0, rss.size());
+  std::printf(
+      "server RSS: %.1f MiB after warm-up (%.0f s), peak %.1f MiB (%.1f MiB after "
+      "warm-up), final %.1f MiB; %zu samples\n",
+      warm / 1024.0, 0.25 * elapsed_s, peak / 1024.0, peak_after / 1024.0, final_rss / 1024.0,
+      rss.size());
   std::printf("server RSS every 10 s (MiB):");
   double next_t = 0.0;
   for (const auto& [t, kib] : rss)
@@ -549,9 +548,10 @@ int Run(const Options& options) {
   const double warm_mean = mean_between(0.25, 0.5), late_mean = mean_between(0.75, 1.01);
   const double allowed = std::max(warm_mean / 10.0, 32.0 * 1024.0);
   const bool flat = warm_mean > 0.0 && late_mean - warm_mean <= allowed;
-  std::printf("memory after warm-up: %s (mean %.1f MiB in the second quarter, %.1f MiB in the "
-              "last; allowed growth %.1f MiB)\n",
-              flat ? "flat" : "GROWING", warm_mean / 1024.0, late_mean / 1024.0, allowed / 1024.0);
+  std::printf(
+      "memory after warm-up: %s (mean %.1f MiB in the second quarter, %.1f MiB in the "
+      "last; allowed growth %.1f MiB)\n",
+      flat ? "flat" : "GROWING", warm_mean / 1024.0, late_mean / 1024.0, allowed / 1024.0);
   if (!flat) ok = false;
 
   std::printf("server alive at the end: %s, health %d, exit status after SIGTERM %d\n",

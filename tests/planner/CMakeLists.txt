@@ -4,10 +4,12 @@ trowel_add_test(planner_lag_propagation_test SOURCES lag_propagation_test.cc LIB
 trowel_add_test(planner_primitives_test SOURCES primitives_test.cc LIBS trowel_planner)
 trowel_add_test(planner_ordering_test SOURCES ordering_test.cc LIBS trowel_planner)
 trowel_add_test(planner_plan_test SOURCES plan_test.cc LIBS trowel_planner)
+trowel_add_test(planner_pass_planner_test SOURCES pass_planner_test.cc LIBS trowel_planner)
 trowel_add_test(planner_cancellation_test SOURCES cancellation_test.cc LIBS trowel_planner)
 trowel_add_test(planner_check_test SOURCES check_test.cc LIBS trowel_planner)
 trowel_add_test(plan_cli_test SOURCES plan_cli_test.cc LIBS trowel_planner)
 trowel_add_test(planner_check_geometry_test SOURCES check_geometry_test.cc LIBS trowel_planner)
+trowel_add_test(planner_trajectory_test SOURCES trajectory_test.cc LIBS trowel_planner)
 
 # The corpus (tests/data/real, tests/data/random): every site in both modes through the real
 # binary. All its tests are labelled `corpus`; a few quick sites also `corpus_quick`, the rest

@@ -255,7 +255,6 @@ TEST_F(CheckTest, SparseSamplesFail) {
   std::vector<dynamics::Sample> thinned;
   for (size_t i = 0; i < record.trajectory.size(); i += 3) thinned.push_back(record.trajectory[i]);
   record.trajectory = thinned;
-  record.sample_pass = SamplePasses(record.segments, record.trajectory);
   const CheckReport r = CheckPlan(*site_, record);
   EXPECT_FALSE(r.sampling_ok);
   EXPECT_GT(r.max_sample_spacing_s, 0.1);

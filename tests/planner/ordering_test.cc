@@ -9,10 +9,10 @@
 namespace trowel::planner {
 namespace {
 
+using coverage::Pose2;
+
 // Euclidean hops: a stand-in cost with a known brute-force optimum.
-double Euclid(const TourPose& a, const TourPose& b) {
-  return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m);
-}
+double Euclid(const Pose2& a, const Pose2& b) { return std::hypot(a.x_m - b.x_m, a.y_m - b.y_m); }
 
 std::vector<CellWays> RandomCells(int n, std::mt19937& random) {
   std::uniform_real_distribution<double> where(0.0, 50.0), size(1.0, 6.0);
@@ -21,7 +21,7 @@ std::vector<CellWays> RandomCells(int n, std::mt19937& random) {
     const double x = where(random), y = where(random), w = size(random), h = size(random);
     CellWays c;
     // Four ways as for a cell of lanes: enter at one corner, leave at the opposite or adjacent one.
-    const TourPose corners[4] = {{x, y, 0}, {x + w, y, 0}, {x + w, y + h, 0}, {x, y + h, 0}};
+    const Pose2 corners[4] = {{x, y, 0}, {x + w, y, 0}, {x + w, y + h, 0}, {x, y + h, 0}};
     for (int k = 0; k < 4; ++k) {
       c.entry.push_back(corners[k]);
       c.exit.push_back(corners[(k + 2) % 4]);
@@ -32,7 +32,7 @@ std::vector<CellWays> RandomCells(int n, std::mt19937& random) {
 }
 
 // Best cost of visiting cells in a fixed order, ways chosen optimally (layered shortest path).
-double OrderCost(const TourPose& start, const std::vector<CellWays>& cells,
+double OrderCost(const Pose2& start, const std::vector<CellWays>& cells,
                  const std::vector<int>& order) {
   std::vector<double> cost(4);
   for (int w = 0; w < 4; ++w) cost[w] = Euclid(start, cells[order[0]].entry[w]);
@@ -47,7 +47,7 @@ double OrderCost(const TourPose& start, const std::vector<CellWays>& cells,
   return *std::min_element(cost.begin(), cost.end());
 }
 
-double BruteForce(const TourPose& start, const std::vector<CellWays>& cells) {
+double BruteForce(const Pose2& start, const std::vector<CellWays>& cells) {
   std::vector<int> order(cells.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   double best = INFINITY;
@@ -61,7 +61,7 @@ TEST(OrderCells, ExactForSmallPassesMatchesBruteForce) {
   std::mt19937 random(7);
   for (int trial = 0; trial < 10; ++trial) {
     const auto cells = RandomCells(6, random);
-    const TourPose start{0, 0, 0};
+    const Pose2 start{0, 0, 0};
     const Tour tour = OrderCells(start, std::nullopt, cells, Euclid);
     ASSERT_EQ(tour.order.size(), 6u);
     EXPECT_NEAR(tour.cost, BruteForce(start, cells), 1e-9);
@@ -77,7 +77,7 @@ TEST(OrderCells, HeuristicForLargePassesIsALocalOptimum) {
   std::mt19937 random(11);
   for (int trial = 0; trial < 3; ++trial) {
     const auto cells = RandomCells(kExactTourCells + 5, random);
-    const TourPose start{0, 0, 0};
+    const Pose2 start{0, 0, 0};
     const Tour tour = OrderCells(start, std::nullopt, cells, Euclid);
     ASSERT_EQ(tour.order.size(), cells.size());
     std::vector<int> sorted = tour.order;
@@ -111,9 +111,9 @@ TEST(OrderCells, FinishPoseIsPartOfTheCost) {
   cells[1].entry = {{-10, 0, 0}};
   cells[1].exit = {{-10, 1, 0}};
   // Two cells either side of the start: the tour ends on the side of the finish.
-  const Tour to_west = OrderCells({0, 0, 0}, TourPose{-30, 1, 0}, cells, Euclid);
+  const Tour to_west = OrderCells({0, 0, 0}, Pose2{-30, 1, 0}, cells, Euclid);
   EXPECT_EQ(to_west.order.front(), 0);
-  const Tour to_east = OrderCells({0, 0, 0}, TourPose{30, 1, 0}, cells, Euclid);
+  const Tour to_east = OrderCells({0, 0, 0}, Pose2{30, 1, 0}, cells, Euclid);
   EXPECT_EQ(to_east.order.front(), 1);
 }
 
@@ -124,17 +124,17 @@ TEST(OrderCells, BoundSavesCallsNotQuality) {
     const auto cells = RandomCells(n, random);
     int plain_calls = 0, bounded_calls = 0;
     const Tour plain =
-        OrderCells({0, 0, 0}, std::nullopt, cells, [&](const TourPose& a, const TourPose& b) {
+        OrderCells({0, 0, 0}, std::nullopt, cells, [&](const Pose2& a, const Pose2& b) {
           ++plain_calls;
           return Euclid(a, b);
         });
     const Tour bounded = OrderCells(
         {0, 0, 0}, std::nullopt, cells,
-        [&](const TourPose& a, const TourPose& b) {
+        [&](const Pose2& a, const Pose2& b) {
           ++bounded_calls;
           return Euclid(a, b);
         },
-        [](const TourPose& a, const TourPose& b) { return 0.9 * Euclid(a, b); });
+        [](const Pose2& a, const Pose2& b) { return 0.9 * Euclid(a, b); });
     EXPECT_NEAR(bounded.cost, plain.cost, 1e-9) << n;
     EXPECT_EQ(bounded.order, plain.order) << n;
     EXPECT_LT(bounded_calls, plain_calls) << n;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "tests/support/run_trowel.h"
@@ -19,8 +20,8 @@ using testing::TempDir;
 TEST(PlanCli, PlansChecksAndWritesTheContractFields) {
   TempDir dir;
   const std::string site = SourcePath("maps/rectangle.geojson");
-  const auto r = RunTrowel({"plan", site, "--passes", "1", "--lane-speed-mps", "0.8", "--seed", "3",
-                            "-o", dir.File("plan.json"), "--svg", dir.File("plan.svg"), "--geojson",
+  const auto r = RunTrowel({"plan", site, "--passes", "1", "--lane-speed-mps", "0.8", "-o",
+                            dir.File("plan.json"), "--svg", dir.File("plan.svg"), "--geojson",
                             dir.File("path.geojson")});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << "no progress bar off a terminal: " << r.err;
@@ -51,6 +52,37 @@ TEST(PlanCli, PlansChecksAndWritesTheContractFields) {
   const auto check = RunTrowel({"check", site, dir.File("plan.json")});
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
   EXPECT_NE(check.out.find("plan OK"), std::string::npos) << check.out;
+}
+
+// A plan written to a name ending in .gz is gzip'd, several times smaller, and `trowel check`
+// reads it as it reads the plain file; gzip data cut short is refused, naming the file.
+TEST(PlanCli, APlanNamedDotGzIsGzippedAndChecked) {
+  TempDir dir;
+  const std::string site = SourcePath("maps/rectangle.geojson");
+  ASSERT_EQ(RunTrowel({"plan", site, "--passes", "1", "-o", dir.File("plan.json")}).exit_code, 0);
+  const auto r = RunTrowel({"plan", site, "--passes", "1", "-o", dir.File("plan.json.gz")});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string plain = ReadFile(dir.File("plan.json"));
+  const std::string gz = ReadFile(dir.File("plan.json.gz"));
+  ASSERT_GE(gz.size(), 2u);
+  EXPECT_EQ(static_cast<unsigned char>(gz[0]), 0x1f);
+  EXPECT_EQ(static_cast<unsigned char>(gz[1]), 0x8b);
+  EXPECT_LT(3 * gz.size(), plain.size());
+  const auto check_plain = RunTrowel({"check", site, dir.File("plan.json")});
+  const auto check_gz = RunTrowel({"check", site, dir.File("plan.json.gz")});
+  EXPECT_EQ(check_gz.exit_code, 0) << check_gz.out << check_gz.err;
+  EXPECT_EQ(check_gz.out, check_plain.out);  // the same verdict and figures
+
+  {
+    std::FILE* cut = std::fopen(dir.File("cut.json.gz").c_str(), "wb");
+    ASSERT_NE(cut, nullptr);
+    std::fwrite(gz.data(), 1, gz.size() / 2, cut);
+    std::fclose(cut);
+  }
+  const auto refused = RunTrowel({"check", site, dir.File("cut.json.gz")});
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.err.find(dir.File("cut.json.gz") + ": gzip data"), std::string::npos)
+      << refused.err;
 }
 
 TEST(PlanCli, WithoutRotationInPlaceTheCheckJudgesTurning) {
@@ -161,11 +193,11 @@ TEST(PlanCli, ACompletePlanExitsZero) {
   EXPECT_GE(duration, bound);
 }
 
-TEST(PlanCli, SameInputsAndSeedGiveTheSamePlanFile) {
+TEST(PlanCli, SameInputsGiveTheSamePlanFile) {
   TempDir dir;
   const std::string site = SourcePath("maps/l_shape.geojson");
   for (const char* name : {"a.json", "b.json"})
-    ASSERT_EQ(RunTrowel({"plan", site, "--seed", "9", "-o", dir.File(name)}).exit_code, 0);
+    ASSERT_EQ(RunTrowel({"plan", site, "-o", dir.File(name)}).exit_code, 0);
   json a = json::parse(ReadFile(dir.File("a.json"))), b = json::parse(ReadFile(dir.File("b.json")));
   a["metrics"].erase("planning_time_s");
   b["metrics"].erase("planning_time_s");
@@ -279,6 +311,40 @@ TEST(PlanCli, CheckReplaysWithTheMachineItIsGiven) {
       << r.err;
 }
 
+// The plan's own profile is read as a profile file is: every key there, no other, and values
+// the model takes, each fault naming the key.
+TEST(PlanCli, CheckNamesTheFaultOfThePlansMachine) {
+  TempDir dir;
+  const json plan = PlanTheRectangle(dir);
+  const std::string prefix =
+      "error: " + dir.File("edited.json") + ": machine: machine profile key ";
+  struct Case {
+    std::function<void(json&)> edit;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {[](json& m) { m.erase("tilt_limit_rad"); }, "\"tilt_limit_rad\": missing"},
+      {[](json& m) { m["mortar"].erase("friction"); }, "\"mortar.friction\": missing"},
+      {[](json& m) { m["mass_kilograms"] = 350; }, "\"mass_kilograms\": unknown key"},
+      {[](json& m) { m["mass_kg"] = "350"; }, "\"mass_kg\": must be a number"},
+      {[](json& m) { m["mass_kg"] = -1; }, "\"mass_kg\": must be greater than 0, got -1"},
+      {[](json& m) {
+         m["disc_speed_radps"] = {3, -3, 1};
+       },
+       "\"disc_speed_radps\": must be an array of two numbers [left, right]"},
+      {[](json& m) { m["mortar"]["stick_ratio"] = 1.5; },
+       "\"mortar.stick_ratio\": must not exceed 1"},
+  };
+  for (const Case& c : cases) {
+    json edited = plan;
+    c.edit(edited["machine"]);
+    const auto r = CheckEdited(dir, edited);
+    EXPECT_NE(r.exit_code, 0) << c.message;
+    EXPECT_EQ(r.out, "") << c.message;
+    EXPECT_EQ(r.err.rfind(prefix + c.message, 0), 0u) << r.err;
+  }
+}
+
 TEST(PlanCli, CheckRefusesSamplesBeyondTheLastCommand) {
   TempDir dir;
   json plan = PlanTheRectangle(dir);
@@ -343,25 +409,40 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{
             "LaneSpeedTooHigh",
             {"plan", "{src}/maps/rectangle.geojson", "--lane-speed-mps", "3", "-o", "{dir}/p.json"},
-            "--lane-speed-mps 3 exceeds the machine's v_max of 1.129 m/s"},
+            "--lane-speed-mps must be at most the machine's v_max of 1.129 m/s, got 3"},
         BadCase{"BadOverlap",
                 {"plan", "{src}/maps/rectangle.geojson", "--overlap", "1.2", "-o", "{dir}/p.json"},
-                "overlap must be in [0, 1)"},
+                "--overlap must be in [0, 1), got 1.2"},
         BadCase{
             "MinCoverageAboveOne",
             {"plan", "{src}/maps/rectangle.geojson", "--min-coverage", "1.5", "-o", "{dir}/p.json"},
-            "--min-coverage 1.5: must be in (0, 1]"},
+            "--min-coverage must be in (0, 1], the fraction of the reachable region each pass "
+            "must cover, got 1.5"},
         BadCase{
             "MinCoverageZero",
             {"plan", "{src}/maps/rectangle.geojson", "--min-coverage", "0", "-o", "{dir}/p.json"},
-            "--min-coverage 0: must be in (0, 1]"},
-        BadCase{"ClearanceBelowOneCentimetre",
-                {"plan", "{src}/maps/rectangle.geojson", "--clearance-m", "0.005", "-o",
-                 "{dir}/p.json"},
-                "--clearance-m 0.005: must be in [0.01, 0.5]"},
+            "--min-coverage must be in (0, 1], the fraction of the reachable region each pass "
+            "must cover, got 0"},
+        BadCase{
+            "ClearanceBelowOneCentimetre",
+            {"plan", "{src}/maps/rectangle.geojson", "--clearance-m", "0.005", "-o",
+             "{dir}/p.json"},
+            "--clearance-m must be in [0.01, 0.5] m, the least distance every disc keeps from the "
+            "slab's edges and obstacles, got 0.005"},
         BadCase{"NotAPlan",
                 {"check", "{src}/maps/rectangle.geojson", "{dir}/not_a_plan.json"},
-                "{dir}/not_a_plan.json: missing \"machine\""}),
+                "{dir}/not_a_plan.json: missing \"machine\""},
+        // The check's threshold is checked as the plan's is (not a "plan OK" at 0 or NaN).
+        BadCase{"CheckMinCoverageZero",
+                {"check", "{src}/maps/rectangle.geojson", "{dir}/not_a_plan.json", "--min-coverage",
+                 "0"},
+                "--min-coverage must be in (0, 1], the fraction of the reachable region each pass "
+                "must cover, got 0"},
+        BadCase{"CheckMinCoverageNaN",
+                {"check", "{src}/maps/rectangle.geojson", "{dir}/not_a_plan.json", "--min-coverage",
+                 "nan"},
+                "--min-coverage must be in (0, 1], the fraction of the reachable region each pass "
+                "must cover, got nan"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
 
 }  // namespace

@@ -95,6 +95,20 @@ INSTANTIATE_TEST_SUITE_P(Maps, PlanBound, ::testing::ValuesIn(EveryMapInBothMode
 
 // The bound's arithmetic: per pass the area less the discs' standing footprint, over 2·R2 times
 // the speed-sum bound; positive for any area larger than the footprint, zero for a smaller one.
+TEST(CoverageFootprintOf, TouchingAndSeparatedDiscs) {
+  const dynamics::Machine m;
+  const coverage::Footprint f = CoverageFootprintOf(m);
+  EXPECT_DOUBLE_EQ(f.disc_radius_m, 0.45);
+  EXPECT_DOUBLE_EQ(f.half_spacing_m, 0.45);
+  EXPECT_DOUBLE_EQ(f.swath_width_m(), 1.8);
+  EXPECT_DOUBLE_EQ(f.gap_width_m(), 0.0);
+  EXPECT_DOUBLE_EQ(f.reach_m(), 0.9);
+  dynamics::Machine wide = m;
+  wide.disc_half_spacing_m = 0.6;
+  EXPECT_NEAR(CoverageFootprintOf(wide).gap_width_m(), 0.3, 1e-12);
+  EXPECT_NEAR(CoverageFootprintOf(wide).swath_width_m(), 2.1, 1e-12);
+}
+
 TEST(Plan, TheLowerBoundIsTheSweepRateBound) {
   const dynamics::Machine m;
   const double rate = 2.0 * m.ring_outer_radius_m * dynamics::DiscSpeedSumBound(m);
@@ -250,6 +264,23 @@ TEST(Plan, AnEdgingRunRoundAColumnMakesTheLShapedSlabFaster) {
   EXPECT_TRUE(r.ok()) << r.first_violation;
 }
 
+// The flow layout: on the parking deck with holes (two openings, three drains, an embed plate),
+// lanes run straight through where the small obstacles are and swerve round them at
+// speed. Measured 1.480 times the ideal, against 1.692 with the other layouts alone.
+TEST(Plan, LanesSwerveRoundTheSmallObstaclesOfTheDeckWithHoles) {
+  const coverage::Site site = LoadMap("deck_with_holes");
+  const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
+  EXPECT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
+  EXPECT_LE(plan.metrics.duration_s, 1.60 * plan.metrics.ideal_duration_s);
+  // A swerve is a lane's arcs: the other layouts drive lanes as straight lines only.
+  const auto swerving = std::count_if(plan.segments.begin(), plan.segments.end(), [](auto& s) {
+    return s.role == SegmentRole::kLane && s.primitive == dynamics::Primitive::kArc;
+  });
+  EXPECT_GE(swerving, 3 * 10);
+  const CheckReport r = CheckPlan(site, RecordOf(plan));
+  EXPECT_TRUE(r.ok()) << r.first_violation;
+}
+
 TEST(Plan, SegmentsTileTimeAndTheTrajectoryIsTheirReplay) {
   const coverage::Site site = LoadMap("rectangle");
   PlanOptions options;
@@ -274,7 +305,7 @@ TEST(Plan, SegmentsTileTimeAndTheTrajectoryIsTheirReplay) {
   EXPECT_EQ(plan.metrics.turn_count, plan.metrics.lane_count - 1);
 }
 
-TEST(Plan, SameInputsSameSeedSamePlan) {
+TEST(Plan, SameInputsSamePlan) {
   const coverage::Site site = LoadMap("deck_with_holes");
   const Plan a = PlanSite(site, dynamics::Machine{}, PlanOptions{});
   const Plan b = PlanSite(site, dynamics::Machine{}, PlanOptions{});
@@ -327,7 +358,8 @@ TEST(Plan, RejectsBadOptions) {
       PlanSite(site, dynamics::Machine{}, options);
       FAIL() << bad;
     } catch (const std::invalid_argument& e) {
-      EXPECT_STREQ(e.what(), "plan options: min_coverage must be in (0, 1]");
+      EXPECT_EQ(std::string(e.what()).rfind("plan options: min_coverage must be in (0, 1]", 0), 0u)
+          << e.what();
     }
   }
 }

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+
+#include "coverage/geometry.h"
 
 namespace trowel::planner {
 namespace {
@@ -35,19 +38,19 @@ TEST(BangBang, ClosedFormCoversTheAmount) {
 TEST(Executor, RotationsAndLinesEndAtRestOnTarget) {
   const dynamics::Machine m;
   Executor ex(m, dynamics::State{});
-  ex.Advance(12.5, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
+  ASSERT_TRUE(ex.Advance(12.5, dynamics::MaxSpeed(m), SegmentRole::kLane, 0));
   EXPECT_NEAR(ex.state().x_m, 12.5, 1e-7);
   EXPECT_NEAR(ex.state().y_m, 0.0, 1e-12);
   EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-6);
-  ex.RotateTo(kPi / 2, SegmentRole::kTurn, 0);
+  ASSERT_TRUE(ex.RotateTo(kPi / 2, SegmentRole::kTurn, 0));
   EXPECT_NEAR(ex.state().heading_rad, kPi / 2, 1e-8);
   EXPECT_NEAR(ex.state().omega_radps, 0.0, 1e-6);
   EXPECT_NEAR(ex.state().x_m, 12.5, 1e-7);  // turning in place does not move the centre
-  ex.Advance(0.9, 0.6, SegmentRole::kTurn, 0);
+  ASSERT_TRUE(ex.Advance(0.9, 0.6, SegmentRole::kTurn, 0));
   EXPECT_NEAR(ex.state().y_m, 0.9, 1e-7);
-  ex.RotateTo(-kPi, SegmentRole::kTurn, 0);
-  EXPECT_NEAR(std::fabs(WrapAngle(ex.state().heading_rad - kPi)), 0.0, 1e-8);
-  ex.MoveTo({-3.0, 4.0}, 0.8, SegmentRole::kTransit, 1);
+  ASSERT_TRUE(ex.RotateTo(-kPi, SegmentRole::kTurn, 0));
+  EXPECT_NEAR(std::fabs(coverage::WrapAngle(ex.state().heading_rad - kPi)), 0.0, 1e-8);
+  ASSERT_TRUE(ex.MoveTo({-3.0, 4.0}, 0.8, SegmentRole::kTransit, 1));
   EXPECT_NEAR(ex.state().x_m, -3.0, 1e-6);
   EXPECT_NEAR(ex.state().y_m, 4.0, 1e-6);
   // The segments replayed by the simulator give the same end, and tilts stay in range.
@@ -69,7 +72,7 @@ TEST(Executor, RotationsAndLinesEndAtRestOnTarget) {
 TEST(Executor, LaneSpeedIsHeldWhileCruising) {
   const dynamics::Machine m;
   Executor ex(m, dynamics::State{});
-  ex.Advance(20.0, 0.5, SegmentRole::kLane, 0);
+  ASSERT_TRUE(ex.Advance(20.0, 0.5, SegmentRole::kLane, 0));
   ASSERT_EQ(ex.segments().size(), 3u);  // accelerate, cruise, brake
   const dynamics::SteadyMotion cruise = dynamics::SteadyStateOf(m, ex.segments()[1].command);
   EXPECT_NEAR(cruise.u_mps, 0.5, 1e-12);
@@ -81,7 +84,7 @@ TEST(Executor, LaneSpeedIsHeldWhileCruising) {
   EXPECT_NEAR(ex.state().x_m, 20.0, 1e-7);
   // Rest to rest at cruise speed takes longer than at full speed.
   Executor fast(m, dynamics::State{});
-  fast.Advance(20.0, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
+  ASSERT_TRUE(fast.Advance(20.0, dynamics::MaxSpeed(m), SegmentRole::kLane, 0));
   EXPECT_LT(fast.time_s(), ex.time_s());
 }
 
@@ -90,7 +93,7 @@ TEST(Executor, LaneSpeedIsHeldWhileCruising) {
 TEST(Executor, RestToRestCostsTwoLnTwoTimeConstants) {
   const dynamics::Machine m;
   Executor ex(m, dynamics::State{});
-  ex.Advance(8.0, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
+  ASSERT_TRUE(ex.Advance(8.0, dynamics::MaxSpeed(m), SegmentRole::kLane, 0));
   const double tau = dynamics::TimeConstantsOf(m, ex.segments()[0].command).surge_s;
   EXPECT_NEAR(ex.time_s(), 8.0 / dynamics::MaxSpeed(m) + 2.0 * std::log(2.0) * tau, 1e-4);
 }
@@ -103,7 +106,7 @@ TEST(Executor, AUTurnAtSpeedLandsOnTheNextLaneFasterThanAPivotTurn) {
   const dynamics::Machine m;
   const double v = dynamics::MaxSpeed(m);
   Executor ex(m, dynamics::State{});
-  ex.Cruise(20.0 - ex.UTurnBrakeDistance(v), 0.0, v, SegmentRole::kLane, 0);
+  ASSERT_TRUE(ex.Cruise(20.0 - ex.UTurnBrakeDistance(v), 0.0, v, SegmentRole::kLane, 0));
   EXPECT_NEAR(ex.state().u_mps, v, 1e-3);  // still cruising
   const Executor::Mark lane_end = ex.mark();
   double furthest = -1e9;
@@ -115,19 +118,19 @@ TEST(Executor, AUTurnAtSpeedLandsOnTheNextLaneFasterThanAPivotTurn) {
       },
       SegmentRole::kTurn, 0));
   EXPECT_LT(furthest, 20.05);  // it brakes first, so it barely passes the lane's end
-  ex.CruiseToStop(ex.state().x_m - 0.0, kPi, v, SegmentRole::kLane, 0);
+  ASSERT_TRUE(ex.CruiseToStop(ex.state().x_m - 0.0, kPi, v, SegmentRole::kLane, 0));
   EXPECT_NEAR(ex.state().x_m, 0.0, 0.01);
   EXPECT_NEAR(ex.state().y_m, 0.9, 0.03);
-  EXPECT_NEAR(WrapAngle(ex.state().heading_rad - kPi), 0.0, 3e-3);
+  EXPECT_NEAR(coverage::WrapAngle(ex.state().heading_rad - kPi), 0.0, 3e-3);
   EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-3);
   const double with_uturn = ex.time_s();
 
   Executor pivot(m, dynamics::State{});
-  pivot.Advance(20.0, v, SegmentRole::kLane, 0);
-  pivot.RotateTo(kPi / 2, SegmentRole::kTurn, 0);
-  pivot.Advance(0.9, v, SegmentRole::kTurn, 0);
-  pivot.RotateTo(kPi, SegmentRole::kTurn, 0);
-  pivot.Advance(20.0, v, SegmentRole::kLane, 0);
+  ASSERT_TRUE(pivot.Advance(20.0, v, SegmentRole::kLane, 0));
+  ASSERT_TRUE(pivot.RotateTo(kPi / 2, SegmentRole::kTurn, 0));
+  ASSERT_TRUE(pivot.Advance(0.9, v, SegmentRole::kTurn, 0));
+  ASSERT_TRUE(pivot.RotateTo(kPi, SegmentRole::kTurn, 0));
+  ASSERT_TRUE(pivot.Advance(20.0, v, SegmentRole::kLane, 0));
   EXPECT_LT(with_uturn, pivot.time_s() - 2.0);
 
   // Refused: nothing beyond x = 19.9 is allowed, and the turn needs a little more.
@@ -151,10 +154,10 @@ TEST(Executor, WithoutTurnsInPlaceATurnIsAThreePointTurnOnTheSpot) {
     Executor ex(m, dynamics::State{});
     ex.ForbidTurnsInPlace(anywhere);
     EXPECT_FALSE(ex.turns_in_place());
-    ex.RotateBy(angle, SegmentRole::kTurn, 0);
-    EXPECT_NEAR(WrapAngle(ex.state().heading_rad - angle), 0.0, 1e-4) << angle;
+    ASSERT_TRUE(ex.RotateBy(angle, SegmentRole::kTurn, 0));
+    EXPECT_NEAR(coverage::WrapAngle(ex.state().heading_rad - angle), 0.0, 1e-4) << angle;
     EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-6);
-    ex.Advance(5.0, v, SegmentRole::kLane, 0);
+    ASSERT_TRUE(ex.Advance(5.0, v, SegmentRole::kLane, 0));
     const double c = std::cos(angle), sn = std::sin(angle);
     const double x = ex.state().x_m, y = ex.state().y_m;
     EXPECT_NEAR(-sn * x + c * y, 0.0, 0.01) << angle;  // on the line through the spot
@@ -165,7 +168,7 @@ TEST(Executor, WithoutTurnsInPlaceATurnIsAThreePointTurnOnTheSpot) {
   }
   // Turning in place, the same turn has radius 0.
   Executor free(m, dynamics::State{});
-  free.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0);
+  ASSERT_TRUE(free.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0));
   EXPECT_EQ(dynamics::SteadyStateOf(m, free.segments().front().command).radius_m, 0.0);
 
   // In a corner: the machine faces the wall x = 0, with the wall y = 0 on its right, and turns
@@ -173,7 +176,7 @@ TEST(Executor, WithoutTurnsInPlaceATurnIsAThreePointTurnOnTheSpot) {
   Executor corner(m, dynamics::State{});
   corner.ForbidTurnsInPlace(
       [](const dynamics::State& s) { return s.x_m <= 1e-3 && s.y_m >= -1e-3; });
-  corner.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0);
+  ASSERT_TRUE(corner.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0));
   EXPECT_NEAR(corner.state().heading_rad, 0.5 * kPi, 1e-4);
   EXPECT_LE(corner.state().x_m, 1e-3);
   EXPECT_GE(corner.state().y_m, -1e-3);
@@ -182,8 +185,10 @@ TEST(Executor, WithoutTurnsInPlaceATurnIsAThreePointTurnOnTheSpot) {
   Executor cramped(m, dynamics::State{});
   cramped.ForbidTurnsInPlace(
       [](const dynamics::State& s) { return std::hypot(s.x_m, s.y_m) < 0.03; });
-  EXPECT_THROW(cramped.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0), NoTurnHere);
-  EXPECT_TRUE(cramped.segments().empty());
+  const Moved refused = cramped.RotateBy(0.5 * kPi, SegmentRole::kTurn, 0);
+  EXPECT_FALSE(refused);
+  EXPECT_NE(refused.why().find("no three-point turn"), std::string::npos) << refused.why();
+  EXPECT_TRUE(cramped.segments().empty());  // nothing of the refused turn is laid
   EXPECT_THROW(cramped.ForbidTurnsInPlace({}), std::invalid_argument);
 }
 
@@ -195,12 +200,12 @@ TEST(Executor, WithoutTurnsInPlaceAUTurnPivotsOntoTheNextLane) {
   auto anywhere = [](const dynamics::State&) { return true; };
   Executor ex(m, dynamics::State{});
   ex.ForbidTurnsInPlace(anywhere);
-  ex.Cruise(20.0 - ex.UTurnBrakeDistance(v), 0.0, v, SegmentRole::kLane, 0);
+  ASSERT_TRUE(ex.Cruise(20.0 - ex.UTurnBrakeDistance(v), 0.0, v, SegmentRole::kLane, 0));
   ASSERT_TRUE(ex.UTurn({20.0, 0.9}, kPi, v, anywhere, SegmentRole::kTurn, 0));
-  ex.CruiseToStop(ex.state().x_m, kPi, v, SegmentRole::kLane, 0);
+  ASSERT_TRUE(ex.CruiseToStop(ex.state().x_m, kPi, v, SegmentRole::kLane, 0));
   EXPECT_NEAR(ex.state().x_m, 0.0, 0.01);
   EXPECT_NEAR(ex.state().y_m, 0.9, 0.03);
-  EXPECT_NEAR(WrapAngle(ex.state().heading_rad - kPi), 0.0, 3e-3);
+  EXPECT_NEAR(coverage::WrapAngle(ex.state().heading_rad - kPi), 0.0, 3e-3);
   for (const PlanSegment& s : ex.segments())
     EXPECT_GE(std::fabs(dynamics::SteadyStateOf(m, s.command).radius_m), L * (1.0 - 1e-6));
 }
@@ -221,10 +226,10 @@ TEST(Executor, ASidestepEndsOnAParallelLine) {
           return true;
         },
         SegmentRole::kTurn, 0));
-    EXPECT_NEAR(WrapAngle(ex.state().heading_rad), 0.0, 1e-5);
+    EXPECT_NEAR(coverage::WrapAngle(ex.state().heading_rad), 0.0, 1e-5);
     EXPECT_LE(highest, std::max(0.0, offset) + 1e-3);  // never past the new line
     EXPECT_GE(lowest, std::min(0.0, offset) - 1e-3);
-    ex.Advance(5.0, v, SegmentRole::kLane, 0);
+    ASSERT_TRUE(ex.Advance(5.0, v, SegmentRole::kLane, 0));
     EXPECT_NEAR(ex.state().y_m, offset, 2e-3) << offset;
     for (const PlanSegment& s : ex.segments())
       EXPECT_GE(std::fabs(dynamics::SteadyStateOf(m, s.command).radius_m), L * (1.0 - 1e-6));
@@ -240,16 +245,17 @@ TEST(Executor, CruisesCoverTheirDistanceFromAnySpeed) {
   const dynamics::Machine m;
   const double v = dynamics::MaxSpeed(m);
   Executor ex(m, dynamics::State{});
-  ex.Cruise(7.0, 0.0, 0.8, SegmentRole::kLane, 0);  // from rest
+  ASSERT_TRUE(ex.Cruise(7.0, 0.0, 0.8, SegmentRole::kLane, 0));  // from rest
   EXPECT_NEAR(ex.state().x_m, 7.0, 1e-4);
   EXPECT_GT(ex.state().u_mps, 0.5);
-  ex.Cruise(5.0, 0.0, v, SegmentRole::kLane, 0);  // from 0.8 m/s up to v_max
+  ASSERT_TRUE(ex.Cruise(5.0, 0.0, v, SegmentRole::kLane, 0));  // from 0.8 m/s up to v_max
   EXPECT_NEAR(ex.state().x_m, 12.0, 1e-4);
-  ex.CruiseToStop(6.0, 0.0, 0.5, SegmentRole::kLane, 0);  // down to 0.5 m/s, then brake
+  ASSERT_TRUE(
+      ex.CruiseToStop(6.0, 0.0, 0.5, SegmentRole::kLane, 0));  // down to 0.5 m/s, then brake
   EXPECT_NEAR(ex.state().x_m, 18.0, 1e-3);
   EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-4);
   const Executor::Mark stopped = ex.mark();
-  ex.RotateBy(1.0, SegmentRole::kTurn, 0);
+  ASSERT_TRUE(ex.RotateBy(1.0, SegmentRole::kTurn, 0));
   ex.Rollback(stopped);
   EXPECT_EQ(ex.segments().size(), stopped.segments);
   EXPECT_EQ(ex.state().heading_rad, stopped.state.heading_rad);
@@ -262,9 +268,9 @@ TEST(Executor, RecordedSamplesAreTheSimulationOfItsSegments) {
   const dynamics::State start{2.0, -1.0, 0.3, 0.0, 0.0, 0.0};
   Executor ex(m, start);
   ex.RecordSamples(0.1);
-  ex.Advance(7.3, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
-  ex.RotateBy(2.0 * kPi, SegmentRole::kTurn, 0);
-  ex.MoveTo({-3.0, 4.0}, 0.6, SegmentRole::kTransit, 1);
+  ASSERT_TRUE(ex.Advance(7.3, dynamics::MaxSpeed(m), SegmentRole::kLane, 0));
+  ASSERT_TRUE(ex.RotateBy(2.0 * kPi, SegmentRole::kTurn, 0));
+  ASSERT_TRUE(ex.MoveTo({-3.0, 4.0}, 0.6, SegmentRole::kTransit, 1));
   std::vector<dynamics::HeldCommand> schedule;
   for (const PlanSegment& s : ex.segments()) schedule.push_back({s.command, s.duration_s});
   const auto whole = dynamics::Simulate(m, start, schedule, {0.01, 0.1});
@@ -287,11 +293,69 @@ TEST(Executor, RecordedSamplesAreTheSimulationOfItsSegments) {
 TEST(Executor, RejectsBadMoves) {
   const dynamics::Machine m;
   Executor ex(m, dynamics::State{});
-  EXPECT_THROW(ex.Advance(-1.0, 0.5, SegmentRole::kLane, 0), std::invalid_argument);
-  EXPECT_THROW(ex.Advance(1.0, 5.0, SegmentRole::kLane, 0), std::invalid_argument);
+  EXPECT_THROW((void)ex.Advance(-1.0, 0.5, SegmentRole::kLane, 0), std::invalid_argument);
+  EXPECT_THROW((void)ex.Advance(1.0, 5.0, SegmentRole::kLane, 0), std::invalid_argument);
   dynamics::Machine bad;
   bad.mass_kg = -1;
   EXPECT_THROW(Executor(bad, dynamics::State{}), std::invalid_argument);
+}
+
+// Confined, a move whose samples leave the region is refused, its segment laid, and a rollback
+// to the mark taken before it takes it back whole.
+TEST(Executor, AMoveLeavingWhereItIsConfinedIsRefusedAndRolledBack) {
+  const dynamics::Machine m;
+  Executor ex(m, dynamics::State{});
+  ex.RecordSamples(0.1);
+  ex.Confine([](const dynamics::State& s) { return s.x_m < 3.0; });
+  ASSERT_TRUE(ex.Advance(2.0, dynamics::MaxSpeed(m), SegmentRole::kLane, 0));
+  const Executor::Mark before = ex.mark();
+  const Moved too_far = ex.Advance(5.0, dynamics::MaxSpeed(m), SegmentRole::kLane, 0);
+  EXPECT_FALSE(too_far);
+  EXPECT_NE(too_far.why().find("leaves the admissible centres"), std::string::npos)
+      << too_far.why();
+  EXPECT_GT(ex.segments().size(), before.segments);
+  ex.Rollback(before);
+  EXPECT_EQ(ex.segments().size(), before.segments);
+  EXPECT_EQ(ex.samples().size(), before.samples);
+  EXPECT_NEAR(ex.state().x_m, 2.0, 1e-3);
+}
+
+// A swerve at speed lands on the parallel line, heading unchanged, for offsets up to two
+// lanes either side, in a few metres of lane and a few seconds more than running straight.
+// (Measured on the reference machine: 1.8 m of lane for 0.15 m aside, 3.4 m for 0.9 m, 4.0 m for
+// 2 m; 0.9 to 4.0 s lost.)
+TEST(Executor, ASwerveAtSpeedLandsOnTheParallelLine) {
+  const dynamics::Machine m;
+  const double v = dynamics::MaxSpeed(m);
+  for (const double offset : {-2.0, -0.9, -0.3, -0.05, 0.05, 0.15, 0.6, 1.3, 2.0}) {
+    Executor ex(m, dynamics::State{});
+    ASSERT_TRUE(ex.Cruise(10.0, 0.0, v, SegmentRole::kLane, 0));
+    const double x0 = ex.state().x_m, t0 = ex.time_s();
+    const auto anywhere = [](const dynamics::State&) { return true; };
+    ASSERT_TRUE(ex.Swerve({0.0, offset}, 0.0, v, anywhere, SegmentRole::kLane, 0)) << offset;
+    ASSERT_TRUE(ex.Cruise(15.0, 0.0, v, SegmentRole::kLane, 0));
+    EXPECT_NEAR(ex.state().y_m, offset, 5e-3) << offset;
+    EXPECT_NEAR(ex.state().heading_rad, 0.0, 1e-3) << offset;
+    const double lost_s = (ex.time_s() - t0) - (ex.state().x_m - x0) / v;
+    EXPECT_LT(lost_s, 4.5) << offset;
+    EXPECT_LT(ex.SwerveLength_m(offset, v), 4.5) << offset;
+  }
+}
+
+// A swerve whose path leaves where it is allowed is refused and lays nothing.
+TEST(Executor, ASwerveWithoutRoomIsRefusedAndLaysNothing) {
+  const dynamics::Machine m;
+  const double v = dynamics::MaxSpeed(m);
+  Executor ex(m, dynamics::State{});
+  ASSERT_TRUE(ex.Cruise(10.0, 0.0, v, SegmentRole::kLane, 0));
+  const size_t segments = ex.segments().size();
+  const auto below_half_a_metre = [](const dynamics::State& q) { return q.y_m < 0.5; };
+  const Moved m1 = ex.Swerve({0.0, 0.9}, 0.0, v, below_half_a_metre, SegmentRole::kLane, 0);
+  EXPECT_FALSE(m1);
+  EXPECT_FALSE(m1.why().empty());
+  EXPECT_EQ(ex.segments().size(), segments);
+  EXPECT_FALSE(ex.Swerve({0.0, 3.5}, 0.0, v, below_half_a_metre, SegmentRole::kLane, 0));
+  EXPECT_EQ(ex.segments().size(), segments);
 }
 
 }  // namespace

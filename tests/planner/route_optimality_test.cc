@@ -236,8 +236,7 @@ double Median(std::vector<double> v) {
 
 TEST(RouteOptimality, WithinFivePercentOfTheExactOptimumOnEveryMap) {
   const dynamics::Machine machine;
-  const dynamics::Footprint fp = dynamics::FootprintOf(machine);
-  const coverage::Footprint footprint{fp.disc_radius_m, fp.half_spacing_m};
+  const coverage::Footprint footprint{machine.ring_outer_radius_m, machine.disc_half_spacing_m};
   RouteOptions with_margin = RouteOptions::ForMachine(machine);
   RouteOptions no_margin = with_margin;
   no_margin.margin_m = 0.0;

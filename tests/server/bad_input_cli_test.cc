@@ -49,8 +49,8 @@ std::string Pour(const std::string& ring, const std::string& more = "") {
 // The square [0, side]² as a closed GeoJSON ring.
 std::string Square(double side) {
   char ring[200];
-  std::snprintf(ring, sizeof ring, "[[0, 0], [%.17g, 0], [%.17g, %.17g], [0, %.17g], [0, 0]]",
-                side, side, side, side);
+  std::snprintf(ring, sizeof ring, "[[0, 0], [%.17g, 0], [%.17g, %.17g], [0, %.17g], [0, 0]]", side,
+                side, side, side);
   return ring;
 }
 
@@ -97,9 +97,10 @@ TEST(BadInputCli, A10To12MetreSlabIsRefusedByItsExtent) {
   TempDir inputs, dir;
   const std::string site = inputs.Write("huge.geojson", Pour(Square(1e12)));
   for (const auto& args : SiteCommands(dir, site))
-    ExpectRefused(dir, args,
-                  "feature 0 (\"slab\"): ring 0 (outer) takes the site to 1e+12 m across, beyond the "
-                  "1000 m limit");
+    ExpectRefused(
+        dir, args,
+        "feature 0 (\"slab\"): ring 0 (outer) takes the site to 1e+12 m across, beyond the "
+        "1000 m limit");
 }
 
 TEST(BadInputCli, AnObstacleFarOffTheSlabIsRefusedByTheExtent) {
@@ -107,8 +108,9 @@ TEST(BadInputCli, AnObstacleFarOffTheSlabIsRefusedByTheExtent) {
   // A column 1e9 m across overlaps the slab, so only the extent can stop it.
   const std::string site = inputs.Write(
       "far.geojson",
-      Pour(Square(20), R"(, {"type": "Feature", "properties": {"role": "obstacle", "name": "C1",)"
-                       R"( "radius_m": 1e9}, "geometry": {"type": "Point", "coordinates": [5, 5]}})"));
+      Pour(Square(20),
+           R"(, {"type": "Feature", "properties": {"role": "obstacle", "name": "C1",)"
+           R"( "radius_m": 1e9}, "geometry": {"type": "Point", "coordinates": [5, 5]}})"));
   ExpectRefused(dir, {"plan", site, "-o", dir.File("plan.json")},
                 "feature 1 (\"C1\"): takes the site to 2e+09 m across, beyond the 1000 m limit");
 }
@@ -143,8 +145,7 @@ TEST(BadInputCli, TooManyVerticesInAllAreRefusedAtTheFeatureThatPassesTheLimit) 
   for (int i = 0; i < 700; ++i)
     columns += R"(, {"type": "Feature", "properties": {"role": "obstacle", "radius_m": 0.2},)"
                R"( "geometry": {"type": "Point", "coordinates": [)" +
-               std::to_string(2 + 3 * (i % 30)) + ", " + std::to_string(2 + 3 * (i / 30)) +
-               "]}}";
+               std::to_string(2 + 3 * (i % 30)) + ", " + std::to_string(2 + 3 * (i / 30)) + "]}}";
   const std::string site = inputs.Write("columns.geojson", Pour(Square(100), columns));
   ExpectRefused(dir, {"plan", site, "-o", dir.File("plan.json")},
                 "feature 625: brings the site to 20004 vertices, beyond the limit of 20000");
@@ -190,8 +191,7 @@ TEST(BadInputCli, TruncatedFilesAreRefused) {
   const std::string small = SourcePath("tests/fuzz/corpus/pipeline/rectangle.geojson");
   const auto planned = RunTrowel({"plan", small, "-o", inputs.File("plan.json")});
   ASSERT_EQ(planned.exit_code, 0) << planned.err;
-  const std::string plan =
-      inputs.Write("cut.plan.json", half(ReadFile(inputs.File("plan.json"))));
+  const std::string plan = inputs.Write("cut.plan.json", half(ReadFile(inputs.File("plan.json"))));
   ExpectRefused(dir, {"check", small, plan}, plan + ":");
 }
 
@@ -208,18 +208,21 @@ TEST(BadInputCli, APlanThatWouldTakeDaysToReplayIsRefused) {
   text.replace(value, text.find_first_of(",}", value) - value, " 1e12");
   const std::string plan = inputs.Write("long.plan.json", text);
   ExpectRefused(dir, {"check", small, plan},
-                plan + ": replaying the segments takes 1e+14 simulator steps, beyond the limit "
-                       "of 1e+08");
+                plan +
+                    ": replaying the segments takes 1e+14 simulator steps, beyond the limit "
+                    "of 1e+08");
 }
 
 // Found by the pipeline fuzzer: an entry where the machine does not fit used to give a plan that
 // started with a disc over the slab's edge.
 TEST(BadInputCli, AnEntryWhereTheMachineDoesNotFitIsRefused) {
   TempDir dir;
-  ExpectRefused(dir,
-                {"plan", SourcePath("tests/data/fuzz/pipeline_entry_on_the_edge.geojson"), "-o",
-                 dir.File("plan.json")},
-                "feature 1: entry (0, 1) is closer than the machine's reach (L + R2 = 0.9 m)");
+  ExpectRefused(
+      dir,
+      {"plan", SourcePath("tests/data/fuzz/pipeline_entry_on_the_edge.geojson"), "-o",
+       dir.File("plan.json")},
+      SourcePath("tests/data/fuzz/pipeline_entry_on_the_edge.geojson") +
+          ": feature 1: entry (0, 1) is closer than the machine's reach (L + R2 = 0.9 m)");
 }
 
 TEST(BadInputCli, ASimulationBeyondTheStepLimitIsRefused) {

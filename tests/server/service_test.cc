@@ -1,5 +1,5 @@
 // The planning service (server/service.cc) through a real `trowel serve` and real gRPC clients:
-// each method against the CLI (or the library, for routes) on the same input and seed, every
+// each method against the CLI (or the library, for routes) on the same input, every
 // bad-input class of docs/formats.md against the CLI's message, limits, deadlines, cancellation,
 // concurrent clients, and the Python client of docs/service.md.
 #include <google/protobuf/util/json_util.h>
@@ -79,18 +79,41 @@ class Service : public ::testing::Test {
 TempDir* Service::dir_ = nullptr;
 ServeProcess* Service::server_ = nullptr;
 
+// ---- The CLI's JSON files are messages of the one schema ----
+
+// `trowel coverage -o` writes the CoverageOutput message: the file reads back as one, with no
+// key the message lacks (an unknown key fails the parse).
+TEST(Files, TheCoverageOutputIsTheCoverageOutputMessage) {
+  TempDir dir;
+  ASSERT_EQ(RunTrowel({"coverage", SourcePath("maps/deck_with_holes.geojson"), "-o",
+                       dir.File("coverage.json")})
+                .exit_code,
+            0);
+  const v1::CoverageOutput out = MessageFromJsonFile<v1::CoverageOutput>(dir.File("coverage.json"));
+  const nlohmann::json json = nlohmann::json::parse(ReadFile(dir.File("coverage.json")));
+  EXPECT_EQ(out.site(), json["site"]);
+  ASSERT_EQ(out.passes_size(), 2);
+  EXPECT_EQ(out.metrics().lane_count(), json["metrics"]["lane_count"]);
+  EXPECT_TRUE(out.has_sweep_search());
+  ASSERT_GT(out.reachable_region_size(), 0);
+  EXPECT_GT(out.reachable_region(0).holes_size(), 0);  // the deck's blockouts
+  // A ring is a list of [x_m, y_m] pairs.
+  const auto& first = out.reachable_region(0).outer().values(0).list_value();
+  ASSERT_EQ(first.values_size(), 2);
+  EXPECT_EQ(first.values(0).number_value(), json["reachable_region"][0]["outer"][0][0]);
+}
+
 // ---- Happy paths: the served answer is the CLI's ----
 
 TEST_F(Service, PlanCoverageStreamsProgressThenTheCliPlan) {
   TempDir dir;
   ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1",
-                       "--lane-speed-mps", "0.8", "--seed", "3", "-o", dir.File("cli.json")})
+                       "--lane-speed-mps", "0.8", "-o", dir.File("cli.json")})
                 .exit_code,
             0);
   v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
   request.mutable_options()->mutable_passes()->set_value(1);
   request.mutable_options()->mutable_lane_speed_mps()->set_value(0.8);
-  request.mutable_options()->mutable_seed()->set_value(3);
   const auto stub = Stub();
   const testing::PlanCall call = testing::PlanCoverage(*stub, request);
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
@@ -314,16 +337,24 @@ TEST_F(Service, CalibrateIsTheClisCalibration) {
   const v1::Machine fitted = MessageFromJsonFile<v1::Machine>(dir.File("fitted.json"));
   EXPECT_EQ(fitted.DebugString(), response.machine().DebugString());
   EXPECT_EQ(response.machine().name(), "paper-reference (calibrated)");
-  const nlohmann::json report = nlohmann::json::parse(ReadFile(dir.File("report.json")));
+  // The report file is the response's report, field for field, the options in force included.
+  const v1::CalibrationReport report =
+      MessageFromJsonFile<v1::CalibrationReport>(dir.File("report.json"));
+  EXPECT_EQ(report.DebugString(), response.report().DebugString());
   ASSERT_EQ(response.report().estimates_size(), 2);
-  for (int i = 0; i < 2; ++i) {
-    EXPECT_EQ(response.report().estimates(i).parameter(), report["estimates"][i]["parameter"]);
-    EXPECT_EQ(response.report().estimates(i).value(), report["estimates"][i]["value"]);
-    EXPECT_EQ(response.report().estimates(i).std_error().value(),
-              report["estimates"][i]["std_error"]);
-  }
-  EXPECT_EQ(response.report().iterations(), report["iterations"]);
-  EXPECT_EQ(response.report().runs(0).outlier_samples(), report["runs"][0]["outlier_samples"]);
+  EXPECT_EQ(response.report().options().fit_size(), 2);
+  EXPECT_EQ(response.report().options().max_iterations(), 200);
+
+  // A fit cut short: the CLI's message, naming the request field where the CLI names its flag.
+  const std::string cut_short = CliError(
+      {"calibrate", dir.File("run.csv"), "--max-iterations", "1", "-o", dir.File("f.json")});
+  ASSERT_NE(cut_short.find("raise --max-iterations"), std::string::npos) << cut_short;
+  request.mutable_options()->mutable_max_iterations()->set_value(1);
+  grpc::ClientContext short_context;
+  const grpc::Status refused = stub->Calibrate(&short_context, request, &response);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(refused.error_message(),
+            Replaced(cut_short, "--max-iterations", "options.max_iterations"));
 }
 
 // ---- Bad input: INVALID_ARGUMENT with the CLI's message ----
@@ -407,46 +438,62 @@ TEST_F(Service, BadProfilesGetTheClisMessage) {
   }
 }
 
-TEST_F(Service, BadPlanOptionsGetTheClisMessage) {
+// One check of the plan options: the CLI's message names the flag, the service's the request
+// field, and the rest is the same words.
+TEST_F(Service, BadPlanOptionsAreNamedByTheRequestField) {
   TempDir dir;
   const auto stub = Stub();
   const std::string site = SourcePath("maps/rectangle.geojson");
   struct Case {
     std::vector<std::string> flags;
+    std::string field;
     std::function<void(v1::PlanOptions*)> set;
   };
   const std::vector<Case> cases = {
-      {{"--overlap", "1.2"}, [](v1::PlanOptions* o) { o->mutable_overlap()->set_value(1.2); }},
-      {{"--overlap", "-0.1"}, [](v1::PlanOptions* o) { o->mutable_overlap()->set_value(-0.1); }},
-      {{"--passes", "0"}, [](v1::PlanOptions* o) { o->mutable_passes()->set_value(0); }},
-      {{"--passes", "40"}, [](v1::PlanOptions* o) { o->mutable_passes()->set_value(40); }},
+      {{"--overlap", "1.2"},
+       "options.overlap",
+       [](v1::PlanOptions* o) { o->mutable_overlap()->set_value(1.2); }},
+      {{"--overlap", "-0.1"},
+       "options.overlap",
+       [](v1::PlanOptions* o) { o->mutable_overlap()->set_value(-0.1); }},
+      {{"--passes", "0"},
+       "options.passes",
+       [](v1::PlanOptions* o) { o->mutable_passes()->set_value(0); }},
+      {{"--passes", "40"},
+       "options.passes",
+       [](v1::PlanOptions* o) { o->mutable_passes()->set_value(40); }},
       {{"--lane-speed-mps", "3"},
+       "options.lane_speed_mps",
        [](v1::PlanOptions* o) { o->mutable_lane_speed_mps()->set_value(3); }},
       {{"--lane-speed-mps", "-1"},
+       "options.lane_speed_mps",
        [](v1::PlanOptions* o) { o->mutable_lane_speed_mps()->set_value(-1); }},
+      {{"--min-coverage", "1.5"},
+       "options.min_coverage",
+       [](v1::PlanOptions* o) { o->mutable_min_coverage()->set_value(1.5); }},
+      {{"--clearance-m", "0.6"},
+       "options.clearance_m",
+       [](v1::PlanOptions* o) { o->mutable_clearance_m()->set_value(0.6); }},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"plan", site, "-o", dir.File("p.json")};
     args.insert(args.end(), c.flags.begin(), c.flags.end());
-    const std::string expected = CliError(args);
+    const std::string cli = CliError(args);
+    ASSERT_EQ(cli.rfind(c.flags[0] + " must be ", 0), 0u) << cli;
     v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
     c.set(request.mutable_options());
     const grpc::Status status = CallPlanCoverage(*stub, request);
-    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.flags[0];
-    EXPECT_EQ(status.error_message(), expected) << c.flags[0];
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.field;
+    EXPECT_EQ(status.error_message(), Replaced(cli, c.flags[0], c.field));
   }
-  // Options the CLI does not expose get the planner's own message.
+  // Options the CLI does not expose are named by their field alike.
   v1::PlanCoverageRequest request = CoverageRequest("maps/rectangle.geojson");
   request.mutable_options()->mutable_sample_period_s()->set_value(0.2);
   const grpc::Status status = CallPlanCoverage(*stub, request);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(status.error_message(), "sample_period_s must be at most 0.1 s (the plan format, docs/formats.md)");
-  // The CLI names its flag (--min-coverage), the service the field.
-  v1::PlanCoverageRequest too_much = CoverageRequest("maps/rectangle.geojson");
-  too_much.mutable_options()->mutable_min_coverage()->set_value(1.5);
-  const grpc::Status refused = CallPlanCoverage(*stub, too_much);
-  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_EQ(refused.error_message(), "min_coverage must be in (0, 1]");
+  EXPECT_EQ(status.error_message(),
+            "options.sample_period_s must be at most 0.1 s (the plan format, docs/formats.md), "
+            "got 0.2");
 }
 
 // Every bad log of tests/data/logs (missing column, non-number, time going backwards, empty,
@@ -476,9 +523,11 @@ TEST_F(Service, BadLogsGetTheClisMessage) {
     EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << path;
     EXPECT_EQ(status.error_message(), expected) << path;
   }
+  // A bad option: the CLI names the flag, the service the request field.
   const std::string run = logs.back();
-  const std::string expected =
-      CliError({"calibrate", run, "--fit", "k,xyz", "-o", dir.File("f.json")});
+  const std::string cli = CliError({"calibrate", run, "--fit", "k,xyz", "-o", dir.File("f.json")});
+  ASSERT_EQ(cli.rfind("--fit: ", 0), 0u) << cli;
+  const std::string expected = Replaced(cli, "--fit", "options.fit");
   v1::CalibrateRequest request;
   request.add_logs()->set_csv(ReadFile(run));
   request.mutable_options()->add_fit("k");
@@ -488,6 +537,15 @@ TEST_F(Service, BadLogsGetTheClisMessage) {
   const grpc::Status status = stub->Calibrate(&context, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_EQ(status.error_message(), expected);
+  v1::CalibrateRequest window = request;
+  window.mutable_options()->clear_fit();
+  window.mutable_options()->mutable_window_s()->set_value(-1);
+  grpc::ClientContext window_context;
+  const grpc::Status window_status = stub->Calibrate(&window_context, window, &response);
+  EXPECT_EQ(window_status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(window_status.error_message(),
+            Replaced(CliError({"calibrate", run, "--window-s", "-1", "-o", dir.File("f.json")}),
+                     "--window-s", "options.window_s"));
 }
 
 // A bad schedule row: the CLI names the file and line, the service the command's index.
@@ -530,10 +588,12 @@ TEST_F(Service, BadCommandsGetTheClisMessage) {
     EXPECT_EQ(status.error_message().rfind("commands[0]: theta1_rad", 0), 0u)
         << status.error_message();
   }
-  // The step, as `--step-s 0` gets it.
+  // The step, as `--step-s 0` gets it, named by the request field.
   dir.Write("ok.csv", "duration_s,theta1_rad,theta2_rad\n1,0,0\n");
-  const std::string expected = CliError(
+  const std::string cli = CliError(
       {"simulate", "--commands", dir.File("ok.csv"), "--step-s", "0", "-o", dir.File("o.csv")});
+  ASSERT_EQ(cli.rfind("--step-s must be ", 0), 0u) << cli;
+  const std::string expected = Replaced(cli, "--step-s", "step_s");
   v1::SimulateRequest request;
   request.add_commands()->set_duration_s(1);
   request.mutable_step_s()->set_value(0);
@@ -730,14 +790,14 @@ TEST_F(Service, ThePythonClientSavesTheCliPlan) {
   GTEST_SKIP() << "no python3 with grpc_tools at configure time";
 #else
   TempDir dir;
-  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1", "--seed", "5",
-                       "--angle-deg", "20", "-o", dir.File("cli.json")})
+  ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1", "--angle-deg",
+                       "20", "-o", dir.File("cli.json")})
                 .exit_code,
             0);
   const auto r =
       testing::RunProgram({TROWEL_PYTHON3, SourcePath("scripts/plan_client.py"), "--socket",
                            server_->socket(), SourcePath("maps/rectangle.geojson"), "--passes", "1",
-                           "--seed", "5", "--angle-deg", "20", "-o", dir.File("py.json")},
+                           "--angle-deg", "20", "-o", dir.File("py.json")},
                           {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("coverage"), std::string::npos) << r.out;
