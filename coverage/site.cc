@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -614,6 +615,10 @@ bool ValidateSite(const Site& site, std::string* error) {
   if (site.exit) {
     fault = size.AddPoint(*site.exit);
     if (!fault.empty()) return fail(Describe(site.exit_feature_index, "", "exit") + ": " + fault);
+    if (site.exit_heading_rad && !(std::fabs(*site.exit_heading_rad) <= 2.0 * M_PI))
+      return fail(Describe(site.exit_feature_index, "", "exit") + ": heading_rad " +
+                  Number(*site.exit_heading_rad) +
+                  " is not within a full turn (2 pi); headings are in radians, not degrees");
   }
   fault = PolygonFault(site.pour);
   if (!fault.empty()) return fail(pour + ": " + fault);
@@ -638,6 +643,10 @@ bool ValidateSite(const Site& site, std::string* error) {
     const std::string where = Describe(site.entry_feature_index, site.entry_name, "entry");
     if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !std::isfinite(site.entry->heading_rad))
       return fail(where + ": entry has a NaN or infinite value");
+    // Beyond a full turn either way a heading is all but surely in degrees: refused, not wrapped.
+    if (std::fabs(site.entry->heading_rad) > 2.0 * M_PI)
+      return fail(where + ": heading_rad " + Number(site.entry->heading_rad) +
+                  " is not within a full turn (2 pi); headings are in radians, not degrees");
     if (!Contains(site.pour, p))
       return fail(where + ": entry " + PointText(p) + " is outside the slab");
   }
@@ -654,6 +663,11 @@ std::optional<Site> ReadSite(const std::string& geojson_text, std::string* error
 }
 
 std::optional<Site> ReadSiteFile(const std::string& path, std::string* error) {
+  std::error_code ignored;
+  if (std::filesystem::is_directory(path, ignored)) {
+    if (error) *error = path + ": is a folder, not a file";
+    return std::nullopt;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (error) *error = path + ": cannot open file for reading";

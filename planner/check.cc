@@ -70,6 +70,73 @@ void JudgeTurning(const PlanRecord& plan, const dynamics::Machine& m, CheckRepor
   if (r->turning_ok) problem->clear();
 }
 
+// Labels: each segment's pass is one of the plan's, and what it says it drives (a line, a
+// rotation) is what its command's steady motion is. A lift's command is never driven.
+void JudgeLabels(const PlanRecord& plan, const dynamics::Machine& m, CheckReport* r,
+                 std::string* problem) {
+  for (size_t i = 0; i < plan.segments.size(); ++i) {
+    const PlanSegment& seg = plan.segments[i];
+    std::string what;
+    if (seg.pass < 0 || seg.pass >= plan.passes) {
+      what = Format("is of pass %d, but the plan has passes 0 to %d", seg.pass, plan.passes - 1);
+    } else if (seg.role != SegmentRole::kLift) {
+      std::string why;
+      if (!dynamics::ValidateCommand(m, seg.command, &why)) continue;  // the replay says so
+      const dynamics::SteadyMotion motion = dynamics::SteadyStateOf(m, seg.command);
+      if (seg.primitive == dynamics::Primitive::kLine &&
+          motion.primitive != dynamics::Primitive::kLine)
+        what =
+            Format("is labelled a line, but its command turns at %.4g rad/s", motion.omega_radps);
+      else if (seg.primitive == dynamics::Primitive::kRotate &&
+               motion.primitive != dynamics::Primitive::kRotate && motion.u_mps != 0.0)
+        what = Format("is labelled a rotation, but its command drives at %.4g m/s", motion.u_mps);
+    }
+    if (what.empty()) continue;
+    ++r->mislabelled_segments;
+    if (problem->empty()) *problem = Format("segments[%zu] ", i) + what;
+  }
+  r->labels_ok = r->mislabelled_segments == 0;
+}
+
+// Figures: what the plan states of itself against what the check measured. Both are sums of
+// the same terms, so they agree to rounding: 1e-9 relative, or 1e-9 of the unit.
+void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) {
+  for (size_t j = 1; j < plan.trajectory.size(); ++j)
+    r->path_length_m += std::hypot(plan.trajectory[j].state.x_m - plan.trajectory[j - 1].state.x_m,
+                                   plan.trajectory[j].state.y_m - plan.trajectory[j - 1].state.y_m);
+  r->figures_claimed = plan.claims.has_value();
+  r->figures_ok = true;
+  if (!plan.claims) return;
+  const PlanClaims& c = *plan.claims;
+  auto compare = [&](const std::string& name, double stated, double measured) {
+    if (std::fabs(stated - measured) <= 1e-9 * std::max(1.0, std::fabs(measured))) return;
+    ++r->figures_differing;
+    if (problem->empty())
+      *problem = Format("metrics.%s is %.10g, but the check measures %.10g", name.c_str(), stated,
+                        measured);
+  };
+  const double start_s = plan.segments.empty() ? 0.0 : plan.segments.front().start_s;
+  compare("duration_s", c.duration_s, r->commands_end_s - start_s);
+  compare("path_length_m", c.path_length_m, r->path_length_m);
+  compare("reachable_area_m2", c.reachable_area_m2, r->reachable_area_m2);
+  compare("covered_area_m2", c.covered_area_m2, r->covered_area_m2);
+  compare("coverage_ratio", c.coverage_ratio, r->coverage_ratio);
+  compare("lift_count", c.lift_count, r->lifts);
+  if (c.passes.size() != r->passes.size()) {
+    ++r->figures_differing;
+    if (problem->empty())
+      *problem = Format("metrics.pass_coverage has %zu passes, but the plan has %zu",
+                        c.passes.size(), r->passes.size());
+  }
+  for (size_t k = 0; k < std::min(c.passes.size(), r->passes.size()); ++k) {
+    const std::string name = Format("pass_coverage[%zu].", k);
+    compare(name + "pass", c.passes[k].pass, static_cast<double>(k));
+    compare(name + "covered_area_m2", c.passes[k].covered_area_m2, r->passes[k].covered_area_m2);
+    compare(name + "coverage_ratio", c.passes[k].coverage_ratio, r->passes[k].coverage_ratio);
+  }
+  r->figures_ok = r->figures_differing == 0;
+}
+
 // The replay: commands chained from the start pose, every sample compared, every step judged
 // for contact and swept for coverage.
 class Replay {
@@ -521,8 +588,13 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
     }
   }
 
-  for (const std::string& problem : {replay.replay_problem(), replay.sampling_problem(),
-                                     replay.contact_problem(), turning_problem, coverage_problem})
+  std::string labels_problem, figures_problem;
+  JudgeLabels(plan, m, &r, &labels_problem);
+  JudgeFigures(plan, &r, &figures_problem);
+
+  for (const std::string& problem :
+       {replay.replay_problem(), replay.sampling_problem(), replay.contact_problem(),
+        turning_problem, coverage_problem, labels_problem, figures_problem})
     if (!problem.empty()) r.problems.push_back(problem);
   if (!r.problems.empty()) r.first_violation = r.problems.front();
   return r;

@@ -23,9 +23,16 @@
 //  - coverage: the discs' sweep in the replay (not the samples) covers at least
 //    `min_coverage_ratio` of the reachable region on every pass, that region derived anew from
 //    the site, the machine and the plan's clearance margin (check_geometry::ReachableRows),
-//    measured on rows `coverage_row_spacing_m` apart, exact along each row.
+//    measured on rows `coverage_row_spacing_m` apart, exact along each row;
+//  - labels: every segment's pass is one of the plan's, and a segment labelled a line or a
+//    rotation holds a command whose steady motion is one (dynamics::SteadyStateOf: no yaw, no
+//    forward speed); an arc may be anything;
+//  - figures: where the plan states its metrics (PlanRecord::claims), each figure the check
+//    measures too (duration, path length, reachable and covered areas and ratios overall and
+//    per pass, lifts) agrees with the check's own, to rounding.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +42,22 @@
 #include "planner/primitives.h"
 
 namespace trowel::planner {
+
+// The figures a plan file states of itself (its `metrics`) that the check measures again.
+struct PlanClaims {
+  struct Pass {
+    int pass = 0;
+    double covered_area_m2 = 0.0;
+    double coverage_ratio = 0.0;
+  };
+  double duration_s = 0.0;
+  double path_length_m = 0.0;  // of the samples, lifts included as straight jumps
+  double reachable_area_m2 = 0.0;
+  double covered_area_m2 = 0.0;
+  double coverage_ratio = 0.0;
+  std::vector<Pass> passes;
+  int lift_count = 0;
+};
 
 // What a plan file holds that the check needs.
 struct PlanRecord {
@@ -48,6 +71,9 @@ struct PlanRecord {
   // obstacle; the reachable region is the slab less this margin (the plan's
   // options.clearance_m; plans without it were made for 0.01 m).
   double clearance_m = 0.01;
+  // The metrics a plan file states; none for a plan being made (the planner takes its figures
+  // from the check).
+  std::optional<PlanClaims> claims;
 };
 
 struct CheckOptions {
@@ -108,10 +134,19 @@ struct CheckReport {
   std::vector<CheckPassCoverage> passes;
   double margin_m = 0.0;                // the plan's clearance, taken off the reachable region
   double coverage_row_spacing_m = 0.0;  // in force
-  // One line per failing part (replay, sampling, contact, turning, coverage), in that order;
-  // first_violation is the first of them.
+  bool labels_ok = false;
+  int mislabelled_segments = 0;  // of a pass the plan has not, or a line or rotation that is not
+  bool figures_ok = false;
+  bool figures_claimed = false;  // the plan stated its metrics
+  int figures_differing = 0;     // stated figures the check measured otherwise
+  double path_length_m = 0.0;    // of the plan's samples
+  // One line per failing part (replay, sampling, contact, turning, coverage, labels, figures), in
+  // that order; first_violation is the first of them.
   std::vector<std::string> problems;
-  bool ok() const { return replay_ok && sampling_ok && contact_ok && turning_ok && coverage_ok; }
+  bool ok() const {
+    return replay_ok && sampling_ok && contact_ok && turning_ok && coverage_ok && labels_ok &&
+           figures_ok;
+  }
 };
 
 CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,

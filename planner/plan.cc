@@ -128,7 +128,7 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     std::snprintf(message, sizeof message,
                   "pass %d covers %.2f %% of the reachable slab (the planner's raster: %.2f %%), "
                   "short of the %.2f %% asked: %.2f m2 not covered%s",
-                  k, 100.0 * ratio, 100.0 * p.coverage_ratio, 100.0 * need,
+                  k + 1, 100.0 * ratio, 100.0 * p.coverage_ratio, 100.0 * need,
                   std::max(0.0, (1.0 - ratio) * m.reachable_area_m2), where.c_str());
     std::string text = message;
     bool others = false;
@@ -150,8 +150,9 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
   }
   // Coverage is judged above, pass by pass; any other failure of the check is one more issue
   // (but for a plan without segments, which is said already).
-  const bool other_failure = !plan->segments.empty() && !(report.replay_ok && report.sampling_ok &&
-                                                          report.contact_ok && report.turning_ok);
+  const bool other_failure =
+      !plan->segments.empty() && !(report.replay_ok && report.sampling_ok && report.contact_ok &&
+                                   report.turning_ok && report.labels_ok && report.figures_ok);
   if (other_failure || (!report.ok() && shortfalls.empty())) {
     std::string failed = "the check fails it";
     if (!report.first_violation.empty()) failed += ": " + report.first_violation;
@@ -188,8 +189,25 @@ void CheckTheMachineFits(const coverage::Site& site, const coverage::Region& adm
                   ": the machine fits nowhere on this slab: it needs a circle of radius L + R2 = "
                   "%g m clear of the slab's edge and of every obstacle (grown by its clearance)",
                   footprint.reach_m());
+    std::string text = message;
+    // A slab smaller than the machine is most often one drawn in the wrong unit: say how small.
+    double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+    for (const coverage::Point2& p : site.pour.outer.points) {
+      x0 = std::min(x0, p.x_m), x1 = std::max(x1, p.x_m);
+      y0 = std::min(y0, p.y_m), y1 = std::max(y1, p.y_m);
+    }
+    if (x0 <= x1 && std::min(x1 - x0, y1 - y0) < 2.0 * footprint.reach_m()) {
+      char size[200];
+      std::snprintf(size, sizeof size, "; the pour is only %.3g x %.3g m", x1 - x0, y1 - y0);
+      text += size;
+      // Degrees: a slab of a few hundred metres spans hundredths of one, away from (0, 0).
+      if (x1 - x0 < 0.05 && y1 - y0 < 0.05 && std::max(std::fabs(x0), std::fabs(y0)) > 1.0 &&
+          std::fabs(x0) <= 180.0 && std::fabs(x1) <= 180.0 && std::fabs(y0) <= 90.0 &&
+          std::fabs(y1) <= 90.0)
+        text += ": are its coordinates longitude and latitude? Site files are in metres";
+    }
     throw std::invalid_argument(
-        coverage::DescribeFeature(site.pour_feature_index, site.pour_name, "pour") + message);
+        coverage::DescribeFeature(site.pour_feature_index, site.pour_name, "pour") + text);
   }
   if (site.entry && !coverage::Contains(admissible, {site.entry->x_m, site.entry->y_m}))
     throw std::invalid_argument(EntryNotAdmissible(site, footprint));
@@ -515,8 +533,10 @@ bool PlanOptions::IsValid(std::string* error, Fault* fault) const {
     return fail(Option::kPasses, "passes", "must be between 1 and 32" + got(passes));
   if (!std::isfinite(overlap) || overlap < 0.0 || overlap >= 1.0)
     return fail(Option::kOverlap, "overlap", "must be in [0, 1)" + got(overlap));
-  if (sweep_angle_rad && !std::isfinite(*sweep_angle_rad))
-    return fail(Option::kSweepAngle, "sweep_angle_rad", "must be finite" + got(*sweep_angle_rad));
+  // Beyond a full turn an angle is all but surely in the wrong unit: refused, not wrapped.
+  if (sweep_angle_rad && !(std::fabs(*sweep_angle_rad) <= 2.0 * dynamics::kPi))
+    return fail(Option::kSweepAngle, "sweep_angle_rad",
+                "must be within a full turn, [-2 pi, 2 pi] rad" + got(*sweep_angle_rad));
   if (lane_speed_mps && (!std::isfinite(*lane_speed_mps) || !(*lane_speed_mps > 0.0)))
     return fail(Option::kLaneSpeed, "lane_speed_mps",
                 "must be a positive number" + got(*lane_speed_mps));
@@ -737,7 +757,8 @@ PlanRecord RecordOf(const Plan& plan) {
           plan.segments,
           plan.trajectory,
           plan.options.rotation_in_place,
-          plan.options.clearance_m};
+          plan.options.clearance_m,
+          std::nullopt};  // the plan's figures are being taken from this check
 }
 
 }  // namespace trowel::planner

@@ -124,6 +124,7 @@ std::string Picture(const std::vector<dynamics::CalibrationRun>& runs,
 
 void RunCalibrate(const CalibrateArgs& a) {
   const dynamics::Machine start = LoadMachine(a.machine_path);
+  CheckWritable({a.out_profile, a.out_report, a.out_svg});
   dynamics::CalibrationOptions options;
   options.fit = ParseFitList(SplitList(a.fit), Naming::kFlag);
   options.window_s = a.window_s;

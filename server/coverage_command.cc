@@ -98,15 +98,17 @@ std::string Picture(const coverage::Site& site, const coverage::CoveragePlan& pl
   canvas.Legend("reachable region outline", "#2ca02c");
   canvas.Legend("pass 0 cells (tinted) and lanes", svg::PaletteColour(0));
   for (size_t k = 1; k < plan.passes.size(); ++k)
-    canvas.Legend("pass " + std::to_string(k) + " lanes",
+    canvas.Legend("pass " + std::to_string(k + 1) + " lanes",
                   svg::PaletteColour(static_cast<int>(k) + 3));
   canvas.Legend("obstacles", "#444");
   return canvas.Render(title);
 }
 
 void RunCoverage(const CoverageArgs& a) {
+  CheckAngleDeg(a.angle_deg, "--angle-deg");
   const coverage::Site site = LoadSite(a.site_path);
   const dynamics::Machine machine = LoadMachine(a.machine_path);
+  CheckWritable({a.out_json, a.out_svg});
   const coverage::Footprint footprint = planner::CoverageFootprintOf(machine);
   std::string error;
   if (!footprint.IsValid(&error)) throw CommandError(a.machine_path + ": " + error);

@@ -101,6 +101,14 @@ void CheckPlanOptions(const planner::PlanOptions& options, Naming naming) {
     throw CommandError(PlanOptionName(fault.option, naming) + " " + fault.what);
 }
 
+void CheckAngleDeg(const std::optional<double>& degrees, const char* flag) {
+  if (!degrees || std::fabs(*degrees) <= 360.0) return;
+  char message[160];
+  std::snprintf(message, sizeof message,
+                " must be within a full turn, [-360, 360] degrees, got %.6g", *degrees);
+  throw CommandError(flag + std::string(message));
+}
+
 void CheckLaneSpeed(const planner::PlanOptions& options, const dynamics::Machine& machine,
                     Naming naming) {
   const double v_max = dynamics::MaxSpeed(machine);

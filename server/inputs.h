@@ -6,6 +6,7 @@
 // message the CLI prints for the same input with the path replaced by the field's name.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ enum class Naming { kFlag, kField };
 
 // The name of a plan option: a flag of `trowel plan`, a field of PlanCoverageRequest.
 std::string PlanOptionName(planner::PlanOptions::Option option, Naming naming);
+
+// An angle flag in degrees (`--angle-deg`) within a full turn either way: beyond it, a slip of
+// the unit or the keyboard, refused and named.
+// @throws CommandError naming the flag.
+void CheckAngleDeg(const std::optional<double>& degrees, const char* flag);
 
 // PlanOptions::IsValid, the fault named for the caller.
 void CheckPlanOptions(const planner::PlanOptions& options, Naming naming);

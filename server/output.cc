@@ -1,5 +1,6 @@
 #include "server/output.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -59,6 +60,9 @@ std::string Ungzipped(const std::string& bytes, const std::string& source) {
 }
 
 std::string ReadTextFile(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+    throw CommandError(path + ": is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw CommandError(path + ": cannot open file for reading");
   std::ostringstream buffer;
@@ -82,6 +86,22 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
   if (std::rename(temporary.c_str(), path.c_str()) != 0) {
     std::remove(temporary.c_str());
     throw CommandError(path + ": cannot move the written file into place");
+  }
+}
+
+void CheckWritable(const std::vector<std::string>& paths) {
+  for (const std::string& path : paths) {
+    if (path.empty()) continue;
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+      throw CommandError(path + ": is a folder, not a file to write");
+    const size_t slash = path.find_last_of('/');
+    const std::string folder =
+        slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+    if (::stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
+      throw CommandError(path + ": cannot write there: the folder " + folder + " does not exist");
+    if (::access(folder.c_str(), W_OK) != 0)
+      throw CommandError(path + ": cannot write there: the folder " + folder + " is not writable");
   }
 }
 

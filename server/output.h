@@ -55,6 +55,11 @@ struct PendingFile {
 // partial file. Throws CommandError naming the path on failure, after removing any temporary.
 void WriteFileAtomically(const std::string& path, const std::string& contents);
 
+// Refuses, before any work, an output path that cannot be written: a folder, or one in a folder
+// that does not exist or is not writable (empty paths are outputs not asked for).
+// @throws CommandError naming the path.
+void CheckWritable(const std::vector<std::string>& paths);
+
 // Writes all files; if any fails, those already renamed are removed again, so a run writes all of
 // its outputs or none.
 void CommitAll(const std::vector<PendingFile>& files);

@@ -62,6 +62,7 @@ class ProgressBar {
 // Plans and writes every requested file; returns 0 for a complete plan, kPlanIncomplete for an
 // incomplete one (planner/plan.h, PlanStatus).
 int RunPlan(const PlanArgs& a) {
+  CheckAngleDeg(a.angle_deg, "--angle-deg");
   planner::PlanOptions options;
   options.passes = a.passes;
   options.overlap = a.overlap;
@@ -75,6 +76,7 @@ int RunPlan(const PlanArgs& a) {
   const coverage::Site site = LoadSite(a.site_path);
   const dynamics::Machine machine = LoadMachine(a.machine_path);
   CheckLaneSpeed(options, machine, Naming::kFlag);
+  CheckWritable({a.out_json, a.out_svg, a.out_geojson});
   planner::Plan plan;
   try {
     ProgressBar bar;
@@ -152,10 +154,14 @@ int RunCheck(const CheckArgs& a) {
         r.lifts);
   std::printf("%s sampling: %zu samples, max spacing %.3f s\n", verdict(r.sampling_ok),
               plan.trajectory.size(), r.max_sample_spacing_s);
-  std::printf("%s contact: %d violations, smallest disc clearance %.4f m (planned %.4f m)\n",
-              verdict(r.contact_ok), r.contact_violations,
-              // Within the check's 1 µm tolerance a disc touching an edge is shown as touching.
-              std::fabs(r.min_clearance_m) < 1e-6 ? 0.0 : r.min_clearance_m, plan.clearance_m);
+  // Within the check's 1 µm tolerance a disc touching an edge is shown as touching; a replay
+  // that never ran, or ran off to no number, measured no clearance at all.
+  char clearance[64] = "not measured";
+  if (std::isfinite(r.min_clearance_m))
+    std::snprintf(clearance, sizeof clearance, "%.4f m",
+                  std::fabs(r.min_clearance_m) < 1e-6 ? 0.0 : r.min_clearance_m);
+  std::printf("%s contact: %d violations, smallest disc clearance %s (planned %.4f m)\n",
+              verdict(r.contact_ok), r.contact_violations, clearance, plan.clearance_m);
   if (plan.rotation_in_place)
     std::printf("ok   turning: turns in place allowed (%d segments turn tighter than radius L)\n",
                 r.turns_in_place);
@@ -171,8 +177,18 @@ int RunCheck(const CheckArgs& a) {
   for (size_t k = 0; k < r.passes.size(); ++k)
     std::printf("%s pass %zu %.3f m2", k == 0 ? "" : ",", k + 1, r.passes[k].uncovered_area_m2);
   std::printf("\n");
-  for (const std::string& problem : r.problems) std::printf("problem: %s\n", problem.c_str());
-  if (!r.first_violation.empty()) std::printf("first problem: %s\n", r.first_violation.c_str());
+  std::printf(
+      "%s labels: %d of %zu segments of a pass the plan has not, or not the line or "
+      "rotation they say\n",
+      verdict(r.labels_ok), r.mislabelled_segments, plan.segments.size());
+  if (r.figures_claimed)
+    std::printf("%s figures: %d of the plan's metrics differ from the check's (path %.3f m)\n",
+                verdict(r.figures_ok), r.figures_differing, r.path_length_m);
+  else
+    std::printf("ok   figures: the plan states no metrics\n");
+  // Every problem once, the first (the report's first_violation) named so.
+  for (size_t k = 0; k < r.problems.size(); ++k)
+    std::printf("%s: %s\n", k == 0 ? "first problem" : "problem", r.problems[k].c_str());
   std::printf("%s\n", r.ok() ? "plan OK" : "plan FAILED");
   return r.ok() ? 0 : kCheckFailed;
 }

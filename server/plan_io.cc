@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <nlohmann/json.hpp>
 
 #include "planner/trajectory.h"
@@ -61,6 +62,23 @@ void CheckProfileKeys(const google::protobuf::Struct& object,
 std::string PlanToJson(const planner::Plan& plan) {
   return server::ToJson(server::PlanToMessage(plan), /*pretty=*/true) + "\n";
 }
+
+namespace {
+
+// The one of `labels` whose name is `text`; `what` names the field in the error.
+// @throws CommandError listing the names (and "lift", read apart).
+template <typename Label>
+Label LabelOf(const std::string& text, std::initializer_list<Label> labels,
+              const char* (*name)(Label), const std::string& what) {
+  std::string names;
+  for (const Label label : labels) {
+    if (text == name(label)) return label;
+    names += std::string(name(label)) + ", ";
+  }
+  throw CommandError(what + " \"" + text + "\" is not one of " + names + "lift");
+}
+
+}  // namespace
 
 planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& source) {
   // Two readings of one text: as a generic JSON object, to name a missing field (proto3 cannot
@@ -163,8 +181,31 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
       record.segments.push_back(seg);
       continue;
     }
+    // The labels the check holds against the commands (planner/check.h, "labels").
+    seg.primitive = LabelOf(
+        s.primitive(),
+        {dynamics::Primitive::kLine, dynamics::Primitive::kArc, dynamics::Primitive::kRotate},
+        dynamics::PrimitiveName, source + ": " + where + "primitive");
+    seg.role = LabelOf(
+        s.role(),
+        {planner::SegmentRole::kLane, planner::SegmentRole::kTurn, planner::SegmentRole::kTransit},
+        planner::SegmentRoleName, source + ": " + where + "role");
     record.segments.push_back(seg);
     replay_steps += std::ceil(seg.duration_s / record.step_s);
+  }
+  // The figures the plan states of itself, which the check measures again.
+  if (doc.fields().find("metrics") != doc.fields().end()) {
+    const v1::PlanMetrics& m = plan.metrics();
+    planner::PlanClaims claims;
+    claims.duration_s = m.duration_s();
+    claims.path_length_m = m.path_length_m();
+    claims.reachable_area_m2 = m.reachable_area_m2();
+    claims.covered_area_m2 = m.covered_area_m2();
+    claims.coverage_ratio = m.coverage_ratio();
+    claims.lift_count = m.lift_count();
+    for (const v1::PassCoverage& p : m.pass_coverage())
+      claims.passes.push_back({p.pass(), p.covered_area_m2(), p.coverage_ratio()});
+    record.claims = claims;
   }
   // The check replays every segment at the plan's step; a tampered duration or step must not
   // make that run for days.

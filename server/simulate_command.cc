@@ -187,6 +187,7 @@ std::string Limit(const char* what, double needed, double limit, const char* hin
 
 void RunSimulate(const SimulateArgs& a) {
   const dynamics::Machine machine = LoadMachine(a.machine_path);
+  CheckWritable({a.out_csv, a.out_svg});
   const bool held = a.theta1_deg || a.theta2_deg;
   if (held && !a.commands_path.empty())
     throw CommandError("give either --theta1-deg/--theta2-deg or --commands, not both");

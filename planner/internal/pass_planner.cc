@@ -98,7 +98,7 @@ PassOutcome PassPlanner::Plan() {
     } else {
       out.not_planned_issue = static_cast<int>(out.issues.size());
       out.issues.push_back({k_, -1,
-                            "pass " + std::to_string(k_) + " has no lanes: " + no_headland +
+                            "pass " + std::to_string(k_ + 1) + " has no lanes: " + no_headland +
                                 "; nor is the slab a corridor to shuttle along"});
     }
   }
@@ -258,7 +258,7 @@ Drive PassPlanner::DriveTour(const std::vector<Stop>& stops, const Strips& strip
       const int cell = stops[i].strip < 0 ? -1 : strips.cell_ids[stops[i].strip];
       d.issues.push_back(
           {k_, cell,
-           (cell < 0 ? "pass " + std::to_string(k_) + " patch" : CellName(k_, cell)) +
+           (cell < 0 ? "pass " + std::to_string(k_ + 1) + " patch" : CellName(k_, cell)) +
                " is left out: " + stop.why()});
     }
   }

@@ -244,7 +244,7 @@ coverage::Pose2 ExitOf(const CellWay& w) {
 }
 
 std::string CellName(int pass, int cell) {
-  return "pass " + std::to_string(pass) + " cell " + std::to_string(cell);
+  return "pass " + std::to_string(pass + 1) + " cell " + std::to_string(cell);
 }
 
 std::optional<Corner> CornerAt(coverage::Point2 a, coverage::Point2 v, coverage::Point2 b) {

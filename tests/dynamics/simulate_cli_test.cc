@@ -130,8 +130,8 @@ TEST_P(SimulateCliBadInput, OneLineNonZeroExitNoOutput) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(testing::LineCount(r.err), 1) << r.err;
   std::string expected = "error: " + GetParam().message + "\n";
-  const auto at = expected.find("{dir}");
-  if (at != std::string::npos) expected.replace(at, 5, dir.path());
+  for (auto at = expected.find("{dir}"); at != std::string::npos; at = expected.find("{dir}"))
+    expected.replace(at, 5, dir.path());
   EXPECT_EQ(r.err, expected);
   EXPECT_EQ(dir.Entries(), before) << "an output file was written";
 }
@@ -188,7 +188,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{
             "UnwritableOutput",
             {"simulate", "--theta1-deg", "1", "--theta2-deg", "-1", "-o", "{dir}/missing/o.csv"},
-            "{dir}/missing/o.csv: cannot open file for writing"}),
+            "{dir}/missing/o.csv: cannot write there: the folder {dir}/missing does not exist"}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return info.param.name; });
 
 }  // namespace

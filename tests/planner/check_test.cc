@@ -127,6 +127,80 @@ TEST_F(CheckTest, IdleCommandsWithTheOriginalSamplesFail) {
   EXPECT_NE(r.problems[1].find("pass 1 covers"), std::string::npos) << r.problems[1];
 }
 
+// The figures a plan states, as a plan file holds them (its metrics).
+PlanClaims ClaimsOf(const PlanMetrics& m) {
+  PlanClaims c;
+  c.duration_s = m.duration_s;
+  c.path_length_m = m.path_length_m;
+  c.reachable_area_m2 = m.reachable_area_m2;
+  c.covered_area_m2 = m.covered_area_m2;
+  c.coverage_ratio = m.coverage_ratio;
+  c.lift_count = m.lift_count;
+  for (const PassMetrics& p : m.passes)
+    c.passes.push_back({p.pass, p.covered_area_m2, p.coverage_ratio});
+  return c;
+}
+
+// A segment of a pass the plan does not have is swept for no pass; a command that turns labelled
+// a line claims a straight run it is not. Both fail the labels, and nothing else.
+TEST_F(CheckTest, ASegmentOfAnUnknownPassOrAMislabelledCommandFailsTheLabels) {
+  const PlanRecord good = RecordOf(*plan_);
+  EXPECT_TRUE(CheckPlan(*site_, good).labels_ok);
+  PlanRecord record = good;
+  record.segments[3].pass = 7;
+  CheckReport r = CheckPlan(*site_, record);
+  EXPECT_FALSE(r.labels_ok);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.mislabelled_segments, 1);
+  EXPECT_EQ(r.first_violation, "segments[3] is of pass 7, but the plan has passes 0 to 0");
+
+  record = good;
+  size_t turning = record.segments.size();
+  for (size_t i = 0; i < record.segments.size() && turning == record.segments.size(); ++i)
+    if (record.segments[i].primitive != dynamics::Primitive::kLine) turning = i;
+  ASSERT_LT(turning, record.segments.size());
+  record.segments[turning].primitive = dynamics::Primitive::kLine;
+  r = CheckPlan(*site_, record);
+  EXPECT_TRUE(r.replay_ok && r.contact_ok && r.coverage_ok);
+  EXPECT_FALSE(r.labels_ok);
+  EXPECT_EQ(r.first_violation.rfind("segments[" + std::to_string(turning) +
+                                        "] is labelled a line, but its command turns at",
+                                    0),
+            0u)
+      << r.first_violation;
+}
+
+// The figures a plan file states are the check's own, to rounding; any other figure fails,
+// named.
+TEST_F(CheckTest, StatedFiguresOtherThanTheChecksFail) {
+  const PlanClaims stated = ClaimsOf(plan_->metrics);
+  PlanRecord record = RecordOf(*plan_);
+  record.claims = stated;
+  CheckReport r = CheckPlan(*site_, record);
+  EXPECT_TRUE(r.figures_claimed);
+  EXPECT_TRUE(r.figures_ok) << r.first_violation;
+  EXPECT_TRUE(r.ok()) << r.first_violation;
+
+  PlanRecord lie = record;
+  PlanClaims claims = stated;
+  claims.duration_s = 100.0;
+  lie.claims = claims;
+  r = CheckPlan(*site_, lie);
+  EXPECT_FALSE(r.figures_ok);
+  EXPECT_EQ(r.figures_differing, 1);
+  EXPECT_EQ(r.first_violation.rfind("metrics.duration_s is 100, but the check measures ", 0), 0u)
+      << r.first_violation;
+
+  claims = stated;
+  claims.passes[0].coverage_ratio = 1.0;
+  claims.covered_area_m2 += 0.01;
+  lie.claims = claims;
+  r = CheckPlan(*site_, lie);
+  EXPECT_FALSE(r.figures_ok);
+  EXPECT_EQ(r.figures_differing, 2);
+  EXPECT_EQ(r.first_violation.rfind("metrics.covered_area_m2 is ", 0), 0u) << r.first_violation;
+}
+
 // The same commands on another machine (softer mortar, lighter machine) drive elsewhere.
 TEST_F(CheckTest, AnotherMachineFailsAtTheFirstDifferingSample) {
   PlanRecord record = RecordOf(*plan_);

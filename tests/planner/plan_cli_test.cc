@@ -111,7 +111,7 @@ TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   for (int k = 0; k < 2; ++k) {
-    const std::string line = "\nnot covered: pass " + std::to_string(k) + " covers 97.";
+    const std::string line = "\nnot covered: pass " + std::to_string(k + 1) + " covers 97.";
     const auto at = r.out.find(line);
     ASSERT_NE(at, std::string::npos) << r.out;
     const std::string rest = r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);
@@ -125,10 +125,10 @@ TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
        at = r.out.find("not covered: ", at + 1))
     ++issue_lines;
   EXPECT_EQ(issue_lines, 2u) << r.out;
-  EXPECT_NE(r.out.find("\nplan incomplete: pass 0 covers"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nplan incomplete: pass 1 covers"), std::string::npos) << r.out;
   const json plan = json::parse(ReadFile(dir.File("plan.json")));
   EXPECT_EQ(plan["status"], "incomplete");
-  EXPECT_EQ(plan["status_message"].get<std::string>().rfind("incomplete: pass 0 covers 97.", 0), 0u)
+  EXPECT_EQ(plan["status_message"].get<std::string>().rfind("incomplete: pass 1 covers 97.", 0), 0u)
       << plan["status_message"];
   ASSERT_EQ(plan["issues"].size(), 2u);
   EXPECT_GT(plan["segments"].size(), 10u);
@@ -164,7 +164,7 @@ TEST(PlanCli, AnEmptyPlanIsIncomplete) {
   const auto r = RunTrowel({"plan", site, "--no-rotation-in-place", "-o", dir.File("p.json")});
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
   EXPECT_NE(r.out.find("\nnot covered: the plan has no segment"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\nnot covered: pass 0 has no lanes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\nnot covered: pass 1 has no lanes"), std::string::npos) << r.out;
   const json plan = json::parse(ReadFile(dir.File("p.json")));
   EXPECT_EQ(plan["status"], "incomplete");
   EXPECT_TRUE(plan["segments"].empty());

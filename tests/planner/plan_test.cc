@@ -192,7 +192,7 @@ TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
     EXPECT_NE(message.find("2 patches of at least 0.02 m2"), std::string::npos) << message;
   }
   EXPECT_EQ(plan.status, PlanStatus::kIncomplete);
-  EXPECT_EQ(plan.status_message.rfind("incomplete: pass 0 covers 97.", 0), 0u)
+  EXPECT_EQ(plan.status_message.rfind("incomplete: pass 1 covers 97.", 0), 0u)
       << plan.status_message;
   const CheckReport r = CheckPlan(site, RecordOf(plan));
   EXPECT_TRUE(r.replay_ok);
@@ -405,7 +405,7 @@ TEST(Plan, ASlabTheMachineFitsNowhereOnIsRefused) {
     EXPECT_STREQ(e.what(),
                  "feature 0 (\"slab\"): the machine fits nowhere on this slab: it needs a circle "
                  "of radius L + R2 = 0.9 m clear of the slab's edge and of every obstacle (grown "
-                 "by its clearance)");
+                 "by its clearance); the pour is only 0.6 x 0.6 m");
   }
 }
 

@@ -252,5 +252,56 @@ TEST(BadInputCli, ANanInAProfileOrALogIsNamed) {
   ExpectRefused(dir, {"calibrate", log, "-o", dir.File("fitted.json")}, log + " line 3");
 }
 
+// Slips a user makes (found by a first-time user trying the CLI): an output in a folder that is
+// not there, refused before any planning; a heading or a lane angle given in degrees; a folder
+// given as the site; a slab drawn in longitude and latitude.
+TEST(BadInputCli, AnOutputInAMissingFolderIsRefusedBeforePlanning) {
+  TempDir dir;
+  const std::string missing = dir.File("no_such_folder") + "/path.geojson";
+  ExpectRefused(dir,
+                {"plan", SourcePath("maps/warehouse_bay.geojson"), "-o", dir.File("plan.json"),
+                 "--geojson", missing},
+                missing + ": cannot write there: the folder " + dir.File("no_such_folder") +
+                    " does not exist");
+  ExpectRefused(dir, {"plan", SourcePath("maps/rectangle.geojson"), "-o", dir.path()},
+                dir.path() + ": is a folder, not a file to write");
+  ExpectRefused(dir, {"coverage", SourcePath("maps/rectangle.geojson"), "-o", missing},
+                missing + ": cannot write there");
+}
+
+TEST(BadInputCli, AnglesBeyondAFullTurnAreRefusedAsDegreesInRadians) {
+  TempDir inputs, dir;
+  const std::string site = inputs.Write(
+      "degrees.geojson",
+      Pour(Square(20),
+           R"(, {"type": "Feature", "properties": {"role": "entry", "name": "gate",)"
+           R"( "heading_rad": 90}, "geometry": {"type": "Point", "coordinates": [5, 5]}})"));
+  ExpectRefused(dir, {"plan", site, "-o", dir.File("plan.json")},
+                "(\"gate\"): heading_rad 90 is not within a full turn (2 pi); headings are in "
+                "radians, not degrees");
+  for (const char* command : {"plan", "coverage"})
+    ExpectRefused(dir,
+                  {command, SourcePath("maps/rectangle.geojson"), "-o", dir.File("out.json"),
+                   "--angle-deg", "1e300"},
+                  "--angle-deg must be within a full turn, [-360, 360] degrees, got 1e+300");
+}
+
+TEST(BadInputCli, AFolderGivenAsTheSiteIsNamedSo) {
+  TempDir inputs, dir;
+  ExpectRefused(dir, {"plan", inputs.path(), "-o", dir.File("plan.json")},
+                inputs.path() + ": is a folder, not a file");
+}
+
+TEST(BadInputCli, ASlabInLongitudeAndLatitudeIsNamedSo) {
+  TempDir inputs, dir;
+  const std::string site = inputs.Write(
+      "lonlat.geojson",
+      Pour("[[8.5400, 47.3700], [8.5408, 47.3700], [8.5408, 47.3705], [8.5400, 47.3705], "
+           "[8.5400, 47.3700]]"));
+  ExpectRefused(dir, {"plan", site, "-o", dir.File("plan.json")},
+                "the pour is only 0.0008 x 0.0005 m: are its coordinates longitude and "
+                "latitude? Site files are in metres");
+}
+
 }  // namespace
 }  // namespace trowel::server

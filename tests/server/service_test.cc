@@ -169,7 +169,7 @@ TEST_F(Service, AnIncompletePlanIsReturnedWithItsStatus) {
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
   ASSERT_TRUE(call.plan.has_value());
   EXPECT_EQ(call.plan->status(), v1::Plan::incomplete);
-  EXPECT_EQ(call.plan->status_message().rfind("incomplete: pass 0 covers 97.", 0), 0u)
+  EXPECT_EQ(call.plan->status_message().rfind("incomplete: pass 1 covers 97.", 0), 0u)
       << call.plan->status_message();
   ASSERT_EQ(call.plan->issues_size(), 2);
   EXPECT_NE(call.plan->issues(1).message().find("short of the 99.50 % asked"), std::string::npos)
