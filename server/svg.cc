@@ -183,11 +183,30 @@ void Canvas::Legend(const std::string& label, const std::string& colour) {
   legend_.emplace_back(label, colour);
 }
 
+namespace {
+
+// A title in lines that fit `width_px` at 15 px sans-serif (about 8.3 px a character, a wide
+// estimate), broken at spaces; a word longer than a line stands on its own.
+std::vector<std::string> TitleLines(const std::string& title, double width_px) {
+  const size_t fit = static_cast<size_t>(std::max(20.0, width_px / 8.3));
+  std::vector<std::string> lines(1);
+  std::istringstream words(title);
+  for (std::string word; words >> word;) {
+    if (!lines.back().empty() && lines.back().size() + 1 + word.size() > fit) lines.emplace_back();
+    lines.back() += (lines.back().empty() ? "" : " ") + word;
+  }
+  return lines;
+}
+
+}  // namespace
+
 std::string Canvas::Render(const std::string& title) const {
   double min_x = min_x_, max_x = max_x_, min_y = min_y_, max_y = max_y_;
   if (min_x > max_x) min_x = 0, max_x = 1, min_y = 0, max_y = 1;
   const double span_x = std::max(max_x - min_x, 1e-6), span_y = std::max(max_y - min_y, 1e-6);
-  const double header = 30.0 + 16.0 * legend_.size();
+  const std::vector<std::string> title_lines = TitleLines(title, width_px_ - 2 * margin_px_);
+  const double title_px = 18.0 * (title_lines.size() - 1);  // below the first line
+  const double header = 30.0 + title_px + 16.0 * legend_.size();
   const double scale = (width_px_ - 2 * margin_px_) / span_x;
   const double height_px = span_y * scale + 2 * margin_px_ + header;
   auto px = [&](Point2 p) {
@@ -198,10 +217,12 @@ std::string Canvas::Render(const std::string& title) const {
   out << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << Num(width_px_) << "\" height=\""
       << Num(height_px) << "\" viewBox=\"0 0 " << Num(width_px_) << " " << Num(height_px)
       << "\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  out << "<text x=\"" << Num(margin_px_)
-      << "\" y=\"20\" font-size=\"15\" font-family=\"sans-serif\">" << Escape(title) << "</text>\n";
+  for (size_t i = 0; i < title_lines.size(); ++i)
+    out << "<text x=\"" << Num(margin_px_) << "\" y=\"" << Num(20.0 + 18.0 * i)
+        << "\" font-size=\"15\" font-family=\"sans-serif\">" << Escape(title_lines[i])
+        << "</text>\n";
   for (size_t i = 0; i < legend_.size(); ++i) {
-    const double y = 36 + 16 * i;
+    const double y = 36 + title_px + 16 * i;
     out << "<rect x=\"" << Num(margin_px_) << "\" y=\"" << Num(y - 9)
         << "\" width=\"14\" height=\"10\" fill=\"" << legend_[i].second << "\"/><text x=\""
         << Num(margin_px_ + 20) << "\" y=\"" << Num(y)
