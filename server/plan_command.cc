@@ -178,12 +178,14 @@ int RunCheck(const CheckArgs& a) {
     std::printf("%s pass %zu %.3f m2", k == 0 ? "" : ",", k + 1, r.passes[k].uncovered_area_m2);
   std::printf("\n");
   std::printf(
-      "%s labels: %d of %zu segments of a pass the plan has not, or not the line or "
-      "rotation they say\n",
+      "%s labels: %d of %zu segments name a pass the plan lacks or a primitive their command "
+      "does not drive\n",
       verdict(r.labels_ok), r.mislabelled_segments, plan.segments.size());
   if (r.figures_claimed)
-    std::printf("%s figures: %d of the plan's metrics differ from the check's (path %.3f m)\n",
-                verdict(r.figures_ok), r.figures_differing, r.path_length_m);
+    std::printf(
+        "%s figures: %d of the plan's stated metrics differ from the check's own (path "
+        "%.3f m)\n",
+        verdict(r.figures_ok), r.figures_differing, r.path_length_m);
   else
     std::printf("ok   figures: the plan states no metrics\n");
   // Every problem once, the first (the report's first_violation) named so.

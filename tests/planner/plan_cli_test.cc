@@ -234,6 +234,55 @@ testing::RunResult CheckEdited(TempDir& dir, const json& plan,
   return RunTrowel(args);
 }
 
+// What a plan file says of itself besides its commands: a pass it does not have, a turn
+// relabelled a straight lane, a duration and a coverage it did not reach. Each fails the check,
+// named, and the untouched plan passes with both lines ok.
+TEST(PlanCli, CheckHoldsTheLabelsAndTheStatedFiguresToTheCommands) {
+  TempDir dir;
+  const json plan = PlanTheRectangle(dir);
+  const auto good = CheckEdited(dir, plan);
+  EXPECT_EQ(good.exit_code, 0) << good.out;
+  EXPECT_NE(good.out.find("\nok   labels: 0 of "), std::string::npos) << good.out;
+  EXPECT_NE(good.out.find("\nok   figures: 0 of the plan's stated metrics differ"),
+            std::string::npos)
+      << good.out;
+
+  json edited = plan;
+  edited["segments"][5]["pass"] = 7;
+  auto r = CheckEdited(dir, edited);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("FAIL labels: 1 of "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("first problem: segments[5] is of pass 7, but the plan has passes 0 to 0"),
+            std::string::npos)
+      << r.out;
+
+  edited = plan;
+  size_t turn = 0;
+  while (edited["segments"][turn]["primitive"] != "rotate") ++turn;
+  edited["segments"][turn]["primitive"] = "line";
+  edited["segments"][turn]["role"] = "lane";
+  r = CheckEdited(dir, edited);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("segments[" + std::to_string(turn) +
+                       "] is labelled a line, but its "
+                       "command turns at"),
+            std::string::npos)
+      << r.out;
+
+  edited = plan;
+  edited["metrics"]["duration_s"] = 100.0;
+  edited["metrics"]["coverage_ratio"] = 1.0;
+  r = CheckEdited(dir, edited);
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.out.find("FAIL figures: 2 of the plan's stated metrics differ"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("first problem: metrics.duration_s is 100, but the check measures "),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("metrics.coverage_ratio"), std::string::npos)
+      << "only the first differing figure is named: " << r.out;
+}
+
 // A sample in the middle of a lane, between two segment boundaries, moved by 5 cm.
 TEST(PlanCli, CheckNamesASampleMovedInTheMiddleOfASegment) {
   TempDir dir;
