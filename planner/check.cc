@@ -108,11 +108,12 @@ void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) 
   r->figures_ok = true;
   if (!plan.claims) return;
   const PlanClaims& c = *plan.claims;
-  auto compare = [&](const std::string& name, double stated, double measured) {
-    if (std::fabs(stated - measured) <= 1e-9 * std::max(1.0, std::fabs(measured))) return;
+  auto compare = [&](const std::string& name, std::optional<double> stated, double measured) {
+    if (!stated || std::fabs(*stated - measured) <= 1e-9 * std::max(1.0, std::fabs(measured)))
+      return;
     ++r->figures_differing;
     if (problem->empty())
-      *problem = Format("metrics.%s is %.10g, but the check measures %.10g", name.c_str(), stated,
+      *problem = Format("metrics.%s is %.10g, but the check measures %.10g", name.c_str(), *stated,
                         measured);
   };
   const double start_s = plan.segments.empty() ? 0.0 : plan.segments.front().start_s;
@@ -122,17 +123,18 @@ void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) 
   compare("covered_area_m2", c.covered_area_m2, r->covered_area_m2);
   compare("coverage_ratio", c.coverage_ratio, r->coverage_ratio);
   compare("lift_count", c.lift_count, r->lifts);
-  if (c.passes.size() != r->passes.size()) {
+  if (c.passes && c.passes->size() != r->passes.size()) {
     ++r->figures_differing;
     if (problem->empty())
       *problem = Format("metrics.pass_coverage has %zu passes, but the plan has %zu",
-                        c.passes.size(), r->passes.size());
+                        c.passes->size(), r->passes.size());
   }
-  for (size_t k = 0; k < std::min(c.passes.size(), r->passes.size()); ++k) {
+  for (size_t k = 0; c.passes && k < std::min(c.passes->size(), r->passes.size()); ++k) {
+    const PlanClaims::Pass& p = (*c.passes)[k];
     const std::string name = Format("pass_coverage[%zu].", k);
-    compare(name + "pass", c.passes[k].pass, static_cast<double>(k));
-    compare(name + "covered_area_m2", c.passes[k].covered_area_m2, r->passes[k].covered_area_m2);
-    compare(name + "coverage_ratio", c.passes[k].coverage_ratio, r->passes[k].coverage_ratio);
+    compare(name + "pass", p.pass, static_cast<double>(k));
+    compare(name + "covered_area_m2", p.covered_area_m2, r->passes[k].covered_area_m2);
+    compare(name + "coverage_ratio", p.coverage_ratio, r->passes[k].coverage_ratio);
   }
   r->figures_ok = r->figures_differing == 0;
 }

@@ -43,20 +43,21 @@
 
 namespace trowel::planner {
 
-// The figures a plan file states of itself (its `metrics`) that the check measures again.
+// The figures a plan file states of itself (its `metrics`) that the check measures again; a
+// figure the file does not hold is not stated.
 struct PlanClaims {
   struct Pass {
     int pass = 0;
     double covered_area_m2 = 0.0;
     double coverage_ratio = 0.0;
   };
-  double duration_s = 0.0;
-  double path_length_m = 0.0;  // of the samples, lifts included as straight jumps
-  double reachable_area_m2 = 0.0;
-  double covered_area_m2 = 0.0;
-  double coverage_ratio = 0.0;
-  std::vector<Pass> passes;
-  int lift_count = 0;
+  std::optional<double> duration_s;
+  std::optional<double> path_length_m;  // of the samples, lifts included as straight jumps
+  std::optional<double> reachable_area_m2;
+  std::optional<double> covered_area_m2;
+  std::optional<double> coverage_ratio;
+  std::optional<std::vector<Pass>> passes;
+  std::optional<double> lift_count;
 };
 
 // What a plan file holds that the check needs.

@@ -194,17 +194,25 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
     replay_steps += std::ceil(seg.duration_s / record.step_s);
   }
   // The figures the plan states of itself, which the check measures again.
-  if (doc.fields().find("metrics") != doc.fields().end()) {
+  // Only the figures the file holds are stated (proto3 reads an absent number as 0).
+  if (const auto found = doc.fields().find("metrics"); found != doc.fields().end()) {
+    const Fields& stated = object_of(found->second);
     const v1::PlanMetrics& m = plan.metrics();
+    auto figure = [&](const char* key, double value) -> std::optional<double> {
+      return stated.find(key) != stated.end() ? std::optional<double>(value) : std::nullopt;
+    };
     planner::PlanClaims claims;
-    claims.duration_s = m.duration_s();
-    claims.path_length_m = m.path_length_m();
-    claims.reachable_area_m2 = m.reachable_area_m2();
-    claims.covered_area_m2 = m.covered_area_m2();
-    claims.coverage_ratio = m.coverage_ratio();
-    claims.lift_count = m.lift_count();
-    for (const v1::PassCoverage& p : m.pass_coverage())
-      claims.passes.push_back({p.pass(), p.covered_area_m2(), p.coverage_ratio()});
+    claims.duration_s = figure("duration_s", m.duration_s());
+    claims.path_length_m = figure("path_length_m", m.path_length_m());
+    claims.reachable_area_m2 = figure("reachable_area_m2", m.reachable_area_m2());
+    claims.covered_area_m2 = figure("covered_area_m2", m.covered_area_m2());
+    claims.coverage_ratio = figure("coverage_ratio", m.coverage_ratio());
+    claims.lift_count = figure("lift_count", m.lift_count());
+    if (stated.find("pass_coverage") != stated.end()) {
+      claims.passes.emplace();
+      for (const v1::PassCoverage& p : m.pass_coverage())
+        claims.passes->push_back({p.pass(), p.covered_area_m2(), p.coverage_ratio()});
+    }
     record.claims = claims;
   }
   // The check replays every segment at the plan's step; a tampered duration or step must not

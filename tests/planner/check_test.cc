@@ -136,8 +136,9 @@ PlanClaims ClaimsOf(const PlanMetrics& m) {
   c.covered_area_m2 = m.covered_area_m2;
   c.coverage_ratio = m.coverage_ratio;
   c.lift_count = m.lift_count;
+  c.passes.emplace();
   for (const PassMetrics& p : m.passes)
-    c.passes.push_back({p.pass, p.covered_area_m2, p.coverage_ratio});
+    c.passes->push_back({p.pass, p.covered_area_m2, p.coverage_ratio});
   return c;
 }
 
@@ -192,8 +193,12 @@ TEST_F(CheckTest, StatedFiguresOtherThanTheChecksFail) {
       << r.first_violation;
 
   claims = stated;
-  claims.passes[0].coverage_ratio = 1.0;
-  claims.covered_area_m2 += 0.01;
+  std::vector<PlanClaims::Pass> passes;
+  for (const PassMetrics& p : plan_->metrics.passes)
+    passes.push_back({p.pass, p.covered_area_m2, p.coverage_ratio});
+  passes.front().coverage_ratio = 1.0;
+  claims.passes = std::move(passes);
+  claims.covered_area_m2 = *claims.covered_area_m2 + 0.01;
   lie.claims = claims;
   r = CheckPlan(*site_, lie);
   EXPECT_FALSE(r.figures_ok);
