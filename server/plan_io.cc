@@ -97,6 +97,10 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
   auto object_of = [](const google::protobuf::Value& v) -> const Fields& {
     return v.struct_value().fields();  // an empty object when v is not one
   };
+  // The commonest slip: the site given twice.
+  if (const auto type = doc.fields().find("type");
+      type != doc.fields().end() && type->second.string_value() == "FeatureCollection")
+    throw CommandError(source + ": is a GeoJSON FeatureCollection (a site?), not a plan");
   const google::protobuf::Value& machine_json = need(doc.fields(), "machine", "");
   const google::protobuf::Value& options_json = need(doc.fields(), "options", "");
   need(object_of(options_json), "step_s", "options: ");

@@ -290,6 +290,9 @@ TEST(BadInputCli, AFolderGivenAsTheSiteIsNamedSo) {
   TempDir inputs, dir;
   ExpectRefused(dir, {"plan", inputs.path(), "-o", dir.File("plan.json")},
                 inputs.path() + ": is a folder, not a file");
+  const std::string site = SourcePath("maps/rectangle.geojson");
+  ExpectRefused(dir, {"check", site, site},
+                site + ": is a GeoJSON FeatureCollection (a site?), not a plan");
 }
 
 TEST(BadInputCli, ASlabInLongitudeAndLatitudeIsNamedSo) {
