@@ -85,7 +85,16 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     const int k = p.pass;
     const bool checked = k < static_cast<int>(report.pass_coverage_ratio.size());
     const double ratio = checked ? report.pass_coverage_ratio[k] : p.coverage_ratio;
-    if (ratio >= need) continue;  // the check's measure decides
+    if (ratio >= need) {  // the check's measure decides
+      // What the pass left out on the way was finished later (by the mop-up): said so, so that
+      // a complete plan does not read as one with holes.
+      char finished[120];
+      std::snprintf(finished, sizeof finished, " (finished all the same: pass %d covers %.2f %%)",
+                    k + 1, 100.0 * ratio);
+      for (PlanIssue& issue : plan->issues)
+        if (issue.pass == k) issue.message += finished;
+      continue;
+    }
     // What the pass leaves, from its own trajectory on its own.
     // (A pass driven piece by piece is taken up again where the machine is set down.)
     std::vector<coverage::TimedPose> own;

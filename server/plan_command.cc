@@ -113,7 +113,12 @@ int RunPlan(const PlanArgs& a) {
           "of the slab no drive reaches (the lift is counted as %.0f s)\n",
           seg.start_s, seg.set_down.x_m, seg.set_down.y_m,
           seg.set_down.heading_rad * 180.0 / dynamics::kPi, seg.duration_s);
-  for (const auto& issue : plan.issues) std::printf("not covered: %s\n", issue.message.c_str());
+  // An issue of a pass that reached its coverage all the same is a note, not a hole.
+  for (const auto& issue : plan.issues) {
+    const bool finished = issue.pass >= 0 && issue.pass < static_cast<int>(m.passes.size()) &&
+                          m.passes[issue.pass].coverage_ratio >= options.min_coverage;
+    std::printf("%s: %s\n", finished ? "note" : "not covered", issue.message.c_str());
+  }
   std::printf("plan %s\n", plan.status_message.c_str());
   return plan.status == planner::PlanStatus::kComplete ? 0 : kPlanIncomplete;
 }
