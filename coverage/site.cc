@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -663,11 +662,6 @@ std::optional<Site> ReadSite(const std::string& geojson_text, std::string* error
 }
 
 std::optional<Site> ReadSiteFile(const std::string& path, std::string* error) {
-  std::error_code ignored;
-  if (std::filesystem::is_directory(path, ignored)) {
-    if (error) *error = path + ": is a folder, not a file";
-    return std::nullopt;
-  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (error) *error = path + ": cannot open file for reading";

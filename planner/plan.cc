@@ -200,12 +200,9 @@ void CheckTheMachineFits(const coverage::Site& site, const coverage::Region& adm
                   footprint.reach_m());
     std::string text = message;
     // A slab smaller than the machine is most often one drawn in the wrong unit: say how small.
-    double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
-    for (const coverage::Point2& p : site.pour.outer.points) {
-      x0 = std::min(x0, p.x_m), x1 = std::max(x1, p.x_m);
-      y0 = std::min(y0, p.y_m), y1 = std::max(y1, p.y_m);
-    }
-    if (x0 <= x1 && std::min(x1 - x0, y1 - y0) < 2.0 * footprint.reach_m()) {
+    const coverage::Box2 box = coverage::Bounds(site.pour.outer);
+    const double x0 = box.min_x_m, x1 = box.max_x_m, y0 = box.min_y_m, y1 = box.max_y_m;
+    if (!box.empty && std::min(x1 - x0, y1 - y0) < 2.0 * footprint.reach_m()) {
       char size[200];
       std::snprintf(size, sizeof size, "; the pour is only %.3g x %.3g m", x1 - x0, y1 - y0);
       text += size;

@@ -20,10 +20,8 @@ dynamics::Machine LoadMachine(const std::string& path) {
 }
 
 coverage::Site LoadSite(const std::string& path) {
-  std::string error;
-  auto site = coverage::ReadSiteFile(path, &error);
-  if (!site) throw CommandError(error);
-  return *site;
+  // One reader of files for every input (ReadTextFile: a folder named as such).
+  return ParseSite(ReadTextFile(path), path);
 }
 
 coverage::Site ParseSite(const std::string& geojson, const std::string& source) {

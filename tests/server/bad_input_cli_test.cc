@@ -258,9 +258,11 @@ TEST(BadInputCli, ANanInAProfileOrALogIsNamed) {
 TEST(BadInputCli, AnOutputInAMissingFolderIsRefusedBeforePlanning) {
   TempDir dir;
   const std::string missing = dir.File("no_such_folder") + "/path.geojson";
+  // A site that planning itself refuses (its entry is where the machine does not fit): the
+  // output's fault is named, so it was found before any planning.
   ExpectRefused(dir,
-                {"plan", SourcePath("maps/warehouse_bay.geojson"), "-o", dir.File("plan.json"),
-                 "--geojson", missing},
+                {"plan", SourcePath("tests/data/fuzz/pipeline_entry_on_the_edge.geojson"), "-o",
+                 dir.File("plan.json"), "--geojson", missing},
                 missing + ": cannot write there: the folder " + dir.File("no_such_folder") +
                     " does not exist");
   ExpectRefused(dir, {"plan", SourcePath("maps/rectangle.geojson"), "-o", dir.path()},
