@@ -53,6 +53,7 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)          # ZLIB::ZLIB: gzip'd plan files
 find_package(Protobuf REQUIRED)     # protobuf::libprotobuf, protobuf::protoc
 find_package(gRPC CONFIG REQUIRED)  # gRPC::grpc++, gRPC::grpc++_reflection, gRPC::grpc_cpp_plugin
+find_package(GDAL REQUIRED)         # GDAL::GDAL: sites from CAD and GIS files (server/site_import.h)
 
 # Warnings as errors on our own targets only; third-party headers come in as SYSTEM.
 function(trowel_target_warnings target)

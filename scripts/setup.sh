@@ -16,7 +16,7 @@ packages=(
   g++ make cmake ccache pkg-config
   libeigen3-dev libcgal-dev libompl-dev libboost-filesystem-dev libceres-dev
   libgrpc++-dev libprotobuf-dev protobuf-compiler protobuf-compiler-grpc zlib1g-dev
-  nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev
+  nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev libgdal-dev
   python3 python3-grpcio python3-grpc-tools python3-protobuf
   clang libclang-rt-14-dev clang-format
 )

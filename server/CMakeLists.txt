@@ -65,6 +65,8 @@ add_library(trowel_cli STATIC
   inputs.cc
   messages.cc
   plan_io.cc
+  site_import.cc
+  import_command.cc
   plan_command.cc
   simulate_command.cc
   calibrate_command.cc
@@ -77,7 +79,8 @@ add_library(trowel_cli STATIC
 target_include_directories(trowel_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trowel_cli
   PUBLIC trowel_planner trowel_proto CLI11::CLI11
-  PRIVATE nlohmann_json::nlohmann_json gRPC::grpc++_reflection Threads::Threads ZLIB::ZLIB)
+  PRIVATE nlohmann_json::nlohmann_json gRPC::grpc++_reflection Threads::Threads ZLIB::ZLIB
+          GDAL::GDAL)
 trowel_target_warnings(trowel_cli)
 
 add_executable(trowel main.cc)

@@ -33,6 +33,7 @@ struct CoverageArgs {
   bool no_perimeter = false;
   std::string out_json;
   std::string out_svg;
+  ImportFlags source;
 };
 
 std::string Picture(const coverage::Site& site, const coverage::CoveragePlan& plan,
@@ -106,7 +107,7 @@ std::string Picture(const coverage::Site& site, const coverage::CoveragePlan& pl
 
 void RunCoverage(const CoverageArgs& a) {
   CheckAngleDeg(a.angle_deg, "--angle-deg");
-  const coverage::Site site = LoadSite(a.site_path);
+  const coverage::Site site = LoadSiteSource(a.site_path, a.source.Options()).site;
   const dynamics::Machine machine = LoadMachine(a.machine_path);
   CheckWritable({a.out_json, a.out_svg});
   const coverage::Footprint footprint = planner::CoverageFootprintOf(machine);
@@ -153,7 +154,10 @@ void AddCoverageCommand(CLI::App& app) {
   auto args = std::make_shared<CoverageArgs>();
   CLI::App* cmd = app.add_subcommand(
       "coverage", "Reachable region, edge bands, boustrophedon cells and lanes of a site");
-  cmd->add_option("site", args->site_path, "Site GeoJSON (site frame, metres)")->required();
+  cmd->add_option("site", args->site_path,
+                  "Site GeoJSON (site frame, metres), or a CAD or GIS file")
+      ->required();
+  AddImportFlags(cmd, &args->source);
   cmd->add_option("--machine", args->machine_path,
                   "Machine profile JSON (default: paper-reference)");
   cmd->add_option("--passes", args->passes, "Finishing passes (default 2)");

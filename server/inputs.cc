@@ -1,5 +1,7 @@
 #include "server/inputs.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -19,9 +21,30 @@ dynamics::Machine LoadMachine(const std::string& path) {
   return *machine;
 }
 
-coverage::Site LoadSite(const std::string& path) {
-  // One reader of files for every input (ReadTextFile: a folder named as such).
-  return ParseSite(ReadTextFile(path), path);
+coverage::Site LoadSite(const std::string& path) { return LoadSiteSource(path, {}).site; }
+
+LoadedSite LoadSiteSource(const std::string& path, const ImportOptions& options) {
+  // A site file is JSON (whatever its name); anything else, a folder of Shapefiles included, is
+  // for GDAL. An empty file is a site file cut short, and says so.
+  struct stat st {};
+  const bool folder = ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+  if (!folder) {
+    // One reader of files for every input (ReadTextFile: a missing file named as such).
+    const std::string text = ReadTextFile(path);
+    const size_t first = text.find_first_not_of(" \t\r\n");
+    const bool json = first == std::string::npos || text[first] == '{' || text[first] == '[' ||
+                      !NeedsImport(path);
+    if (json && !GeoJsonNeedsImport(text)) {
+      if (!options.layer_roles.empty() || !options.units.empty() || options.origin ||
+          options.origin_lonlat)
+        throw CommandError(path +
+                           ": is a site file in metres already; --layer-role, --units, --origin "
+                           "and --origin-lonlat apply to CAD and GIS sources");
+      return LoadedSite{ParseSite(text, path), FrameOf(text, path)};
+    }
+  }
+  ImportedSite imported = ImportSite(path, options);
+  return LoadedSite{ParseSite(imported.geojson, path), imported.frame};
 }
 
 coverage::Site ParseSite(const std::string& geojson, const std::string& source) {

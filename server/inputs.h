@@ -17,6 +17,7 @@
 #include "dynamics/machine.h"
 #include "dynamics/simulator.h"
 #include "planner/plan.h"
+#include "server/site_import.h"
 
 namespace trowel::cli {
 
@@ -25,6 +26,16 @@ dynamics::Machine LoadMachine(const std::string& path);
 
 // A validated site.
 coverage::Site LoadSite(const std::string& path);
+
+// A validated site from a site file or any source ImportSite reads (server/site_import.h), with
+// the frame that takes its coordinates back to the source's (none for a site file drawn in
+// metres). The import options apply to imported sources only; given for a site file they are
+// refused.
+struct LoadedSite {
+  coverage::Site site;
+  std::optional<SiteFrame> frame;
+};
+LoadedSite LoadSiteSource(const std::string& path, const ImportOptions& options);
 
 // A validated site from GeoJSON text; messages are "<source>: <what ReadSite says>".
 coverage::Site ParseSite(const std::string& geojson, const std::string& source);

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   trowel::cli::AddCoverageCommand(app);
   trowel::cli::AddPlanCommand(app);
   trowel::cli::AddCheckCommand(app);
+  trowel::cli::AddImportCommand(app);
   trowel::cli::AddCalibrateCommand(app);
   trowel::cli::AddServeCommand(app);
   try {

@@ -26,7 +26,8 @@ struct PlanArgs {
   bool no_rotation_in_place = false;
   double min_coverage = 0.995;
   double clearance_m = 0.01;
-  std::string out_json, out_svg, out_geojson;
+  std::string out_json, out_svg, out_geojson, out_dxf;
+  ImportFlags source;
 };
 
 // A progress bar on stderr, drawn only on a terminal so logs and pipes stay clean.
@@ -73,10 +74,15 @@ int RunPlan(const PlanArgs& a) {
   options.clearance_m = a.clearance_m;
   // Before any input is read: a slip in the flags is named first.
   CheckPlanOptions(options, Naming::kFlag);
-  const coverage::Site site = LoadSite(a.site_path);
+  const ImportOptions import_options = a.source.Options();
+  CheckWritable({a.out_json, a.out_svg, a.out_geojson, a.out_dxf});
+  const LoadedSite loaded = LoadSiteSource(a.site_path, import_options);
+  const coverage::Site& site = loaded.site;
+  if (!a.out_dxf.empty() && !loaded.frame)
+    throw CommandError("--dxf " + a.out_dxf + ": " + a.site_path +
+                       " has no frame of a drawing to write back to (import it from CAD or GIS)");
   const dynamics::Machine machine = LoadMachine(a.machine_path);
   CheckLaneSpeed(options, machine, Naming::kFlag);
-  CheckWritable({a.out_json, a.out_svg, a.out_geojson});
   planner::Plan plan;
   try {
     ProgressBar bar;
@@ -91,7 +97,11 @@ int RunPlan(const PlanArgs& a) {
   const std::string json = PlanToJson(plan);
   std::vector<PendingFile> files = {{a.out_json, EndsWithGz(a.out_json) ? Gzipped(json) : json}};
   if (!a.out_svg.empty()) files.push_back({a.out_svg, PlanSvg(plan, site)});
-  if (!a.out_geojson.empty()) files.push_back({a.out_geojson, PlanGeoJson(plan)});
+  // The path goes back to the source's coordinates when the site came from one.
+  if (!a.out_geojson.empty())
+    files.push_back({a.out_geojson,
+                     loaded.frame ? PlanGeoJsonInSource(plan, *loaded.frame) : PlanGeoJson(plan)});
+  if (!a.out_dxf.empty()) files.push_back({a.out_dxf, PlanDxf(plan, *loaded.frame)});
   CommitAll(files);
 
   const planner::PlanMetrics& m = plan.metrics;
@@ -126,6 +136,7 @@ int RunPlan(const PlanArgs& a) {
 struct CheckArgs {
   std::string site_path, plan_path, machine_path;
   double min_coverage = 0.995;
+  ImportFlags source;
 };
 
 int RunCheck(const CheckArgs& a) {
@@ -133,7 +144,7 @@ int RunCheck(const CheckArgs& a) {
   planner::PlanOptions threshold;
   threshold.min_coverage = a.min_coverage;
   CheckPlanOptions(threshold, Naming::kFlag);
-  const coverage::Site site = LoadSite(a.site_path);
+  const coverage::Site site = LoadSiteSource(a.site_path, a.source.Options()).site;
   planner::PlanRecord plan =
       ParsePlanJson(Ungzipped(ReadTextFile(a.plan_path), a.plan_path), a.plan_path);
   // Replayed with another machine the commands drive elsewhere, and the check says where.
@@ -206,7 +217,9 @@ void AddPlanCommand(CLI::App& app) {
   auto args = std::make_shared<PlanArgs>();
   CLI::App* cmd =
       app.add_subcommand("plan", "Plan the finishing of a site; write plan JSON, SVG and GeoJSON");
-  cmd->add_option("site", args->site_path, "Site GeoJSON")->required();
+  cmd->add_option("site", args->site_path,
+                  "Site GeoJSON, or a CAD or GIS file (DXF, Shapefile, GeoPackage, KML, ...)")
+      ->required();
   cmd->add_option("--machine", args->machine_path,
                   "Machine profile JSON (default: paper-reference)");
   cmd->add_option("--passes", args->passes, "Finishing passes (default 2)");
@@ -229,7 +242,11 @@ void AddPlanCommand(CLI::App& app) {
                   "Output plan JSON (gzip'd where the name ends in .gz)")
       ->required();
   cmd->add_option("--svg", args->out_svg, "Output picture");
-  cmd->add_option("--geojson", args->out_geojson, "Output path as GeoJSON");
+  cmd->add_option("--geojson", args->out_geojson,
+                  "Output path as GeoJSON (in the source's coordinates for an imported site)");
+  cmd->add_option("--dxf", args->out_dxf,
+                  "Output the plan as DXF in the drawing's units and coordinates (imported sites)");
+  AddImportFlags(cmd, &args->source);
   cmd->callback([args] {
     const int status = RunPlan(*args);
     if (status != 0) throw CheckFailed(status);
@@ -240,8 +257,10 @@ void AddCheckCommand(CLI::App& app) {
   auto args = std::make_shared<CheckArgs>();
   CLI::App* cmd = app.add_subcommand(
       "check", "Verify a plan by replaying it: coverage, contact, replay, sampling");
-  cmd->add_option("site", args->site_path, "Site GeoJSON")->required();
+  cmd->add_option("site", args->site_path, "Site GeoJSON, or the CAD or GIS file it came from")
+      ->required();
   cmd->add_option("plan", args->plan_path, "Plan JSON")->required();
+  AddImportFlags(cmd, &args->source);
   cmd->add_option("--machine", args->machine_path,
                   "Machine profile JSON to replay with (default: the one the plan embeds)");
   cmd->add_option("--min-coverage", args->min_coverage,

@@ -17,6 +17,7 @@
 #include "server/inputs.h"
 #include "server/messages.h"
 #include "server/output.h"
+#include "server/site_import.h"
 
 namespace trowel::server {
 namespace {
@@ -101,6 +102,13 @@ std::string Format(const char* format, double a, double b) {
 
 // The site of a request, checked as `trowel plan` checks a site file, then against the limits.
 coverage::Site SiteOf(const std::string& geojson, const ServiceLimits& limits) {
+  // A plan's coordinates are the site's: one in lon/lat or another CRS would come back in a
+  // local frame the reply cannot name, so such a site is converted first, where the frame is
+  // kept (`trowel import`).
+  if (cli::GeoJsonNeedsImport(geojson))
+    throw cli::CommandError(
+        "site: is GeoJSON in longitude/latitude or with a crs; the service plans sites in "
+        "metres: convert it with `trowel import` first");
   coverage::Site site = cli::ParseSite(geojson, "site");
   long long vertices = static_cast<long long>(site.pour.outer.points.size());
   for (const coverage::Ring& h : site.pour.holes) vertices += h.points.size();

@@ -14,3 +14,5 @@ if(TROWEL_HAVE_PYTHON_STUBS)
   add_dependencies(server_service_test trowel_python_stubs)
 endif()
 trowel_add_test(server_bad_input_cli_test SOURCES bad_input_cli_test.cc)
+trowel_add_test(server_import_cli_test SOURCES import_cli_test.cc
+                LIBS trowel_coverage GDAL::GDAL nlohmann_json::nlohmann_json)

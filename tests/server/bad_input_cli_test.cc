@@ -297,16 +297,5 @@ TEST(BadInputCli, AFolderGivenAsTheSiteIsNamedSo) {
                 site + ": is a GeoJSON FeatureCollection (a site?), not a plan");
 }
 
-TEST(BadInputCli, ASlabInLongitudeAndLatitudeIsNamedSo) {
-  TempDir inputs, dir;
-  const std::string site = inputs.Write(
-      "lonlat.geojson",
-      Pour("[[8.5400, 47.3700], [8.5408, 47.3700], [8.5408, 47.3705], [8.5400, 47.3705], "
-           "[8.5400, 47.3700]]"));
-  ExpectRefused(dir, {"plan", site, "-o", dir.File("plan.json")},
-                "the pour is only 0.0008 x 0.0005 m: are its coordinates longitude and "
-                "latitude? Site files are in metres");
-}
-
 }  // namespace
 }  // namespace trowel::server

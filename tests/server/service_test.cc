@@ -398,6 +398,19 @@ TEST_F(Service, EveryBadSiteGetsTheClisMessage) {
   EXPECT_EQ(cases, 14);
 }
 
+// A site in longitude/latitude is converted first, where its frame is kept: the reply could not
+// say which local frame its coordinates are in.
+TEST_F(Service, ASiteInLongitudeAndLatitudeIsSentToTrowelImport) {
+  const auto stub = Stub();
+  v1::PlanCoverageRequest request;
+  request.set_site_geojson(ReadFile(SourcePath("tests/data/gis/warehouse_lonlat.geojson")));
+  const grpc::Status status = CallPlanCoverage(*stub, request);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(),
+            "site: is GeoJSON in longitude/latitude or with a crs; the service plans sites in "
+            "metres: convert it with `trowel import` first");
+}
+
 TEST_F(Service, BadProfilesGetTheClisMessage) {
   TempDir dir;
   const auto stub = Stub();

@@ -1,0 +1,1075 @@
+#include "server/site_import.h"
+
+#include <cpl_conv.h>
+#include <cpl_error.h>
+#include <cpl_vsi.h>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+#include <ogrsf_frmts.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "planner/trajectory.h"
+#include "server/output.h"
+
+namespace trowel::cli {
+namespace {
+
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+std::string Upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string Extension(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  const size_t dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  return Lower(path.substr(dot + 1));
+}
+
+// The file's name without folder and extension: the imported site's name.
+std::string Stem(std::string path) {
+  while (path.size() > 1 && path.back() == '/') path.pop_back();
+  const size_t slash = path.find_last_of('/');
+  if (slash != std::string::npos) path = path.substr(slash + 1);
+  const size_t dot = path.find_last_of('.');
+  if (dot != std::string::npos && dot > 0) path = path.substr(0, dot);
+  return path;
+}
+
+std::string Number(double v) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.10g", v);
+  return text;
+}
+
+// GDAL is set up once per process, and its messages are kept off stderr: a refusal is one line
+// of ours, with GDAL's own reason quoted in it where it has one.
+void InitGdal() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    GDALAllRegister();
+    CPLSetErrorHandler(CPLQuietErrorHandler);
+  });
+}
+
+std::string LastGdalError() {
+  const char* message = CPLGetLastErrorMsg();
+  return message && *message ? std::string(message) : std::string();
+}
+
+// Thread-local GDAL settings held for one read and restored after.
+class ScopedConfig {
+ public:
+  ScopedConfig(const char* key, const std::string& value) : key_(key) {
+    const char* old = CPLGetThreadLocalConfigOption(key, nullptr);
+    if (old) old_ = old;
+    CPLSetThreadLocalConfigOption(key, value.c_str());
+  }
+  ~ScopedConfig() { CPLSetThreadLocalConfigOption(key_, old_ ? old_->c_str() : nullptr); }
+  ScopedConfig(const ScopedConfig&) = delete;
+  ScopedConfig& operator=(const ScopedConfig&) = delete;
+
+ private:
+  const char* key_;
+  std::optional<std::string> old_;
+};
+
+// ----- units ---------------------------------------------------------------------------------
+
+struct Unit {
+  const char* name;
+  double metres;
+};
+constexpr Unit kUnits[] = {{"mm", 0.001},
+                           {"cm", 0.01},
+                           {"dm", 0.1},
+                           {"m", 1.0},
+                           {"in", 0.0254},
+                           {"ft", 0.3048},
+                           {"us-ft", 1200.0 / 3937.0}};
+
+std::optional<Unit> UnitNamed(const std::string& name) {
+  for (const Unit& u : kUnits)
+    if (Lower(name) == u.name) return u;
+  return std::nullopt;
+}
+
+// A DXF's $INSUNITS (AutoCAD's drawing-units code), read from the text of an ASCII DXF: 0 when
+// the header says "unitless" or has no such variable.
+int DxfInsUnits(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    while (!line.empty() &&
+           (line.back() == '\r' || std::isspace(static_cast<unsigned char>(line.back()))))
+      line.pop_back();
+    if (line == "ENTITIES") break;  // past the header
+    if (line.find("$INSUNITS") == std::string::npos) continue;
+    std::string code, value;
+    if (!std::getline(in, code) || !std::getline(in, value)) return 0;
+    try {
+      return std::stoi(value);
+    } catch (...) {
+      return 0;
+    }
+  }
+  return 0;
+}
+
+std::optional<Unit> DxfUnit(int code) {
+  switch (code) {
+    case 1:
+      return Unit{"in", 0.0254};
+    case 2:
+      return Unit{"ft", 0.3048};
+    case 4:
+      return Unit{"mm", 0.001};
+    case 5:
+      return Unit{"cm", 0.01};
+    case 6:
+      return Unit{"m", 1.0};
+    case 14:
+      return Unit{"dm", 0.1};
+    default:
+      return std::nullopt;
+  }
+}
+
+// ----- roles ---------------------------------------------------------------------------------
+
+enum class Role { kNone, kPour, kObstacle, kBlockout, kEntry, kExit };
+
+const char* RoleName(Role role) {
+  switch (role) {
+    case Role::kPour:
+      return "pour";
+    case Role::kObstacle:
+      return "obstacle";
+    case Role::kBlockout:
+      return "blockout";
+    case Role::kEntry:
+      return "entry";
+    case Role::kExit:
+      return "exit";
+    case Role::kNone:
+      break;
+  }
+  return "none";
+}
+
+std::optional<Role> RoleOfName(const std::string& name) {
+  const std::string n = Lower(name);
+  for (Role r :
+       {Role::kPour, Role::kObstacle, Role::kBlockout, Role::kEntry, Role::kExit, Role::kNone})
+    if (n == RoleName(r)) return r;
+  return std::nullopt;
+}
+
+// Layer names each role takes by default, after common practice and the US National CAD
+// Standard's layer names (S- structural, A- architectural, P- plumbing), compared in capitals.
+Role DefaultRoleOfLayer(const std::string& layer) {
+  static const std::map<std::string, Role> kDefaults = {
+      {"SLAB", Role::kPour},          {"S-SLAB", Role::kPour},
+      {"POUR", Role::kPour},          {"CONC", Role::kPour},
+      {"COLUMN", Role::kObstacle},    {"COLUMNS", Role::kObstacle},
+      {"COLS", Role::kObstacle},      {"S-COLS", Role::kObstacle},
+      {"PIT", Role::kObstacle},       {"DRAIN", Role::kObstacle},
+      {"P-DRAN", Role::kObstacle},    {"EMBED", Role::kObstacle},
+      {"OPENING", Role::kBlockout},   {"OPENINGS", Role::kBlockout},
+      {"OPNG", Role::kBlockout},      {"A-FLOR-OPNG", Role::kBlockout},
+      {"BLOCKOUT", Role::kBlockout},  {"VOID", Role::kBlockout},
+      {"ENTRY", Role::kEntry},        {"START", Role::kEntry},
+      {"EXIT", Role::kExit},          {"OBSTACLE", Role::kObstacle},
+      {"OBSTACLES", Role::kObstacle},
+  };
+  const auto it = kDefaults.find(Upper(layer));
+  return it == kDefaults.end() ? Role::kNone : it->second;
+}
+
+// ----- what is read from the source ----------------------------------------------------------
+
+using XY = std::array<double, 2>;
+using Path = std::vector<XY>;
+
+struct Item {
+  Role role = Role::kNone;
+  std::string layer;                        // layer (DXF: the entity's layer)
+  std::string id;                           // the entity handle (DXF) or feature id
+  std::string name;                         // a `name` attribute, if any
+  std::vector<std::vector<Path>> polygons;  // each: outer ring, holes (closed, first != last)
+  std::vector<XY> points;
+  std::vector<Path> lines;  // open line strings (headings of an entry or exit)
+  std::optional<double> radius, clearance, heading_rad;
+
+  std::string Where() const {
+    std::string w = "layer " + layer;
+    if (!id.empty()) w += ", entity " + id;
+    if (!name.empty()) w += " (\"" + name + "\")";
+    return w;
+  }
+};
+
+Path RingOf(const OGRLineString& line) {
+  Path path;
+  for (int i = 0; i < line.getNumPoints(); ++i) path.push_back({line.getX(i), line.getY(i)});
+  return path;
+}
+
+bool IsClosed(const Path& path) { return path.size() >= 4 && path.front() == path.back(); }
+
+// Adds a geometry to `item`; `fail` reports an open polyline where a closed one is needed.
+void AddGeometry(const OGRGeometry* g, Item* item, const std::string& source) {
+  if (g == nullptr) return;
+  switch (wkbFlatten(g->getGeometryType())) {
+    case wkbPoint: {
+      const auto* p = g->toPoint();
+      item->points.push_back({p->getX(), p->getY()});
+      return;
+    }
+    case wkbLineString:
+    case wkbLinearRing: {
+      Path path = RingOf(*g->toLineString());
+      if (IsClosed(path)) {
+        path.pop_back();
+        item->polygons.push_back({path});
+      } else {
+        item->lines.push_back(path);
+      }
+      return;
+    }
+    case wkbPolygon: {
+      const auto* poly = g->toPolygon();
+      std::vector<Path> rings;
+      for (const OGRLinearRing* ring : *poly) {
+        Path path = RingOf(*ring);
+        if (IsClosed(path)) path.pop_back();
+        rings.push_back(path);
+      }
+      if (!rings.empty()) item->polygons.push_back(rings);
+      return;
+    }
+    case wkbMultiPoint:
+    case wkbMultiLineString:
+    case wkbMultiPolygon:
+    case wkbGeometryCollection:
+      for (const OGRGeometry* part : *g->toGeometryCollection()) AddGeometry(part, item, source);
+      return;
+    default: {
+      // Curves (arcs kept as arcs by some drivers) are flattened as DXF arcs are.
+      if (g->hasCurveGeometry()) {
+        std::unique_ptr<OGRGeometry> linear(g->getLinearGeometry());
+        AddGeometry(linear.get(), item, source);
+        return;
+      }
+      throw CommandError(source + ": " + item->Where() + ": a " + g->getGeometryName() +
+                         " is no geometry a site holds");
+    }
+  }
+}
+
+// A ring that is a circle drawn as many points (a DXF CIRCLE flattened, a round column exported
+// as a polygon): its centre and radius, all vertices equidistant from their mean within 1e-6.
+std::optional<std::pair<XY, double>> AsCircle(const Path& ring) {
+  if (ring.size() < 16) return std::nullopt;
+  XY c = {0.0, 0.0};
+  for (const XY& p : ring) c = {c[0] + p[0], c[1] + p[1]};
+  c = {c[0] / ring.size(), c[1] / ring.size()};
+  double lo = INFINITY, hi = 0.0;
+  for (const XY& p : ring) {
+    const double r = std::hypot(p[0] - c[0], p[1] - c[1]);
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  if (!(lo > 0.0) || hi - lo > 1e-6 * hi) return std::nullopt;
+  return std::make_pair(c, hi);
+}
+
+struct Bounds {
+  double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+  void Add(const XY& p) {
+    x0 = std::min(x0, p[0]);
+    y0 = std::min(y0, p[1]);
+    x1 = std::max(x1, p[0]);
+    y1 = std::max(y1, p[1]);
+  }
+};
+
+// ----- the source's frame --------------------------------------------------------------------
+
+using TransformPtr =
+    std::unique_ptr<OGRCoordinateTransformation, void (*)(OGRCoordinateTransformation*)>;
+
+TransformPtr MakeTransform(const OGRSpatialReference& from, const OGRSpatialReference& to,
+                           const std::string& source) {
+  OGRCoordinateTransformation* t = OGRCreateCoordinateTransformation(&from, &to);
+  if (t == nullptr)
+    throw CommandError(source + ": cannot transform its coordinates: " + LastGdalError());
+  return TransformPtr(
+      t, [](OGRCoordinateTransformation* p) { OGRCoordinateTransformation::DestroyCT(p); });
+}
+
+std::string LocalProjection(double lon0, double lat0) {
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "+proj=tmerc +lat_0=%.10f +lon_0=%.10f +k=1 +x_0=0 +y_0=0 +datum=WGS84 +units=m "
+                "+no_defs",
+                lat0, lon0);
+  return text;
+}
+
+OGRSpatialReference Srs(const std::string& definition) {
+  OGRSpatialReference srs;
+  srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+  if (srs.SetFromUserInput(definition.c_str()) != OGRERR_NONE)
+    throw CommandError("cannot read the coordinate system \"" + definition + "\"");
+  return srs;
+}
+
+void TransformAll(std::vector<Item>& items, OGRCoordinateTransformation& t,
+                  const std::string& source) {
+  auto go = [&](XY& p) {
+    double x = p[0], y = p[1];
+    if (!t.Transform(1, &x, &y) || !std::isfinite(x) || !std::isfinite(y))
+      throw CommandError(source + ": the point (" + Number(p[0]) + ", " + Number(p[1]) +
+                         ") cannot be transformed to a local frame");
+    p = {x, y};
+  };
+  for (Item& item : items) {
+    for (auto& polygon : item.polygons)
+      for (Path& ring : polygon)
+        for (XY& p : ring) go(p);
+    for (XY& p : item.points) go(p);
+    for (Path& line : item.lines)
+      for (XY& p : line) go(p);
+  }
+}
+
+void ShiftAndScale(std::vector<Item>& items, const XY& origin, double scale) {
+  // Divided by the units per metre (1000 for mm: exact), not multiplied by 0.001 (inexact).
+  const double per_metre = 1.0 / scale;
+  auto go = [&](XY& p) { p = {(p[0] - origin[0]) / per_metre, (p[1] - origin[1]) / per_metre}; };
+  for (Item& item : items) {
+    for (auto& polygon : item.polygons)
+      for (Path& ring : polygon)
+        for (XY& p : ring) go(p);
+    for (XY& p : item.points) go(p);
+    for (Path& line : item.lines)
+      for (XY& p : line) go(p);
+    if (item.radius) *item.radius /= per_metre;
+    if (item.clearance) *item.clearance /= per_metre;
+  }
+}
+
+// ----- reading -------------------------------------------------------------------------------
+
+std::optional<double> NumberField(const OGRFeature& f, const char* name) {
+  const int i = f.GetFieldIndex(name);
+  if (i < 0 || !f.IsFieldSetAndNotNull(i)) return std::nullopt;
+  return f.GetFieldAsDouble(i);
+}
+std::string TextField(const OGRFeature& f, const char* name) {
+  const int i = f.GetFieldIndex(name);
+  if (i < 0 || !f.IsFieldSetAndNotNull(i)) return "";
+  return f.GetFieldAsString(i);
+}
+
+std::map<std::string, Role> ParseLayerRoles(const std::vector<std::string>& pairs) {
+  std::map<std::string, Role> roles;
+  for (const std::string& pair : pairs) {
+    const size_t eq = pair.rfind('=');
+    const auto role = eq == std::string::npos ? std::nullopt : RoleOfName(pair.substr(eq + 1));
+    if (eq == std::string::npos || eq == 0 || !role)
+      throw CommandError("--layer-role " + pair +
+                         ": expected LAYER=ROLE, ROLE one of pour, obstacle, blockout, entry, "
+                         "exit, none");
+    roles[Upper(pair.substr(0, eq))] = *role;
+  }
+  return roles;
+}
+
+// The angle of a line from its first to its last point.
+double HeadingOf(const Path& line) {
+  return std::atan2(line.back()[1] - line.front()[1], line.back()[0] - line.front()[0]);
+}
+
+ordered_json RingJson(const Path& ring) {
+  ordered_json out = ordered_json::array();
+  for (const XY& p : ring) out.push_back({p[0], p[1]});
+  out.push_back({ring.front()[0], ring.front()[1]});
+  return out;
+}
+
+ordered_json PointFeature(const char* role, const std::string& name, const XY& p) {
+  return {{"type", "Feature"},
+          {"properties", {{"role", role}, {"name", name}}},
+          {"geometry", {{"type", "Point"}, {"coordinates", {p[0], p[1]}}}}};
+}
+
+std::string DescribeName(const Item& item) {
+  if (!item.name.empty()) return item.name;
+  return item.layer + (item.id.empty() ? "" : " " + item.id);
+}
+
+}  // namespace
+
+bool NeedsImport(const std::string& path) {
+  const std::string ext = Extension(path);
+  return ext != "geojson" && ext != "json";
+}
+
+bool GeoJsonNeedsImport(const std::string& text) {
+  const json doc = json::parse(text, nullptr, false);
+  if (!doc.is_object() || doc.contains("frame")) return false;
+  if (doc.contains("crs")) return true;
+  // RFC 7946 GeoJSON is longitude/latitude: a site whose every coordinate lies within their
+  // ranges and spans less than 0.05 (5 km of latitude; a metric slab that small could not hold
+  // the machine) is read as such.
+  const auto features = doc.find("features");
+  if (features == doc.end() || !features->is_array() || features->empty()) return false;
+  Bounds box;
+  bool any = false, in_range = true;
+  // GeoJSON nests coordinates four deep at most (a MultiPolygon's); deeper is no site, and the
+  // walk stops there rather than recurse through whatever a request holds.
+  std::function<void(const json&, int)> walk = [&](const json& c, int depth) {
+    if (depth > 4) {
+      in_range = false;
+      return;
+    }
+    if (c.is_array() && c.size() >= 2 && c[0].is_number() && c[1].is_number()) {
+      const double x = c[0].get<double>(), y = c[1].get<double>();
+      box.Add({x, y});
+      any = true;
+      if (!(std::fabs(x) <= 180.0 && std::fabs(y) <= 90.0)) in_range = false;
+      return;
+    }
+    if (c.is_array())
+      for (const json& e : c) walk(e, depth + 1);
+  };
+  for (const json& f : *features) {
+    if (!f.is_object()) return false;
+    const auto g = f.find("geometry");
+    if (g == f.end() || !g->is_object()) continue;
+    const auto c = g->find("coordinates");
+    if (c != g->end()) walk(*c, 0);
+  }
+  return any && in_range && box.x1 - box.x0 < 0.05 && box.y1 - box.y0 < 0.05 &&
+         (std::fabs(box.x0) > 0.5 || std::fabs(box.y0) > 0.5);
+}
+
+ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
+  InitGdal();
+  const std::map<std::string, Role> overrides = ParseLayerRoles(options.layer_roles);
+  if (options.origin && options.origin_lonlat)
+    throw CommandError("give --origin or --origin-lonlat, not both");
+  std::optional<Unit> flag_unit;
+  if (!options.units.empty()) {
+    flag_unit = UnitNamed(options.units);
+    if (!flag_unit)
+      throw CommandError("--units " + options.units + ": expected mm, cm, dm, m, in, ft or us-ft");
+  }
+  const bool is_dxf = Extension(path) == "dxf";
+
+  {
+    VSIStatBufL st;
+    if (VSIStatL(path.c_str(), &st) != 0)
+      throw CommandError(path + ": cannot open file for reading");
+  }
+  // Units first: a DXF's stroking of arcs depends on them.
+  std::optional<Unit> unit = flag_unit;
+  std::string unit_source = flag_unit ? "--units" : "";
+  if (is_dxf && !unit) {
+    const int code = DxfInsUnits(path);
+    unit = DxfUnit(code);
+    if (!unit)
+      throw CommandError(path + ": the drawing states no units ($INSUNITS " + std::to_string(code) +
+                         (code == 0 ? ", unitless" : ", not supported") +
+                         "): give --units mm|cm|dm|m|in|ft|us-ft");
+    unit_source = "$INSUNITS " + std::to_string(code);
+  }
+  // Arcs (DXF bulges, ARC, CIRCLE, curves) are flattened in steps of at most 0.5° and at most
+  // 5 m apart, so no chord strays more than 5.5 mm from its arc, whatever its radius:
+  // r (1 − cos 0.25°) ≤ 5.5 mm for r ≤ 573 m, and (5 m)² / 8r beyond.
+  const double unit_m = unit ? unit->metres : 1.0;
+  ScopedConfig step("OGR_ARC_STEPSIZE", "0.5");
+  ScopedConfig gap("OGR_ARC_MAX_GAP", Number(5.0 / unit_m));
+  ScopedConfig inline_blocks("DXF_INLINE_BLOCKS", "TRUE");
+  ScopedConfig merge_blocks("DXF_MERGE_BLOCK_GEOMETRIES", "FALSE");
+
+  CPLErrorReset();
+  GDALDatasetUniquePtr ds(GDALDataset::Open(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY,
+                                            nullptr, nullptr, nullptr));
+  if (!ds) {
+    VSIStatBufL st;
+    const bool folder = VSIStatL(path.c_str(), &st) == 0 && VSI_ISDIR(st.st_mode);
+    const std::string why = LastGdalError();
+    throw CommandError(path +
+                       (folder ? ": is a folder, not a file, and GDAL reads no site from it"
+                               : ": GDAL cannot open it as a site") +
+                       (why.empty() ? "" : " (" + why + ")"));
+  }
+
+  std::vector<Item> items;
+  std::map<std::string, int> ignored;  // layer -> features
+  const OGRSpatialReference* srs = nullptr;
+  OGRSpatialReference srs_copy;
+  for (OGRLayer* layer : ds->GetLayers()) {
+    // A GeoPackage layer without a CRS names a placeholder (its srs_id 0 or -1): none.
+    const OGRSpatialReference* layer_srs = layer->GetSpatialRef();
+    if (layer_srs && layer_srs->GetName() &&
+        std::string(layer_srs->GetName()).rfind("Undefined ", 0) == 0)
+      layer_srs = nullptr;
+    if (srs == nullptr && layer_srs != nullptr) {
+      srs_copy = *layer_srs;
+      srs = &srs_copy;
+    }
+    const std::string layer_name = layer->GetName();
+    for (const auto& feature : *layer) {
+      Item item;
+      // A DXF's entities are one OGR layer; their own layer is the "Layer" field.
+      const std::string cad_layer = TextField(*feature, "Layer");
+      item.layer = is_dxf && !cad_layer.empty() ? cad_layer : layer_name;
+      const std::string handle = TextField(*feature, "EntityHandle");
+      item.id = !handle.empty() ? handle : "feature " + std::to_string(feature->GetFID());
+      item.name = TextField(*feature, "name");
+      // Text (labels, grid bubbles' numbers) on any layer is annotation, not a site feature.
+      if (is_dxf && !TextField(*feature, "Text").empty()) {
+        ++ignored[item.layer + " text"];
+        continue;
+      }
+      const std::string role_attr = TextField(*feature, "role");
+      Role role = Role::kNone;
+      const auto over = overrides.find(Upper(item.layer));
+      if (over != overrides.end()) {
+        role = over->second;
+      } else if (!role_attr.empty()) {
+        const auto r = RoleOfName(role_attr);
+        if (!r)
+          throw CommandError(path + ": " + item.Where() + ": unknown role \"" + role_attr +
+                             "\" (pour, obstacle, blockout, entry, exit)");
+        role = *r;
+      } else {
+        role = DefaultRoleOfLayer(item.layer);
+      }
+      if (role == Role::kNone) {
+        ++ignored[item.layer];
+        continue;
+      }
+      item.role = role;
+      // A Shapefile's field names stop at 10 characters: clearance_m and heading_rad arrive as
+      // clearance_ and heading_ra.
+      item.radius = NumberField(*feature, "radius_m");
+      item.clearance = NumberField(*feature, "clearance_m");
+      if (!item.clearance) item.clearance = NumberField(*feature, "clearance_");
+      item.heading_rad = NumberField(*feature, "heading_rad");
+      if (!item.heading_rad) item.heading_rad = NumberField(*feature, "heading_ra");
+      if (!item.heading_rad) {
+        const auto deg = NumberField(*feature, "heading_deg");
+        if (deg) item.heading_rad = *deg * M_PI / 180.0;
+      }
+      AddGeometry(feature->GetGeometryRef(), &item, path);
+      items.push_back(std::move(item));
+    }
+  }
+
+  // Open polylines where an area is needed are refused, named by layer and entity.
+  for (const Item& item : items) {
+    if ((item.role == Role::kPour || item.role == Role::kBlockout) && !item.points.empty())
+      throw CommandError(path + ": " + item.Where() + ": a point cannot be " +
+                         (item.role == Role::kPour ? "the pour" : "a blockout") +
+                         " (it is an area)");
+    if ((item.role == Role::kPour || item.role == Role::kObstacle ||
+         item.role == Role::kBlockout) &&
+        !item.lines.empty())
+      throw CommandError(path + ": " + item.Where() + ": an open polyline cannot be " +
+                         (item.role == Role::kPour       ? "the pour"
+                          : item.role == Role::kObstacle ? "an obstacle"
+                                                         : "a blockout") +
+                         " (close it)");
+  }
+
+  // One pour.
+  std::vector<const Item*> pours;
+  for (const Item& item : items)
+    if (item.role == Role::kPour)
+      for (size_t k = 0; k < item.polygons.size(); ++k) pours.push_back(&item);
+  if (pours.empty()) {
+    std::string found;
+    for (const auto& [layer, n] : ignored)
+      found += (found.empty() ? "" : ", ") + layer + " (" + std::to_string(n) + ")";
+    throw CommandError(path +
+                       ": no pour: no feature has role pour nor is on a pour layer (SLAB, "
+                       "S-SLAB, POUR, CONC); layers found: " +
+                       (found.empty() ? std::string("none") : found) +
+                       "; map one with --layer-role LAYER=pour");
+  }
+  if (pours.size() > 1)
+    throw CommandError(path + ": two pours: " + pours[0]->Where() + " and " + pours[1]->Where() +
+                       " (one slab per site)");
+
+  // The frame.
+  SiteFrame frame;
+  frame.source = path;
+  if (srs) {
+    char* wkt = nullptr;
+    const char* wkt_options[] = {"FORMAT=WKT2_2019", nullptr};
+    if (srs->exportToWkt(&wkt, wkt_options) == OGRERR_NONE && wkt) frame.crs_wkt = wkt;
+    CPLFree(wkt);
+    const char* auth = srs->GetAuthorityName(nullptr);
+    const char* code = srs->GetAuthorityCode(nullptr);
+    if (auth && code) frame.crs_name = std::string(auth) + ":" + code;
+  }
+  Bounds source_box;
+  for (const XY& p : pours[0]->polygons.front().front()) source_box.Add(p);
+
+  if (srs && srs->IsGeographic()) {
+    if (flag_unit)
+      throw CommandError(path + ": is in degrees (a geographic CRS): --units does not apply");
+    frame.geographic = true;
+    frame.units = "degree";
+    OGRSpatialReference source_srs = *srs;
+    source_srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    OGRSpatialReference wgs84 = Srs("EPSG:4326");
+    // Centre of the pour's box, in lon/lat.
+    XY centre = {(source_box.x0 + source_box.x1) / 2, (source_box.y0 + source_box.y1) / 2};
+    {
+      TransformPtr to_lonlat = MakeTransform(source_srs, wgs84, path);
+      to_lonlat->Transform(1, &centre[0], &centre[1]);
+    }
+    frame.projection = LocalProjection(centre[0], centre[1]);
+    OGRSpatialReference local = Srs(frame.projection);
+    TransformPtr to_local = MakeTransform(source_srs, local, path);
+    TransformAll(items, *to_local, path);
+    frame.metres_per_unit = 1.0;
+    if (options.origin) {
+      XY o = *options.origin;
+      to_local->Transform(1, &o[0], &o[1]);
+      frame.origin = o;
+    } else if (options.origin_lonlat) {
+      XY o = *options.origin_lonlat;
+      TransformPtr from_lonlat = MakeTransform(wgs84, local, path);
+      from_lonlat->Transform(1, &o[0], &o[1]);
+      frame.origin = o;
+    } else {
+      Bounds box;
+      for (const XY& p : pours[0]->polygons.front().front()) box.Add(p);
+      frame.origin = {box.x0, box.y0};
+    }
+    ShiftAndScale(items, frame.origin, 1.0);
+  } else {
+    if (srs && srs->IsProjected()) {
+      if (flag_unit) throw CommandError(path + ": its CRS fixes the units: --units does not apply");
+      const char* unit_name = nullptr;
+      const double m = srs->GetLinearUnits(&unit_name);
+      frame.metres_per_unit = m;
+      frame.units = std::fabs(m - 1.0) < 1e-12 ? "m" : (unit_name ? unit_name : Number(m) + " m");
+      unit_source = "the CRS";
+    } else {
+      if (!unit) {
+        // No CRS and no units: metres, unless the coordinates are plainly degrees.
+        const bool degrees = std::fabs(source_box.x0) <= 180 && std::fabs(source_box.x1) <= 180 &&
+                             std::fabs(source_box.y0) <= 90 && std::fabs(source_box.y1) <= 90 &&
+                             source_box.x1 - source_box.x0 < 0.05 &&
+                             source_box.y1 - source_box.y0 < 0.05;
+        if (degrees)
+          throw CommandError(path + ": the pour spans " + Number(source_box.x1 - source_box.x0) +
+                             " x " + Number(source_box.y1 - source_box.y0) +
+                             " units, like longitude and latitude, but the source states no CRS: "
+                             "give it one (a .prj), or --units if those are lengths");
+        unit = Unit{"m", 1.0};
+        unit_source = "no CRS or units stated: metres";
+      }
+      frame.metres_per_unit = unit->metres;
+      frame.units = unit->name;
+    }
+    if (options.origin_lonlat) {
+      if (!srs)
+        throw CommandError(path +
+                           ": --origin-lonlat needs a source with a CRS; this one has none "
+                           "(give --origin X,Y in its units)");
+      OGRSpatialReference source_srs = *srs;
+      source_srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+      XY o = *options.origin_lonlat;
+      TransformPtr from_lonlat = MakeTransform(Srs("EPSG:4326"), source_srs, path);
+      from_lonlat->Transform(1, &o[0], &o[1]);
+      frame.origin = o;
+    } else if (options.origin) {
+      frame.origin = *options.origin;
+    } else {
+      frame.origin = {source_box.x0, source_box.y0};
+    }
+    ShiftAndScale(items, frame.origin, frame.metres_per_unit);
+  }
+  // A Point obstacle's radius_m and clearance_m are metres already.
+  if (!frame.geographic && frame.metres_per_unit != 1.0)
+    for (Item& item : items) {
+      if (item.radius) *item.radius /= frame.metres_per_unit;
+      if (item.clearance) *item.clearance /= frame.metres_per_unit;
+    }
+
+  // The site file.
+  const Item& pour = *pours[0];
+  std::vector<Path> pour_rings = pour.polygons.front();
+  int blockouts = 0, round = 0, polygonal = 0;
+  std::map<std::string, int> per_layer, blockout_layers;
+  ordered_json obstacles = ordered_json::array();
+  for (const Item& item : items) {
+    if (item.role == Role::kBlockout) {
+      for (const auto& polygon : item.polygons) {
+        if (polygon.size() > 1)
+          throw CommandError(path + ": " + item.Where() +
+                             ": a blockout with slab inside it (a hole in the blockout) is not "
+                             "a site: pour that island as a site of its own");
+        pour_rings.push_back(polygon.front());
+        ++blockouts;
+        ++blockout_layers[item.layer];
+      }
+    }
+    if (item.role != Role::kObstacle) continue;
+    for (const auto& polygon : item.polygons) {
+      ++per_layer[item.layer];
+      ordered_json props = {{"role", "obstacle"}, {"name", DescribeName(item)}};
+      if (item.clearance) props["clearance_m"] = *item.clearance;
+      const auto circle = polygon.size() == 1 ? AsCircle(polygon.front()) : std::nullopt;
+      if (circle) {
+        ++round;
+        props["radius_m"] = circle->second;
+        obstacles.push_back(
+            {{"type", "Feature"},
+             {"properties", props},
+             {"geometry",
+              {{"type", "Point"}, {"coordinates", {circle->first[0], circle->first[1]}}}}});
+        continue;
+      }
+      ++polygonal;
+      ordered_json rings = ordered_json::array();
+      for (const Path& ring : polygon) rings.push_back(RingJson(ring));
+      obstacles.push_back({{"type", "Feature"},
+                           {"properties", props},
+                           {"geometry", {{"type", "Polygon"}, {"coordinates", rings}}}});
+    }
+    for (const XY& p : item.points) {
+      ++per_layer[item.layer];
+      if (!item.radius)
+        throw CommandError(
+            path + ": " + item.Where() +
+            ": a point obstacle needs a radius_m attribute (or draw it as a circle)");
+      ++round;
+      ordered_json props = {{"role", "obstacle"}, {"name", DescribeName(item)}};
+      props["radius_m"] = *item.radius;
+      if (item.clearance) props["clearance_m"] = *item.clearance;
+      obstacles.push_back({{"type", "Feature"},
+                           {"properties", props},
+                           {"geometry", {{"type", "Point"}, {"coordinates", {p[0], p[1]}}}}});
+    }
+  }
+
+  ordered_json features = ordered_json::array();
+  {
+    ordered_json rings = ordered_json::array();
+    for (const Path& ring : pour_rings) rings.push_back(RingJson(ring));
+    features.push_back({{"type", "Feature"},
+                        {"properties", {{"role", "pour"}, {"name", DescribeName(pour)}}},
+                        {"geometry", {{"type", "Polygon"}, {"coordinates", rings}}}});
+  }
+  for (const auto& o : obstacles) features.push_back(o);
+
+  // Entry and exit: a point, its heading from an attribute or from a short line drawn from it
+  // (a line alone: its start is the point).
+  std::vector<std::string> summary;
+  for (Role role : {Role::kEntry, Role::kExit}) {
+    const Item* found = nullptr;
+    std::optional<XY> at, line_start;
+    std::optional<double> heading, line_heading;
+    for (const Item& item : items) {
+      if (item.role != role) continue;
+      if (!item.polygons.empty())
+        throw CommandError(path + ": " + item.Where() + ": an " + RoleName(role) +
+                           " is a point, not an area");
+      for (const XY& p : item.points) {
+        if (at)
+          throw CommandError(path + ": two " + RoleName(role) + " points: " + found->Where() +
+                             " and " + item.Where());
+        at = p;
+        found = &item;
+        heading = item.heading_rad;
+      }
+      for (const Path& line : item.lines) {
+        if (line_heading)
+          throw CommandError(path + ": " + item.Where() + ": a second " + RoleName(role) +
+                             " heading line (one short line from the point along the heading)");
+        line_heading = HeadingOf(line);
+        line_start = line.front();
+        if (!found) found = &item;
+      }
+    }
+    if (!at) at = line_start;
+    if (!heading) heading = line_heading;
+    if (!at) continue;
+    ordered_json f = PointFeature(RoleName(role), DescribeName(*found), *at);
+    if (role == Role::kEntry && !heading)
+      throw CommandError(path + ": " + found->Where() +
+                         ": the entry needs a heading: a heading_rad attribute, or a short line "
+                         "on its layer drawn from the point along the heading");
+    if (heading) f["properties"]["heading_rad"] = *heading;
+    features.push_back(f);
+    char line[160];
+    std::snprintf(line, sizeof line, "%s: (%.3f, %.3f) m%s", RoleName(role), (*at)[0], (*at)[1],
+                  heading ? (", heading " + Number(*heading * 180 / M_PI) + " deg").c_str() : "");
+    summary.push_back(std::string(line) + " (" + found->Where() + ")");
+  }
+
+  ordered_json frame_json = {{"source", frame.source},
+                             {"units", frame.units},
+                             {"metres_per_unit", frame.metres_per_unit},
+                             {"origin", {frame.origin[0], frame.origin[1]}},
+                             {"rotation_rad", 0.0}};
+  if (frame.geographic) frame_json["projection"] = frame.projection;
+  if (!frame.crs_name.empty()) frame_json["crs_name"] = frame.crs_name;
+  if (!frame.crs_wkt.empty()) frame_json["crs_wkt"] = frame.crs_wkt;
+  // The site's name: a GeoJSON source's own "name", else the file's.
+  std::string site_name = Stem(path);
+  if (!NeedsImport(path)) {
+    std::ifstream in(path, std::ios::binary);
+    const json source = json::parse(in, nullptr, false);
+    if (source.is_object() && source.contains("name") && source["name"].is_string())
+      site_name = source["name"].get<std::string>();
+  }
+  ordered_json doc = {{"type", "FeatureCollection"},
+                      {"name", site_name},
+                      {"frame", frame_json},
+                      {"features", features}};
+
+  ImportedSite out;
+  out.geojson = doc.dump(1) + "\n";
+  out.frame = frame;
+  auto by_layer = [](const std::map<std::string, int>& counts) {
+    std::string text;
+    for (const auto& [layer, n] : counts) text += ", " + layer + " " + std::to_string(n);
+    return text;
+  };
+  const std::string layers = by_layer(per_layer);
+  summary.insert(
+      summary.begin(),
+      {"pour: " + pour.Where() + ", with " + std::to_string(blockouts) + " blockout(s) as holes" +
+           by_layer(blockout_layers),
+       "obstacles: " + std::to_string(round + polygonal) + " (" + std::to_string(round) +
+           " round, " + std::to_string(polygonal) + " polygons)" + layers,
+       "units: " + frame.units + " (" + (frame.geographic ? "a geographic CRS" : unit_source) +
+           "), " + Number(frame.metres_per_unit) + " m each"});
+  if (frame.geographic)
+    summary.push_back("frame: " + frame.projection + ", origin (" + Number(frame.origin[0]) + ", " +
+                      Number(frame.origin[1]) + ") m in it");
+  else
+    summary.push_back(
+        "frame: " + (frame.crs_name.empty() ? std::string("no CRS") : frame.crs_name) +
+        ", axes kept, origin (" + Number(frame.origin[0]) + ", " + Number(frame.origin[1]) + ") " +
+        frame.units);
+  std::string ignored_text;
+  for (const auto& [layer, n] : ignored)
+    ignored_text += (ignored_text.empty() ? "" : ", ") + layer + " (" + std::to_string(n) + ")";
+  if (!ignored_text.empty()) summary.push_back("ignored (no role): " + ignored_text);
+  out.summary = summary;
+  return out;
+}
+
+std::optional<SiteFrame> FrameOf(const std::string& geojson, const std::string& source) {
+  const json doc = json::parse(geojson, nullptr, false);
+  if (!doc.is_object()) return std::nullopt;
+  const auto f = doc.find("frame");
+  if (f == doc.end()) return std::nullopt;
+  SiteFrame frame;
+  try {
+    frame.source = f->value("source", std::string());
+    frame.units = f->at("units").get<std::string>();
+    frame.metres_per_unit = f->at("metres_per_unit").get<double>();
+    frame.origin = {f->at("origin").at(0).get<double>(), f->at("origin").at(1).get<double>()};
+    frame.projection = f->value("projection", std::string());
+    frame.geographic = !frame.projection.empty();
+    frame.crs_name = f->value("crs_name", std::string());
+    frame.crs_wkt = f->value("crs_wkt", std::string());
+    if (f->value("rotation_rad", 0.0) != 0.0)
+      throw CommandError(source + ": frame.rotation_rad: only 0 (axes kept) is supported");
+  } catch (const json::exception& e) {
+    throw CommandError(source + ": frame: " + e.what());
+  }
+  if (!(frame.metres_per_unit > 0) || !std::isfinite(frame.metres_per_unit) ||
+      !std::isfinite(frame.origin[0]) || !std::isfinite(frame.origin[1]))
+    throw CommandError(source + ": frame: metres_per_unit must be positive and the origin finite");
+  return frame;
+}
+
+ToSource::ToSource(const SiteFrame& frame) : frame_(frame) {
+  if (!frame.geographic) return;
+  InitGdal();
+  OGRSpatialReference local = Srs(frame.projection);
+  OGRSpatialReference wgs84 = Srs("EPSG:4326");
+  transform_ = OGRCreateCoordinateTransformation(&local, &wgs84);
+  if (transform_ == nullptr)
+    throw CommandError("cannot transform back to longitude/latitude: " + LastGdalError());
+}
+
+ToSource::~ToSource() {
+  if (transform_)
+    OGRCoordinateTransformation::DestroyCT(static_cast<OGRCoordinateTransformation*>(transform_));
+}
+
+std::array<double, 2> ToSource::operator()(double x_m, double y_m) const {
+  if (!frame_.geographic)
+    return {frame_.origin[0] + x_m / frame_.metres_per_unit,
+            frame_.origin[1] + y_m / frame_.metres_per_unit};
+  double x = frame_.origin[0] + x_m, y = frame_.origin[1] + y_m;
+  static_cast<OGRCoordinateTransformation*>(transform_)->Transform(1, &x, &y);
+  return {x, y};
+}
+
+std::string PlanGeoJsonInSource(const planner::Plan& plan, const SiteFrame& frame) {
+  const ToSource to(frame);
+  ordered_json features = ordered_json::array();
+  for (const planner::TrajectoryRun& run : planner::RunsOf(plan.segments, plan.trajectory)) {
+    ordered_json coordinates = ordered_json::array();
+    for (size_t j = run.first; j <= run.last; ++j) {
+      const auto p = to(plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m);
+      coordinates.push_back({p[0], p[1]});
+    }
+    features.push_back(
+        {{"type", "Feature"},
+         {"properties", {{"pass", run.pass}, {"role", planner::SegmentRoleName(run.role)}}},
+         {"geometry", {{"type", "LineString"}, {"coordinates", coordinates}}}});
+  }
+  ordered_json doc = {{"type", "FeatureCollection"}, {"name", plan.site_name + " path"}};
+  // GeoJSON of 2008 named a CRS; RFC 7946 is lon/lat only, and GDAL reads both.
+  if (!frame.geographic && !frame.crs_name.empty()) {
+    const size_t colon = frame.crs_name.find(':');
+    doc["crs"] = {{"type", "name"},
+                  {"properties",
+                   {{"name", "urn:ogc:def:crs:" + frame.crs_name.substr(0, colon) +
+                                 "::" + frame.crs_name.substr(colon + 1)}}}};
+  }
+  doc["features"] = features;
+  return doc.dump() + "\n";
+}
+
+std::string PlanDxf(const planner::Plan& plan, const SiteFrame& frame) {
+  InitGdal();
+  const ToSource to(frame);
+  GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("DXF");
+  if (driver == nullptr) throw CommandError("this GDAL has no DXF driver");
+  static std::atomic<int> counter{0};
+  const std::string mem = "/vsimem/trowel_plan_" + std::to_string(counter++) + ".dxf";
+  // GDAL writes the HEADER section from a template (its header.dxf); a copy with the drawing's
+  // $INSUNITS (and $MEASUREMENT: 1 metric, 0 imperial) makes readers take the units right.
+  int insunits = 0;
+  const std::optional<Unit> unit = UnitNamed(frame.units);
+  if (frame.units == "in")
+    insunits = 1;
+  else if (frame.units == "ft" || frame.units == "us-ft")
+    insunits = 2;
+  else if (frame.units == "mm")
+    insunits = 4;
+  else if (frame.units == "cm")
+    insunits = 5;
+  else if (frame.units == "m")
+    insunits = 6;
+  else if (frame.units == "dm")
+    insunits = 14;
+  if (frame.geographic) insunits = 0;  // lon/lat
+  const char* template_path = CPLFindFile("GDAL", "header.dxf");
+  if (template_path == nullptr)
+    throw CommandError("cannot write DXF: GDAL's header.dxf is missing");
+  std::string header;
+  {
+    VSILFILE* f = VSIFOpenL(template_path, "rb");
+    if (f == nullptr) throw CommandError(std::string("cannot read ") + template_path);
+    char buffer[4096];
+    size_t n;
+    while ((n = VSIFReadL(buffer, 1, sizeof buffer, f)) > 0) header.append(buffer, n);
+    VSIFCloseL(f);
+  }
+  auto set_variable = [&](const std::string& name, int value) {
+    const size_t at = header.find(name + "\n");
+    if (at == std::string::npos) return;
+    const size_t code_end = header.find('\n', at + name.size() + 1);  // the " 70" line
+    const size_t value_end = header.find('\n', code_end + 1);
+    if (code_end == std::string::npos || value_end == std::string::npos) return;
+    header.replace(code_end + 1, value_end - code_end - 1, std::to_string(value));
+  };
+  set_variable("$INSUNITS", insunits);
+  set_variable("$MEASUREMENT", unit && (insunits == 1 || insunits == 2) ? 0 : 1);
+  const std::string header_path = mem + ".header.dxf";
+  {
+    VSILFILE* f = VSIFOpenL(header_path.c_str(), "wb");
+    VSIFWriteL(header.data(), 1, header.size(), f);
+    VSIFCloseL(f);
+  }
+  const std::string header_option = "HEADER=" + header_path;
+  const char* create_options[] = {header_option.c_str(), nullptr};
+  {
+    GDALDatasetUniquePtr ds(driver->Create(mem.c_str(), 0, 0, 0, GDT_Unknown, create_options));
+    if (!ds) throw CommandError("cannot write DXF: " + LastGdalError());
+    OGRLayer* layer = ds->CreateLayer("entities", nullptr, wkbUnknown, nullptr);
+    if (layer == nullptr) throw CommandError("cannot write DXF: " + LastGdalError());
+    auto add = [&](const std::string& cad_layer, OGRGeometry* g) {
+      OGRFeature feature(layer->GetLayerDefn());
+      feature.SetField("Layer", cad_layer.c_str());
+      feature.SetGeometryDirectly(g);
+      if (layer->CreateFeature(&feature) != OGRERR_NONE)
+        throw CommandError("cannot write DXF: " + LastGdalError());
+    };
+    for (const planner::TrajectoryRun& run : planner::RunsOf(plan.segments, plan.trajectory)) {
+      auto* line = new OGRLineString();
+      for (size_t j = run.first; j <= run.last; ++j) {
+        const auto p = to(plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m);
+        line->addPoint(p[0], p[1]);
+      }
+      const std::string role = Upper(planner::SegmentRoleName(run.role));
+      add(run.role == planner::SegmentRole::kLift
+              ? std::string("TROWEL-LIFT")
+              : "TROWEL-PASS" + std::to_string(run.pass + 1) + "-" + role,
+          line);
+    }
+    auto ring_of = [&](const coverage::Ring& ring) {
+      auto* r = new OGRLinearRing();
+      for (const coverage::Point2& q : ring.points) {
+        const auto p = to(q.x_m, q.y_m);
+        r->addPoint(p[0], p[1]);
+      }
+      r->closeRings();
+      return r;
+    };
+    for (const auto& band : plan.coverage.region.edge_bands) {
+      auto* polygon = new OGRPolygon();
+      polygon->addRingDirectly(ring_of(band.polygon.outer));
+      for (const coverage::Ring& hole : band.polygon.holes) polygon->addRingDirectly(ring_of(hole));
+      add("TROWEL-EDGE-BAND", polygon);
+    }
+  }
+  vsi_l_offset size = 0;
+  GByte* bytes = VSIGetMemFileBuffer(mem.c_str(), &size, TRUE);
+  if (bytes == nullptr) throw CommandError("cannot write DXF: no output");
+  std::string out(reinterpret_cast<const char*>(bytes), static_cast<size_t>(size));
+  CPLFree(bytes);
+  VSIUnlink(header_path.c_str());
+  return out;
+}
+
+}  // namespace trowel::cli
