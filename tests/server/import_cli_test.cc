@@ -234,9 +234,17 @@ constexpr const char* kDeck = R"({"type": "FeatureCollection", "name": "deck", "
   "geometry": {"type": "Point", "coordinates": [2, 2]}}
 ]})";
 
-// The deck's features written with GDAL, with no CRS, into `path` by `driver`: one layer of
-// areas and one of points (a Shapefile layer holds one kind of geometry).
-void WriteDeck(const std::string& driver_name, const std::string& path) {
+// A number in as many digits as give it back exactly.
+std::string Exact(double v) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+// A site file's features written with GDAL, with no CRS, into `path` by `driver`: one layer of
+// areas and one of points (a Shapefile layer holds one kind of geometry), the properties as
+// fields.
+void WriteSite(const std::string& driver_name, const std::string& path, const json& site) {
   GDALAllRegister();
   GDALDriver* driver = GetGDALDriverManager()->GetDriverByName(driver_name.c_str());
   ASSERT_NE(driver, nullptr);
@@ -247,23 +255,24 @@ void WriteDeck(const std::string& driver_name, const std::string& path) {
   for (OGRLayer* layer : {areas, points}) {
     OGRFieldDefn role("role", OFTString), name("name", OFTString);
     OGRFieldDefn radius("radius_m", OFTReal), heading("heading_rad", OFTReal);
+    OGRFieldDefn clearance("clearance_m", OFTReal);
     layer->CreateField(&role);
     layer->CreateField(&name);
     layer->CreateField(&radius);
     layer->CreateField(&heading);
+    layer->CreateField(&clearance);
   }
-  const json deck = json::parse(kDeck);
-  for (const json& f : deck["features"]) {
+  for (const json& f : site["features"]) {
     const bool area = f["geometry"]["type"] == "Polygon";
     OGRLayer* layer = area ? areas : points;
     OGRFeature feature(layer->GetLayerDefn());
     // By index: the Shapefile driver cuts heading_rad to heading_ra.
-    feature.SetField(0, f["properties"]["role"].get<std::string>().c_str());
-    feature.SetField(1, f["properties"]["name"].get<std::string>().c_str());
-    if (f["properties"].contains("radius_m"))
-      feature.SetField(2, f["properties"]["radius_m"].get<double>());
-    if (f["properties"].contains("heading_rad"))
-      feature.SetField(3, f["properties"]["heading_rad"].get<double>());
+    const json& props = f["properties"];
+    feature.SetField(0, props["role"].get<std::string>().c_str());
+    if (props.contains("name")) feature.SetField(1, props["name"].get<std::string>().c_str());
+    if (props.contains("radius_m")) feature.SetField(2, props["radius_m"].get<double>());
+    if (props.contains("heading_rad")) feature.SetField(3, props["heading_rad"].get<double>());
+    if (props.contains("clearance_m")) feature.SetField(4, props["clearance_m"].get<double>());
     OGRGeometry* geometry = nullptr;
     OGRGeometryFactory::createFromWkt(
         [&] {
@@ -271,13 +280,12 @@ void WriteDeck(const std::string& driver_name, const std::string& path) {
           auto ring = [](const json& r) {
             std::string text = "(";
             for (size_t i = 0; i < r.size(); ++i)
-              text += (i ? ", " : "") + std::to_string(r[i][0].get<double>()) + " " +
-                      std::to_string(r[i][1].get<double>());
+              text += (i ? ", " : "") + Exact(r[i][0].get<double>()) + " " +
+                      Exact(r[i][1].get<double>());
             return text + ")";
           };
           if (!area)
-            return "POINT (" + std::to_string(c[0].get<double>()) + " " +
-                   std::to_string(c[1].get<double>()) + ")";
+            return "POINT (" + Exact(c[0].get<double>()) + " " + Exact(c[1].get<double>()) + ")";
           std::string text = "POLYGON (";
           for (size_t i = 0; i < c.size(); ++i) text += (i ? ", " : "") + ring(c[i]);
           return text + ")";
@@ -293,8 +301,9 @@ void WriteDeck(const std::string& driver_name, const std::string& path) {
 TEST(ImportCli, AShapefileAndAGeoPackageOfASitePlanAsItsGeoJson) {
   TempDir dir;
   const std::string geojson = dir.Write("deck.geojson", kDeck);
-  WriteDeck("ESRI Shapefile", dir.File("deck"));  // a folder of deck/areas.shp, deck/points.shp
-  WriteDeck("GPKG", dir.File("deck.gpkg"));
+  const json deck = json::parse(kDeck);
+  WriteSite("ESRI Shapefile", dir.File("deck"), deck);  // a folder: deck/areas.shp, points.shp
+  WriteSite("GPKG", dir.File("deck.gpkg"), deck);
   std::string reference;
   for (const std::string& source : {geojson, dir.File("deck"), dir.File("deck.gpkg")}) {
     const std::string out = dir.File("plan_" + std::to_string(reference.empty()) +
@@ -307,6 +316,97 @@ TEST(ImportCli, AShapefileAndAGeoPackageOfASitePlanAsItsGeoJson) {
     else
       EXPECT_TRUE(plan == reference) << source << " plans otherwise than its GeoJSON";
   }
+}
+
+bool SameRing(const coverage::Ring& a, const coverage::Ring& b) {
+  if (a.points.size() != b.points.size()) return false;
+  for (size_t i = 0; i < a.points.size(); ++i)
+    if (a.points[i].x_m != b.points[i].x_m || a.points[i].y_m != b.points[i].y_m) return false;
+  return true;
+}
+bool SamePolygon(const coverage::PolygonWithHoles& a, const coverage::PolygonWithHoles& b) {
+  if (!SameRing(a.outer, b.outer) || a.holes.size() != b.holes.size()) return false;
+  for (size_t i = 0; i < a.holes.size(); ++i)
+    if (!SameRing(a.holes[i], b.holes[i])) return false;
+  return true;
+}
+
+// Every site of the corpus (real outlines and seeded random sites: holes, columns with
+// clearances, entries), written to a GeoPackage and imported at the same origin, is the same
+// site, coordinate for coordinate.
+TEST(ImportCli, EveryCorpusSiteComesBackFromAGeoPackageExactly) {
+  TempDir dir;
+  int sites = 0;
+  for (const char* folder : {"tests/data/real", "tests/data/random"}) {
+    for (const char* name : {"eth_cleaning_polygon",
+                             "eth_epfl",
+                             "eth_example_l",
+                             "eth_iros",
+                             "eth_non_convex",
+                             "eth_piombino_diamond",
+                             "f2c_ee_field_130",
+                             "f2c_nl_field_188",
+                             "osm_abs_cbn_studios",
+                             "osm_alta_east_courtyard",
+                             "osm_atlanta_motel",
+                             "osm_commercial_narrow",
+                             "osm_industrial_atlanta",
+                             "osm_kaiser_garage_oakland",
+                             "osm_marta_station",
+                             "osm_old_tech_high",
+                             "osm_parking_deck_atlanta",
+                             "osm_parking_deck_columns",
+                             "osm_university_hall_budapest",
+                             "osm_warehouse_atlanta",
+                             "random_01_bays",
+                             "random_02_nubs",
+                             "random_03_slanted",
+                             "random_04_columns",
+                             "random_05_mixed",
+                             "random_06_hole_columns",
+                             "random_07_narrow",
+                             "random_08_small"}) {
+      const std::string path = SourcePath(std::string(folder) + "/" + name + ".geojson");
+      if (!FileExists(path)) continue;
+      SCOPED_TRACE(path);
+      const json site = ReadJson(path);
+      const std::string gpkg = dir.File(name + std::string(".gpkg"));
+      WriteSite("GPKG", gpkg, site);
+      const auto run = RunTrowel(
+          {"import", gpkg, "--origin", "0,0", "-o", dir.File(name + std::string(".geojson"))});
+      ASSERT_EQ(run.exit_code, 0) << run.err;
+      const coverage::Site original = ReadSite(path);
+      const coverage::Site imported = ReadSite(dir.File(name + std::string(".geojson")));
+      EXPECT_TRUE(SamePolygon(original.pour, imported.pour));
+      ASSERT_EQ(original.obstacles.size(), imported.obstacles.size());
+      // Polygons first, then circles, each in file order.
+      std::vector<const coverage::Obstacle*> expected;
+      for (bool circles : {false, true})
+        for (const coverage::Obstacle& o : original.obstacles)
+          if (o.is_circle() == circles) expected.push_back(&o);
+      for (size_t k = 0; k < expected.size(); ++k) {
+        const coverage::Obstacle& a = *expected[k];
+        const coverage::Obstacle& b = imported.obstacles[k];
+        EXPECT_EQ(a.is_circle(), b.is_circle()) << k;
+        EXPECT_EQ(a.radius_m, b.radius_m) << k;
+        EXPECT_EQ(a.clearance_m, b.clearance_m) << k;
+        EXPECT_EQ(a.centre.x_m, b.centre.x_m) << k;
+        EXPECT_EQ(a.centre.y_m, b.centre.y_m) << k;
+        if (!a.is_circle()) {
+          EXPECT_TRUE(SamePolygon(a.polygon, b.polygon)) << k;
+        }
+      }
+      ASSERT_EQ(original.entry.has_value(), imported.entry.has_value());
+      if (original.entry) {
+        EXPECT_EQ(original.entry->x_m, imported.entry->x_m);
+        EXPECT_EQ(original.entry->y_m, imported.entry->y_m);
+        EXPECT_EQ(original.entry->heading_rad, imported.entry->heading_rad);
+      }
+      EXPECT_EQ(original.exit.has_value(), imported.exit.has_value());
+      ++sites;
+    }
+  }
+  EXPECT_EQ(sites, 28);
 }
 
 // A refusal: exit 1, one line naming the item, no file written.
