@@ -532,63 +532,84 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   std::map<std::string, int> ignored;  // layer -> features
   const OGRSpatialReference* srs = nullptr;
   OGRSpatialReference srs_copy;
-  for (OGRLayer* layer : ds->GetLayers()) {
-    // A GeoPackage layer without a CRS names a placeholder (its srs_id 0 or -1): none.
-    const OGRSpatialReference* layer_srs = layer->GetSpatialRef();
-    if (layer_srs && layer_srs->GetName() &&
-        std::string(layer_srs->GetName()).rfind("Undefined ", 0) == 0)
-      layer_srs = nullptr;
-    if (srs == nullptr && layer_srs != nullptr) {
-      srs_copy = *layer_srs;
-      srs = &srs_copy;
+  // Reads one dataset's features into `items`. A DXF is read twice: with its blocks exploded
+  // for the areas, and with each INSERT kept as a point for the entry and exit, so an arrow
+  // block inserted at the entry gives its rotation as the heading.
+  enum class Pass { kAll, kAreas, kEnds };
+  auto read = [&](GDALDataset& source, Pass pass) {
+    for (OGRLayer* layer : source.GetLayers()) {
+      if (pass == Pass::kEnds && std::string(layer->GetName()) == "blocks") continue;
+      // A GeoPackage layer without a CRS names a placeholder (its srs_id 0 or -1): none.
+      const OGRSpatialReference* layer_srs = layer->GetSpatialRef();
+      if (layer_srs && layer_srs->GetName() &&
+          std::string(layer_srs->GetName()).rfind("Undefined ", 0) == 0)
+        layer_srs = nullptr;
+      if (srs == nullptr && layer_srs != nullptr) {
+        srs_copy = *layer_srs;
+        srs = &srs_copy;
+      }
+      const std::string layer_name = layer->GetName();
+      for (const auto& feature : *layer) {
+        Item item;
+        // A DXF's entities are one OGR layer; their own layer is the "Layer" field.
+        const std::string cad_layer = TextField(*feature, "Layer");
+        item.layer = is_dxf && !cad_layer.empty() ? cad_layer : layer_name;
+        const std::string handle = TextField(*feature, "EntityHandle");
+        item.id = !handle.empty() ? handle : "feature " + std::to_string(feature->GetFID());
+        item.name = TextField(*feature, "name");
+        // Text (labels, grid bubbles' numbers) on any layer is annotation, not a site feature.
+        if (is_dxf && !TextField(*feature, "Text").empty()) {
+          if (pass != Pass::kEnds) ++ignored[item.layer + " text"];
+          continue;
+        }
+        const std::string role_attr = TextField(*feature, "role");
+        Role role = Role::kNone;
+        const auto over = overrides.find(Upper(item.layer));
+        if (over != overrides.end()) {
+          role = over->second;
+        } else if (!role_attr.empty()) {
+          const auto r = RoleOfName(role_attr);
+          if (!r)
+            throw CommandError(path + ": " + item.Where() + ": unknown role \"" + role_attr +
+                               "\" (pour, obstacle, blockout, entry, exit)");
+          role = *r;
+        } else {
+          role = DefaultRoleOfLayer(item.layer);
+        }
+        const bool end = role == Role::kEntry || role == Role::kExit;
+        if ((pass == Pass::kAreas && end) || (pass == Pass::kEnds && !end)) continue;
+        if (role == Role::kNone) {
+          ++ignored[item.layer];
+          continue;
+        }
+        item.role = role;
+        // A Shapefile's field names stop at 10 characters: clearance_m and heading_rad arrive as
+        // clearance_ and heading_ra.
+        item.radius = NumberField(*feature, "radius_m");
+        item.clearance = NumberField(*feature, "clearance_m");
+        if (!item.clearance) item.clearance = NumberField(*feature, "clearance_");
+        item.heading_rad = NumberField(*feature, "heading_rad");
+        if (!item.heading_rad) item.heading_rad = NumberField(*feature, "heading_ra");
+        if (!item.heading_rad) {
+          const auto deg = NumberField(*feature, "heading_deg");
+          if (deg) item.heading_rad = *deg * M_PI / 180.0;
+        }
+        if (pass == Pass::kEnds && !TextField(*feature, "BlockName").empty()) {
+          const auto angle = NumberField(*feature, "BlockAngle");
+          if (!item.heading_rad && angle) item.heading_rad = *angle * M_PI / 180.0;
+        }
+        AddGeometry(feature->GetGeometryRef(), &item, path);
+        items.push_back(std::move(item));
+      }
     }
-    const std::string layer_name = layer->GetName();
-    for (const auto& feature : *layer) {
-      Item item;
-      // A DXF's entities are one OGR layer; their own layer is the "Layer" field.
-      const std::string cad_layer = TextField(*feature, "Layer");
-      item.layer = is_dxf && !cad_layer.empty() ? cad_layer : layer_name;
-      const std::string handle = TextField(*feature, "EntityHandle");
-      item.id = !handle.empty() ? handle : "feature " + std::to_string(feature->GetFID());
-      item.name = TextField(*feature, "name");
-      // Text (labels, grid bubbles' numbers) on any layer is annotation, not a site feature.
-      if (is_dxf && !TextField(*feature, "Text").empty()) {
-        ++ignored[item.layer + " text"];
-        continue;
-      }
-      const std::string role_attr = TextField(*feature, "role");
-      Role role = Role::kNone;
-      const auto over = overrides.find(Upper(item.layer));
-      if (over != overrides.end()) {
-        role = over->second;
-      } else if (!role_attr.empty()) {
-        const auto r = RoleOfName(role_attr);
-        if (!r)
-          throw CommandError(path + ": " + item.Where() + ": unknown role \"" + role_attr +
-                             "\" (pour, obstacle, blockout, entry, exit)");
-        role = *r;
-      } else {
-        role = DefaultRoleOfLayer(item.layer);
-      }
-      if (role == Role::kNone) {
-        ++ignored[item.layer];
-        continue;
-      }
-      item.role = role;
-      // A Shapefile's field names stop at 10 characters: clearance_m and heading_rad arrive as
-      // clearance_ and heading_ra.
-      item.radius = NumberField(*feature, "radius_m");
-      item.clearance = NumberField(*feature, "clearance_m");
-      if (!item.clearance) item.clearance = NumberField(*feature, "clearance_");
-      item.heading_rad = NumberField(*feature, "heading_rad");
-      if (!item.heading_rad) item.heading_rad = NumberField(*feature, "heading_ra");
-      if (!item.heading_rad) {
-        const auto deg = NumberField(*feature, "heading_deg");
-        if (deg) item.heading_rad = *deg * M_PI / 180.0;
-      }
-      AddGeometry(feature->GetGeometryRef(), &item, path);
-      items.push_back(std::move(item));
-    }
+  };
+  read(*ds, is_dxf ? Pass::kAreas : Pass::kAll);
+  if (is_dxf) {
+    ScopedConfig keep_inserts("DXF_INLINE_BLOCKS", "FALSE");
+    GDALDatasetUniquePtr ends(GDALDataset::Open(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY,
+                                                nullptr, nullptr, nullptr));
+    if (!ends) throw CommandError(path + ": GDAL cannot open it again: " + LastGdalError());
+    read(*ends, Pass::kEnds);
   }
 
   // Open polylines where an area is needed are refused, named by layer and entity.

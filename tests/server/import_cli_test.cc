@@ -493,6 +493,20 @@ TEST(ImportCli, EveryBadSourceIsRefusedNamingTheItem) {
                 "has no frame of a drawing to write back to");
 }
 
+TEST(ImportCli, AnEntryDrawnAsARotatedBlockIsSetDownAlongTheRotation) {
+  TempDir dir;
+  const auto run = RunTrowel(
+      {"import", SourcePath("tests/data/cad/entry_block.dxf"), "-o", dir.File("site.geojson")});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const coverage::Site site = ReadSite(dir.File("site.geojson"));
+  ASSERT_TRUE(site.entry);
+  // The arrow's insert point (250, 200) cm, its rotation 90 degrees; its lines are no heading.
+  EXPECT_DOUBLE_EQ(site.entry->x_m, 2.5);
+  EXPECT_DOUBLE_EQ(site.entry->y_m, 2.0);
+  EXPECT_NEAR(site.entry->heading_rad, M_PI / 2, 1e-12);
+  EXPECT_NEAR(coverage::Area(site.pour), 108.0, 1e-9);
+}
+
 TEST(ImportCli, LayerRolesOverrideTheDefaults) {
   TempDir dir;
   // The columns mapped to nothing, the opening made an obstacle.

@@ -9,6 +9,7 @@ It writes the following into tests/data/cad/:
     slab_mm.dxf, slab_mm.truth.json      a good millimetre drawing and its truth
     open_pour.dxf, no_units.dxf, two_pours.dxf, no_pour.dxf, open_column.dxf
                                          small drawings that each break one rule
+    entry_block.dxf                      an entry drawn as a rotated arrow block (cm)
 and the following into tests/data/gis/:
     warehouse_lonlat.geojson, warehouse_lonlat.truth.json
                                          a rotated slab in WGS84 lon/lat and its truth
@@ -320,6 +321,22 @@ def make_bad_drawings():
     save(doc, "open_column.dxf")
 
 
+def make_entry_block():
+    # A 12 x 9 m slab in centimetres whose entry is an arrow block inserted on the ENTRY layer,
+    # turned 90 degrees: the heading is the insert's rotation (+y), the point its insert point.
+    doc = new_doc(5)  # $INSUNITS 5: centimetres
+    add_layers(doc, ["SLAB", "ENTRY"])
+    arrow = doc.blocks.new(name="ARROW")
+    arrow.add_line((0.0, 0.0), (60.0, 0.0), dxfattribs={"layer": "0"})
+    arrow.add_line((60.0, 0.0), (45.0, 10.0), dxfattribs={"layer": "0"})
+    arrow.add_line((60.0, 0.0), (45.0, -10.0), dxfattribs={"layer": "0"})
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0.0, 0.0), (1200.0, 0.0), (1200.0, 900.0), (0.0, 900.0)], close=True,
+                       dxfattribs={"layer": "SLAB"})
+    msp.add_blockref("ARROW", (250.0, 200.0), dxfattribs={"layer": "ENTRY", "rotation": 90.0})
+    save(doc, "entry_block.dxf")
+
+
 # ---------------------------------------------------------------------------
 # The lon/lat warehouse.
 
@@ -448,6 +465,7 @@ def main():
     GIS_DIR.mkdir(parents=True, exist_ok=True)
     make_slab_mm()
     make_bad_drawings()
+    make_entry_block()
     make_warehouse()
 
 
