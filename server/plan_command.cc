@@ -81,6 +81,10 @@ int RunPlan(const PlanArgs& a) {
   if (!a.out_dxf.empty() && !loaded.frame)
     throw CommandError("--dxf " + a.out_dxf + ": " + a.site_path +
                        " has no frame of a drawing to write back to (import it from CAD or GIS)");
+  if (!a.out_dxf.empty() && loaded.frame->geographic)
+    throw CommandError("--dxf " + a.out_dxf + ": " + a.site_path +
+                       " is in longitude/latitude, which has no drawing units: --dxf is for CAD "
+                       "and projected sources (--geojson writes the path in lon/lat)");
   const dynamics::Machine machine = LoadMachine(a.machine_path);
   CheckLaneSpeed(options, machine, Naming::kFlag);
   planner::Plan plan;

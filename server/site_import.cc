@@ -136,6 +136,31 @@ int DxfInsUnits(const std::string& path) {
   return 0;
 }
 
+// Handles of a DXF's annotation entities (DIMENSION, LEADER, MULTILEADER, TOLERANCE), read from
+// its group codes: GDAL draws them as the lines, arrowheads and text they are made of, each
+// carrying the annotation's handle, and they are no part of the site on whatever layer.
+std::set<std::string> DxfAnnotationHandles(const std::string& path) {
+  static const std::set<std::string> kAnnotations = {"DIMENSION", "LEADER", "MULTILEADER",
+                                                     "MLEADER", "TOLERANCE"};
+  std::set<std::string> handles;
+  std::ifstream in(path);
+  std::string code, value, type;
+  auto trim = [](std::string& t) {
+    while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
+    const size_t first = t.find_first_not_of(" \t");
+    t = first == std::string::npos ? "" : t.substr(first);
+  };
+  while (std::getline(in, code) && std::getline(in, value)) {
+    trim(code);
+    trim(value);
+    if (code == "0")
+      type = value;
+    else if (code == "5" && kAnnotations.count(type))
+      handles.insert(value);
+  }
+  return handles;
+}
+
 std::optional<Unit> DxfUnit(int code) {
   switch (code) {
     case 1:
@@ -148,6 +173,8 @@ std::optional<Unit> DxfUnit(int code) {
       return Unit{"cm", 0.01};
     case 6:
       return Unit{"m", 1.0};
+    case 21:
+      return Unit{"us-ft", 1200.0 / 3937.0};
     case 14:
       return Unit{"dm", 0.1};
     default:
@@ -407,14 +434,20 @@ std::map<std::string, Role> ParseLayerRoles(const std::vector<std::string>& pair
   return roles;
 }
 
-// The angle of a line from its first to its last point.
+// The direction a line leaves its first point in (an arrow's shaft, whatever its head).
 double HeadingOf(const Path& line) {
-  return std::atan2(line.back()[1] - line.front()[1], line.back()[0] - line.front()[0]);
+  size_t k = 1;
+  while (k + 1 < line.size() && line[k] == line[0]) ++k;
+  return std::atan2(line[k][1] - line[0][1], line[k][0] - line[0][0]);
 }
 
+// A closed ring as GeoJSON, a point equal to the one before it dropped (flattened arcs repeat
+// their end points).
 ordered_json RingJson(const Path& ring) {
   ordered_json out = ordered_json::array();
-  for (const XY& p : ring) out.push_back({p[0], p[1]});
+  for (size_t i = 0; i < ring.size(); ++i)
+    if (i == 0 || ring[i] != ring[i - 1]) out.push_back({ring[i][0], ring[i][1]});
+  if (out.size() > 1 && ring.back() == ring.front()) out.erase(out.end() - 1);
   out.push_back({ring.front()[0], ring.front()[1]});
   return out;
 }
@@ -442,8 +475,7 @@ bool GeoJsonNeedsImport(const std::string& text) {
   if (!doc.is_object() || doc.contains("frame")) return false;
   if (doc.contains("crs")) return true;
   // RFC 7946 GeoJSON is longitude/latitude: a site whose every coordinate lies within their
-  // ranges and spans less than 0.05 (5 km of latitude; a metric slab that small could not hold
-  // the machine) is read as such.
+  // ranges and spans less than 0.05 one way is read as such.
   const auto features = doc.find("features");
   if (features == doc.end() || !features->is_array() || features->empty()) return false;
   Bounds box;
@@ -459,7 +491,8 @@ bool GeoJsonNeedsImport(const std::string& text) {
       const double x = c[0].get<double>(), y = c[1].get<double>();
       box.Add({x, y});
       any = true;
-      if (!(std::fabs(x) <= 180.0 && std::fabs(y) <= 90.0)) in_range = false;
+      // Longitudes a little past ±180 (a slab across the antimeridian) are still longitudes.
+      if (!(std::fabs(x) <= 360.0 && std::fabs(y) <= 90.0)) in_range = false;
       return;
     }
     if (c.is_array())
@@ -472,8 +505,10 @@ bool GeoJsonNeedsImport(const std::string& text) {
     const auto c = g->find("coordinates");
     if (c != g->end()) walk(*c, 0);
   }
-  return any && in_range && box.x1 - box.x0 < 0.05 && box.y1 - box.y0 < 0.05 &&
-         (std::fabs(box.x0) > 0.5 || std::fabs(box.y0) > 0.5);
+  // Read as metres, a site narrower than 5 cm one way could not hold the machine; read as
+  // degrees, it is at most 5 km (near a pole or across the antimeridian the other way spans
+  // many degrees).
+  return any && in_range && std::min(box.x1 - box.x0, box.y1 - box.y0) < 0.05;
 }
 
 ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
@@ -488,6 +523,29 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       throw CommandError("--units " + options.units + ": expected mm, cm, dm, m, in, ft or us-ft");
   }
   const bool is_dxf = Extension(path) == "dxf";
+  {
+    VSIStatBufL st;
+    const bool folder = VSIStatL(path.c_str(), &st) == 0 && VSI_ISDIR(st.st_mode);
+    std::ifstream in(path, std::ios::binary);
+    std::string head(64, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<size_t>(in.gcount()));
+    // GDAL 3.6 reads ASCII DXF only.
+    if (!folder && head.rfind("AutoCAD Binary DXF", 0) == 0)
+      throw CommandError(path +
+                         ": is a binary DXF, which GDAL does not read: save it as ASCII DXF");
+    // A site file is planned as it is; only GeoJSON in lon/lat or with a crs is converted.
+    const size_t first = head.find_first_not_of(" \t\r\n");
+    if (!folder && first != std::string::npos && head[first] == '{') {
+      std::ifstream whole(path, std::ios::binary);
+      const std::string text((std::istreambuf_iterator<char>(whole)),
+                             std::istreambuf_iterator<char>());
+      if (!GeoJsonNeedsImport(text))
+        throw CommandError(path +
+                           ": is a site file in metres already (no crs, not in "
+                           "longitude/latitude): plan it as it is");
+    }
+  }
 
   {
     VSIStatBufL st;
@@ -530,6 +588,8 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
 
   std::vector<Item> items;
   std::map<std::string, int> ignored;  // layer -> features
+  const std::set<std::string> annotations =
+      is_dxf ? DxfAnnotationHandles(path) : std::set<std::string>{};
   const OGRSpatialReference* srs = nullptr;
   OGRSpatialReference srs_copy;
   // Reads one dataset's features into `items`. A DXF is read twice: with its blocks exploded
@@ -558,9 +618,26 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
         item.id = !handle.empty() ? handle : "feature " + std::to_string(feature->GetFID());
         item.name = TextField(*feature, "name");
         // Text (labels, grid bubbles' numbers) on any layer is annotation, not a site feature.
-        if (is_dxf && !TextField(*feature, "Text").empty()) {
-          if (pass != Pass::kEnds) ++ignored[item.layer + " text"];
-          continue;
+        // So are dimensions and leaders (GDAL explodes them into lines and text sharing one
+        // handle) and whatever is drawn on a paper-space layout (title block, sheet border).
+        // A HATCH carries its pattern's name as text: only a point is text.
+        if (is_dxf) {
+          const OGRGeometry* g = feature->GetGeometryRef();
+          const std::string classes = TextField(*feature, "SubClasses");
+          const char* skip = nullptr;
+          if (NumberField(*feature, "PaperSpace").value_or(0) != 0)
+            skip = " paper space";
+          else if (annotations.count(handle) ||
+                   classes.find("AcDbDimension") != std::string::npos ||
+                   classes.find("Leader") != std::string::npos)
+            skip = " dimension";
+          else if (!TextField(*feature, "Text").empty() && g &&
+                   wkbFlatten(g->getGeometryType()) == wkbPoint)
+            skip = " text";
+          if (skip) {
+            if (pass != Pass::kEnds) ++ignored[item.layer + skip];
+            continue;
+          }
         }
         const std::string role_attr = TextField(*feature, "role");
         Role role = Role::kNone;
@@ -591,7 +668,8 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
         item.heading_rad = NumberField(*feature, "heading_rad");
         if (!item.heading_rad) item.heading_rad = NumberField(*feature, "heading_ra");
         if (!item.heading_rad) {
-          const auto deg = NumberField(*feature, "heading_deg");
+          auto deg = NumberField(*feature, "heading_deg");
+          if (!deg) deg = NumberField(*feature, "heading_de");
           if (deg) item.heading_rad = *deg * M_PI / 180.0;
         }
         if (pass == Pass::kEnds && !TextField(*feature, "BlockName").empty()) {
@@ -603,13 +681,32 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       }
     }
   };
+  CPLErrorReset();
   read(*ds, is_dxf ? Pass::kAreas : Pass::kAll);
+  // A driver that fails part-way (a DXF entity it cannot parse) says so; what it read is not
+  // the whole drawing.
+  if (CPLGetLastErrorType() == CE_Failure)
+    throw CommandError(path + ": GDAL failed while reading it: " + LastGdalError());
   if (is_dxf) {
     ScopedConfig keep_inserts("DXF_INLINE_BLOCKS", "FALSE");
     GDALDatasetUniquePtr ends(GDALDataset::Open(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY,
                                                 nullptr, nullptr, nullptr));
     if (!ends) throw CommandError(path + ": GDAL cannot open it again: " + LastGdalError());
     read(*ends, Pass::kEnds);
+  }
+
+  // A --layer-role for a layer the source does not have is a slip in its name.
+  {
+    std::set<std::string> layers;
+    for (const Item& item : items) layers.insert(Upper(item.layer));
+    for (const auto& [layer, n] : ignored) layers.insert(Upper(layer.substr(0, layer.find(' '))));
+    for (const auto& [layer, role] : overrides)
+      if (!layers.count(layer)) {
+        std::string found;
+        for (const std::string& l : layers) found += (found.empty() ? "" : ", ") + l;
+        throw CommandError("--layer-role " + layer + "=" + RoleName(role) + ": " + path +
+                           " has no layer " + layer + " (layers: " + found + ")");
+      }
   }
 
   // Open polylines where an area is needed are refused, named by layer and entity.
@@ -670,8 +767,18 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
     OGRSpatialReference source_srs = *srs;
     source_srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
     OGRSpatialReference wgs84 = Srs("EPSG:4326");
-    // Centre of the pour's box, in lon/lat.
-    XY centre = {(source_box.x0 + source_box.x1) / 2, (source_box.y0 + source_box.y1) / 2};
+    // Centre of the pour's box, in lon/lat; longitudes taken relative to the outline's first
+    // point, so a slab across the antimeridian (179.9999 and -179.9999) is centred on it, not on
+    // the far side of the Earth.
+    const Path& outline = pours[0]->polygons.front().front();
+    double lo = 0.0, hi = 0.0;
+    for (const XY& p : outline) {
+      const double d = std::remainder(p[0] - outline[0][0], 360.0);
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    XY centre = {std::remainder(outline[0][0] + (lo + hi) / 2, 360.0),
+                 (source_box.y0 + source_box.y1) / 2};
     {
       TransformPtr to_lonlat = MakeTransform(source_srs, wgs84, path);
       to_lonlat->Transform(1, &centre[0], &centre[1]);
@@ -702,7 +809,9 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       const char* unit_name = nullptr;
       const double m = srs->GetLinearUnits(&unit_name);
       frame.metres_per_unit = m;
-      frame.units = std::fabs(m - 1.0) < 1e-12 ? "m" : (unit_name ? unit_name : Number(m) + " m");
+      frame.units = unit_name ? unit_name : Number(m) + " m";
+      for (const Unit& u : kUnits)
+        if (std::fabs(m - u.metres) <= 1e-12 * u.metres) frame.units = u.name;
       unit_source = "the CRS";
     } else {
       if (!unit) {
@@ -835,6 +944,7 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
         heading = item.heading_rad;
       }
       for (const Path& line : item.lines) {
+        if (line.size() < 2) continue;
         if (line_heading)
           throw CommandError(path + ": " + item.Where() + ": a second " + RoleName(role) +
                              " heading line (one short line from the point along the heading)");
@@ -843,6 +953,13 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
         if (!found) found = &item;
       }
     }
+    // A heading line is drawn from the point: one elsewhere is a slip, not a heading.
+    if (at && line_start && !heading &&
+        std::hypot((*line_start)[0] - (*at)[0], (*line_start)[1] - (*at)[1]) > 0.05)
+      throw CommandError(
+          path + ": " + found->Where() + ": the " + RoleName(role) + " heading line starts " +
+          Number(std::hypot((*line_start)[0] - (*at)[0], (*line_start)[1] - (*at)[1])) +
+          " m from the " + RoleName(role) + " point; draw it from the point");
     if (!at) at = line_start;
     if (!heading) heading = line_heading;
     if (!at) continue;
@@ -891,8 +1008,8 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   const std::string layers = by_layer(per_layer);
   summary.insert(
       summary.begin(),
-      {"pour: " + pour.Where() + ", with " + std::to_string(blockouts) + " blockout(s) as holes" +
-           by_layer(blockout_layers),
+      {"pour: " + pour.Where() + ", with " + std::to_string(pour_rings.size() - 1) + " hole(s), " +
+           std::to_string(blockouts) + " of them blockouts" + by_layer(blockout_layers),
        "obstacles: " + std::to_string(round + polygonal) + " (" + std::to_string(round) +
            " round, " + std::to_string(polygonal) + " polygons)" + layers,
        "units: " + frame.units + " (" + (frame.geographic ? "a geographic CRS" : unit_source) +
@@ -1003,8 +1120,10 @@ std::string PlanDxf(const planner::Plan& plan, const SiteFrame& frame) {
   const std::optional<Unit> unit = UnitNamed(frame.units);
   if (frame.units == "in")
     insunits = 1;
-  else if (frame.units == "ft" || frame.units == "us-ft")
+  else if (frame.units == "ft")
     insunits = 2;
+  else if (frame.units == "us-ft")
+    insunits = 21;
   else if (frame.units == "mm")
     insunits = 4;
   else if (frame.units == "cm")

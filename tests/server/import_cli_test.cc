@@ -486,6 +486,25 @@ TEST(ImportCli, EveryBadSourceIsRefusedNamingTheItem) {
                 "--layer-role S-COLS: expected LAYER=ROLE");
   ExpectRefused(dir, {"import", cad("slab_mm.dxf"), "--origin", "1,2,3", "-o", out},
                 "--origin 1,2,3: expected two numbers, X,Y");
+  ExpectRefused(dir, {"import", cad("entry_line_far.dxf"), "-o", out},
+                "entry_line_far.dxf: layer ENTRY, entity 32: the entry heading line starts "
+                "9.433981132 m from the entry point; draw it from the point");
+  ExpectRefused(dir, {"import", SourcePath("maps/rectangle.geojson"), "-o", out},
+                "rectangle.geojson: is a site file in metres already (no crs, not in "
+                "longitude/latitude): plan it as it is");
+  ExpectRefused(dir, {"import", cad("slab_mm.dxf"), "--layer-role", "S-COLUMNS=none", "-o", out},
+                "--layer-role S-COLUMNS=none: ");
+  {
+    // A binary DXF: GDAL reads ASCII DXF only.
+    const std::string binary = inputs.Write(
+        "binary.dxf", std::string("AutoCAD Binary DXF\r\n\x1a", 21) + std::string(10, '\0'));
+    ExpectRefused(dir, {"import", binary, "-o", out},
+                  "binary.dxf: is a binary DXF, which GDAL does not read: save it as ASCII DXF");
+  }
+  ExpectRefused(dir,
+                {"plan", SourcePath("tests/data/gis/warehouse_lonlat.geojson"), "-o",
+                 dir.File("plan.json"), "--dxf", dir.File("plan.dxf")},
+                "is in longitude/latitude, which has no drawing units: --dxf is for CAD");
   // A --dxf output needs a drawing to go back to.
   ExpectRefused(dir,
                 {"plan", SourcePath("maps/rectangle.geojson"), "-o", dir.File("plan.json"), "--dxf",
@@ -505,6 +524,80 @@ TEST(ImportCli, AnEntryDrawnAsARotatedBlockIsSetDownAlongTheRotation) {
   EXPECT_DOUBLE_EQ(site.entry->y_m, 2.0);
   EXPECT_NEAR(site.entry->heading_rad, M_PI / 2, 1e-12);
   EXPECT_NEAR(coverage::Area(site.pour), 108.0, 1e-9);
+}
+
+// A slab drawn as a hatch, with a dimension on its layer and a sheet border in paper space on
+// it too: the hatch is the pour with its hole, the rest is not the site.
+TEST(ImportCli, AHatchIsAPourAndDimensionsAndPaperSpaceAreNot) {
+  TempDir dir;
+  const auto run = RunTrowel(
+      {"import", SourcePath("tests/data/cad/hatch_in.dxf"), "-o", dir.File("site.geojson")});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("SLAB dimension (7), SLAB paper space (1)"), std::string::npos) << run.out;
+  const coverage::Site site = ReadSite(dir.File("site.geojson"));
+  const double inch2 = 0.0254 * 0.0254;
+  EXPECT_NEAR(coverage::Area(site.pour), (480.0 * 300.0 - 36.0 * 24.0) * inch2, 1e-9);
+  ASSERT_EQ(site.pour.holes.size(), 1u);
+  ASSERT_TRUE(site.entry);
+  EXPECT_NEAR(site.entry->heading_rad, M_PI / 2, 1e-12);
+}
+
+TEST(ImportCli, UsSurveyFeetGoInAndComeBackOut) {
+  TempDir dir;
+  const std::string drawing = SourcePath("tests/data/cad/us_survey_ft.dxf");
+  ASSERT_EQ(RunTrowel({"import", drawing, "-o", dir.File("site.geojson")}).exit_code, 0);
+  const double ft = 1200.0 / 3937.0;
+  EXPECT_NEAR(coverage::Area(ReadSite(dir.File("site.geojson")).pour), 50.0 * 30.0 * ft * ft, 1e-9);
+  const auto plan =
+      RunTrowel({"plan", drawing, "-o", dir.File("plan.json"), "--dxf", dir.File("plan.dxf")});
+  ASSERT_EQ(plan.exit_code, 0) << plan.out << plan.err;
+  const std::string dxf = ReadFile(dir.File("plan.dxf"));
+  const size_t units = dxf.find("$INSUNITS");
+  ASSERT_NE(units, std::string::npos);
+  EXPECT_EQ(std::stoi(dxf.substr(dxf.find('\n', dxf.find('\n', units) + 1))), 21);
+}
+
+// Longitude/latitude wherever it is: at 0°, 0°, at 85° N and across the antimeridian, read as
+// degrees by `coverage` as by `import`, the slab 20 x 15 m with east along +x.
+TEST(ImportCli, LonLatSitesAnywhereOnEarthAreReadAsDegrees) {
+  TempDir dir;
+  struct Place {
+    const char* name;
+    double lon, lat;
+  };
+  for (const Place& place : {Place{"null_island", 0.0, 0.0}, Place{"far_north", 10.0, 85.0},
+                             Place{"antimeridian", 179.99995, -17.0}}) {
+    SCOPED_TRACE(place.name);
+    // 20 x 15 m from (lon, lat) east and north, by the local radii of the WGS 84 ellipsoid.
+    const double a = 6378137.0, f = 1 / 298.257223563, e2 = f * (2 - f);
+    const double phi = place.lat * M_PI / 180, w = 1 - e2 * std::sin(phi) * std::sin(phi);
+    const double n = a / std::sqrt(w), m = a * (1 - e2) / (w * std::sqrt(w));
+    auto at = [&](double x, double y) {
+      double lon = place.lon + x / (n * std::cos(phi)) * 180 / M_PI;
+      if (lon > 180) lon -= 360;
+      return "[" + Exact(lon) + ", " + Exact(place.lat + y / m * 180 / M_PI) + "]";
+    };
+    const std::string name = place.name;
+    const std::string site = dir.Write(
+        name + ".geojson",
+        R"({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {"role": )"
+        R"("pour"}, "geometry": {"type": "Polygon", "coordinates": [[)" +
+            at(0, 0) + ", " + at(20, 0) + ", " + at(20, 15) + ", " + at(0, 15) + ", " + at(0, 0) +
+            R"(]]}}, {"type": "Feature", "properties": {"role": "entry", "heading_rad": 0}, )"
+            R"("geometry": {"type": "Point", "coordinates": )" +
+            at(2, 2) + "}}]}");
+    const auto run = RunTrowel({"coverage", site, "-o", dir.File(name + ".out.json")});
+    EXPECT_EQ(run.exit_code, 0) << run.err;
+    ASSERT_EQ(RunTrowel({"import", site, "-o", dir.File(name + ".site.json")}).exit_code, 0);
+    const coverage::Site s = ReadSite(dir.File(name + ".site.json"));
+    EXPECT_NEAR(coverage::Area(s.pour), 300.0, 0.5);
+    const coverage::Box2 box = coverage::Bounds(s.pour.outer);
+    EXPECT_NEAR(box.max_x_m - box.min_x_m, 20.0, 0.02);
+    EXPECT_NEAR(box.max_y_m - box.min_y_m, 15.0, 0.02);
+    ASSERT_TRUE(s.entry);
+    EXPECT_NEAR(s.entry->x_m, 2.0, 0.02);
+    EXPECT_NEAR(s.entry->y_m, 2.0, 0.02);
+  }
 }
 
 TEST(ImportCli, LayerRolesOverrideTheDefaults) {

@@ -10,6 +10,9 @@ It writes the following into tests/data/cad/:
     open_pour.dxf, no_units.dxf, two_pours.dxf, no_pour.dxf, open_column.dxf
                                          small drawings that each break one rule
     entry_block.dxf                      an entry drawn as a rotated arrow block (cm)
+    hatch_in.dxf, entry_line_far.dxf, us_survey_ft.dxf
+                                         a hatched slab with a dimension and a paper-space
+                                         border; a stray heading line; US survey feet
 and the following into tests/data/gis/:
     warehouse_lonlat.geojson, warehouse_lonlat.truth.json
                                          a rotated slab in WGS84 lon/lat and its truth
@@ -337,6 +340,47 @@ def make_entry_block():
     save(doc, "entry_block.dxf")
 
 
+def make_annotated():
+    # What real drawings carry besides the slab, each on a layer that has a role:
+    #   hatch_in.dxf: a 40 x 25 ft slab in inches drawn as a SOLID HATCH (with a 3 x 2 ft hole),
+    #     a dimension on the slab layer, a sheet border in paper space on the slab layer, and an
+    #     entry point with a heading line.
+    #   entry_line_far.dxf: an entry point and a heading line drawn somewhere else.
+    #   us_survey_ft.dxf: a 50 x 30 US-survey-foot slab ($INSUNITS 21).
+    doc = new_doc(1)  # inches
+    add_layers(doc, ["SLAB", "ENTRY"])
+    msp = doc.modelspace()
+    outer = [(0.0, 0.0), (480.0, 0.0), (480.0, 300.0), (0.0, 300.0)]
+    hole = [(200.0, 120.0), (236.0, 120.0), (236.0, 144.0), (200.0, 144.0)]
+    hatch = msp.add_hatch(dxfattribs={"layer": "SLAB"})
+    hatch.paths.add_polyline_path(outer, is_closed=True, flags=1)  # external
+    hatch.paths.add_polyline_path(hole, is_closed=True, flags=0)
+    dim = msp.add_linear_dim(base=(0.0, -24.0), p1=(0.0, 0.0), p2=(480.0, 0.0),
+                             dxfattribs={"layer": "SLAB"})
+    dim.render()
+    msp.add_point((24.0, 24.0), dxfattribs={"layer": "ENTRY"})
+    msp.add_line((24.0, 24.0), (24.0, 36.0), dxfattribs={"layer": "ENTRY"})
+    layout = doc.layouts.get("Layout1")
+    layout.add_lwpolyline([(0.0, 0.0), (420.0, 0.0), (420.0, 297.0), (0.0, 297.0)], close=True,
+                          dxfattribs={"layer": "SLAB"})
+    save(doc, "hatch_in.dxf")
+
+    doc = new_doc(6)  # metres
+    add_layers(doc, ["SLAB", "ENTRY"])
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0.0, 0.0), (12.0, 0.0), (12.0, 9.0), (0.0, 9.0)], close=True,
+                       dxfattribs={"layer": "SLAB"})
+    msp.add_point((2.0, 2.0), dxfattribs={"layer": "ENTRY"})
+    msp.add_line((10.0, 7.0), (10.0, 8.0), dxfattribs={"layer": "ENTRY"})
+    save(doc, "entry_line_far.dxf")
+
+    doc = new_doc(21)  # US survey feet
+    add_layers(doc, ["SLAB"])
+    doc.modelspace().add_lwpolyline([(0.0, 0.0), (50.0, 0.0), (50.0, 30.0), (0.0, 30.0)],
+                                    close=True, dxfattribs={"layer": "SLAB"})
+    save(doc, "us_survey_ft.dxf")
+
+
 # ---------------------------------------------------------------------------
 # The lon/lat warehouse.
 
@@ -466,6 +510,7 @@ def main():
     make_slab_mm()
     make_bad_drawings()
     make_entry_block()
+    make_annotated()
     make_warehouse()
 
 
