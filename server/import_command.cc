@@ -40,7 +40,7 @@ void RunImport(const ImportArgs& a) {
   CheckWritable({a.out});
   const ImportedSite imported = ImportSite(a.source, options);
   // The site file is written only once it reads back as a valid site.
-  const coverage::Site site = ParseSite(imported.geojson, a.source);
+  const coverage::Site site = ParseImportedSite(imported, a.source);
   CommitAll({{a.out, imported.geojson}});
   std::printf("imported %s -> %s: site \"%s\"\n", a.source.c_str(), a.out.c_str(),
               site.name.c_str());

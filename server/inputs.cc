@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <regex>
 #include <sstream>
 
 #include "dynamics/steady_state.h"
@@ -44,7 +45,26 @@ LoadedSite LoadSiteSource(const std::string& path, const ImportOptions& options)
     }
   }
   ImportedSite imported = ImportSite(path, options);
-  return LoadedSite{ParseSite(imported.geojson, path), imported.frame};
+  return LoadedSite{ParseImportedSite(imported, path), imported.frame};
+}
+
+coverage::Site ParseImportedSite(const ImportedSite& imported, const std::string& source) {
+  try {
+    return ParseSite(imported.geojson, source);
+  } catch (const CommandError& e) {
+    // "ring 2 (hole 2) crosses ...", "holes 1 and 2 overlap": each hole named by its entity.
+    std::string message = e.what();
+    static const std::regex kHoles(R"(holes? (\d+)(?: and (\d+))?)");
+    std::smatch m;
+    if (std::regex_search(message, m, kHoles))
+      for (size_t g = 1; g < m.size(); ++g) {
+        if (!m[g].matched) continue;
+        const size_t k = std::stoul(m[g].str());
+        if (k >= 1 && k <= imported.hole_sources.size())
+          message += "; hole " + m[g].str() + " is " + imported.hole_sources[k - 1];
+      }
+    throw CommandError(message);
+  }
 }
 
 coverage::Site ParseSite(const std::string& geojson, const std::string& source) {

@@ -31,6 +31,10 @@ coverage::Site LoadSite(const std::string& path);
 // the frame that takes its coordinates back to the source's (none for a site file drawn in
 // metres). The import options apply to imported sources only; given for a site file they are
 // refused.
+// A validated site from an import; a fault of a hole of the pour also names the entity the hole
+// came from (a blockout's layer and handle).
+coverage::Site ParseImportedSite(const ImportedSite& imported, const std::string& source);
+
 struct LoadedSite {
   coverage::Site site;
   std::optional<SiteFrame> frame;

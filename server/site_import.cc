@@ -859,6 +859,8 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   // The site file.
   const Item& pour = *pours[0];
   std::vector<Path> pour_rings = pour.polygons.front();
+  std::vector<std::string> hole_sources(pour_rings.size() - 1,
+                                        "a hole of the outline, " + pour.Where());
   int blockouts = 0, round = 0, polygonal = 0;
   std::map<std::string, int> per_layer, blockout_layers;
   ordered_json obstacles = ordered_json::array();
@@ -870,6 +872,7 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
                              ": a blockout with slab inside it (a hole in the blockout) is not "
                              "a site: pour that island as a site of its own");
         pour_rings.push_back(polygon.front());
+        hole_sources.push_back(item.Where());
         ++blockouts;
         ++blockout_layers[item.layer];
       }
@@ -1000,6 +1003,7 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   ImportedSite out;
   out.geojson = doc.dump(1) + "\n";
   out.frame = frame;
+  out.hole_sources = hole_sources;
   auto by_layer = [](const std::map<std::string, int>& counts) {
     std::string text;
     for (const auto& [layer, n] : counts) text += ", " + layer + " " + std::to_string(n);

@@ -44,6 +44,9 @@ struct ImportedSite {
   std::string geojson;  // the site file, with its "frame"
   SiteFrame frame;
   std::vector<std::string> summary;  // what was mapped, one line each
+  // What each hole of the pour came from (index: hole 1 first), so a fault of a hole names its
+  // entity: "layer A-FLOR-OPNG, entity 36", or a hole of the outline itself.
+  std::vector<std::string> hole_sources;
 };
 
 // Whether `path` is read through GDAL rather than as a site file: anything but GeoJSON, and

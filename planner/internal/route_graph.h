@@ -16,7 +16,10 @@ using coverage::Point2;
 // Smallest clearance any test uses: margin 0 means this, so that legs never touch the boundary.
 inline constexpr double kMinClearance_m = 1e-6;
 // How far outside the region a start or goal may lie and still be taken as on its boundary.
-inline constexpr double kEndpointTolerance_m = 1e-6;
+// The machine's simulated pose drifts by micrometres where it turns in place at an end on the
+// boundary (a pass that ended so stood 3.7 µm outside, and the next pass found no route from
+// it); 0.1 mm covers that and stays a hundredth of the least planned clearance (10 mm).
+inline constexpr double kEndpointTolerance_m = 1e-4;
 
 // How much closer to the boundary than its own end point a leg may come (see EndThreshold).
 inline constexpr double kEndSlack_m = 1e-5;

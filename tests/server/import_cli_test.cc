@@ -486,6 +486,10 @@ TEST(ImportCli, EveryBadSourceIsRefusedNamingTheItem) {
                 "--layer-role S-COLS: expected LAYER=ROLE");
   ExpectRefused(dir, {"import", cad("slab_mm.dxf"), "--origin", "1,2,3", "-o", out},
                 "--origin 1,2,3: expected two numbers, X,Y");
+  ExpectRefused(
+      dir, {"import", cad("opening_across_edge.dxf"), "-o", out},
+      "feature 0 (\"SLAB 31\"): ring 1 (hole 1) crosses or touches the outer ring; hole 1 "
+      "is layer OPENING, entity 32");
   ExpectRefused(dir, {"import", cad("entry_line_far.dxf"), "-o", out},
                 "entry_line_far.dxf: layer ENTRY, entity 32: the entry heading line starts "
                 "9.433981132 m from the entry point; draw it from the point");
@@ -598,6 +602,33 @@ TEST(ImportCli, LonLatSitesAnywhereOnEarthAreReadAsDegrees) {
     EXPECT_NEAR(s.entry->x_m, 2.0, 0.02);
     EXPECT_NEAR(s.entry->y_m, 2.0, 0.02);
   }
+}
+
+// Inches far from the origin, lower-case layers, an old-style POLYLINE with a convex and a
+// concave arc, one column block inserted at three scales: the site exact, and a plan that
+// covers both passes (its first pass used to end micrometres outside where the machine's centre
+// may go, and the second found no route from there) and passes the check.
+TEST(ImportCli, AnInchDrawingWithArcsAndScaledBlocksPlansBothPasses) {
+  TempDir dir;
+  const std::string drawing = SourcePath("tests/data/cad/inch_full.dxf");
+  const json truth = ReadJson(SourcePath("tests/data/cad/inch_full.truth.json"));
+  ASSERT_EQ(RunTrowel({"import", drawing, "-o", dir.File("site.geojson")}).exit_code, 0);
+  const coverage::Site site = ReadSite(dir.File("site.geojson"));
+  EXPECT_NEAR(coverage::Area(site.pour), truth["pour_less_opening_m2"].get<double>(), 0.05);
+  ASSERT_EQ(site.obstacles.size(), truth["round_columns"].size());
+  for (size_t k = 0; k < site.obstacles.size(); ++k) {
+    const json& c = truth["round_columns"][k];
+    EXPECT_NEAR(site.obstacles[k].centre.x_m, c["x_m"].get<double>(), 1e-6);
+    EXPECT_NEAR(site.obstacles[k].centre.y_m, c["y_m"].get<double>(), 1e-6);
+    EXPECT_NEAR(site.obstacles[k].radius_m, c["radius_m"].get<double>(), 1e-6);
+  }
+  ASSERT_TRUE(site.entry && site.exit);
+  EXPECT_NEAR(site.entry->x_m, truth["entry"]["x_m"].get<double>(), 1e-9);
+  EXPECT_NEAR(site.entry->heading_rad, truth["entry"]["heading_rad"].get<double>(), 1e-12);
+  EXPECT_NEAR(site.exit->x_m, truth["exit"]["x_m"].get<double>(), 1e-9);
+  const auto plan = RunTrowel({"plan", drawing, "-o", dir.File("plan.json")});
+  EXPECT_EQ(plan.exit_code, 0) << plan.out;
+  EXPECT_EQ(RunTrowel({"check", drawing, dir.File("plan.json")}).exit_code, 0);
 }
 
 TEST(ImportCli, LayerRolesOverrideTheDefaults) {

@@ -10,9 +10,11 @@ It writes the following into tests/data/cad/:
     open_pour.dxf, no_units.dxf, two_pours.dxf, no_pour.dxf, open_column.dxf
                                          small drawings that each break one rule
     entry_block.dxf                      an entry drawn as a rotated arrow block (cm)
+    inch_full.dxf, inch_full.truth.json  inches far from the origin: POLYLINE arcs, scaled blocks
     hatch_in.dxf, entry_line_far.dxf, us_survey_ft.dxf
                                          a hatched slab with a dimension and a paper-space
                                          border; a stray heading line; US survey feet
+    opening_across_edge.dxf              an opening drawn across the slab's edge
 and the following into tests/data/gis/:
     warehouse_lonlat.geojson, warehouse_lonlat.truth.json
                                          a rotated slab in WGS84 lon/lat and its truth
@@ -340,6 +342,45 @@ def make_entry_block():
     save(doc, "entry_block.dxf")
 
 
+def make_inch_drawing():
+    # A 900 x 600 in slab at (5e6, 2e6) in: an old-style POLYLINE with a convex quarter arc
+    # (r 120) at the lower right and a concave half-circle notch (r 60) in the top edge, three
+    # round columns as one block inserted at three scales, an opening, an entry and an exit as
+    # short lines. Its plan once lost the second pass: the first ended turning in place on the
+    # edge of where the machine's centre may go, micrometres outside it.
+    doc = new_doc(1)  # inches
+    add_layers(doc, ["s-slab", "s-cols", "a-flor-opng", "entry", "exit"])
+    msp = doc.modelspace()
+    x0, y0 = 5000000.0, 2000000.0
+    b = math.tan(math.pi / 8)
+    corners = [(0, 0, 0), (780, 0, b), (900, 120, 0), (900, 600, 0), (500, 600, -1.0),
+               (380, 600, 0), (0, 600, 0)]
+    outline = msp.add_polyline2d([(x0 + x, y0 + y) for x, y, _ in corners], close=True,
+                                 dxfattribs={"layer": "s-slab"})
+    for vertex, (_, _, bulge) in zip(outline.vertices, corners):
+        vertex.dxf.bulge = bulge
+    column = doc.blocks.new("C12")
+    column.add_circle((0, 0), 6, dxfattribs={"layer": "0"})
+    for x, y, scale in [(200, 200, 1), (600, 200, 2), (200, 450, 1.5)]:
+        msp.add_blockref("C12", (x0 + x, y0 + y),
+                         dxfattribs={"layer": "s-cols", "xscale": scale, "yscale": scale})
+    msp.add_lwpolyline([(x0 + 400, y0 + 300), (x0 + 460, y0 + 300), (x0 + 460, y0 + 360),
+                        (x0 + 400, y0 + 360)], close=True, dxfattribs={"layer": "a-flor-opng"})
+    msp.add_line((x0 + 60, y0 + 60), (x0 + 60, y0 + 90), dxfattribs={"layer": "entry"})
+    msp.add_line((x0 + 840, y0 + 540), (x0 + 870, y0 + 540), dxfattribs={"layer": "exit"})
+    save(doc, "inch_full.dxf")
+    inch = 0.0254
+    net = (900 * 600 - (120 ** 2 - math.pi * 120 ** 2 / 4) - math.pi * 60 ** 2 / 2
+           - 60 * 60) * inch * inch
+    write_json(CAD_DIR / "inch_full.truth.json", {
+        "pour_less_opening_m2": net,
+        "round_columns": [{"x_m": x * inch, "y_m": y * inch, "radius_m": 6 * scale * inch}
+                          for x, y, scale in [(200, 200, 1), (600, 200, 2), (200, 450, 1.5)]],
+        "entry": {"x_m": 60 * inch, "y_m": 60 * inch, "heading_rad": math.pi / 2},
+        "exit": {"x_m": 840 * inch, "y_m": 540 * inch, "heading_rad": 0.0},
+    })
+
+
 def make_annotated():
     # What real drawings carry besides the slab, each on a layer that has a role:
     #   hatch_in.dxf: a 40 x 25 ft slab in inches drawn as a SOLID HATCH (with a 3 x 2 ft hole),
@@ -379,6 +420,16 @@ def make_annotated():
     doc.modelspace().add_lwpolyline([(0.0, 0.0), (50.0, 0.0), (50.0, 30.0), (0.0, 30.0)],
                                     close=True, dxfattribs={"layer": "SLAB"})
     save(doc, "us_survey_ft.dxf")
+
+    # An opening drawn across the slab's edge: refused, naming the opening's entity.
+    doc = new_doc(6)
+    add_layers(doc, ["SLAB", "OPENING"])
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0.0, 0.0), (12.0, 0.0), (12.0, 9.0), (0.0, 9.0)], close=True,
+                       dxfattribs={"layer": "SLAB"})
+    msp.add_lwpolyline([(5.0, 8.0), (7.0, 8.0), (7.0, 9.5), (5.0, 9.5)], close=True,
+                       dxfattribs={"layer": "OPENING"})
+    save(doc, "opening_across_edge.dxf")
 
 
 # ---------------------------------------------------------------------------
@@ -511,6 +562,7 @@ def main():
     make_bad_drawings()
     make_entry_block()
     make_annotated()
+    make_inch_drawing()
     make_warehouse()
 
 
