@@ -29,7 +29,9 @@ LoadedSite LoadSiteSource(const std::string& path, const ImportOptions& options)
   // for GDAL. An empty file is a site file cut short, and says so.
   struct stat st {};
   const bool folder = ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-  if (!folder) {
+  // GDAL's virtual file systems (/vsizip/, /vsicurl/...) are GDAL's to open.
+  const bool virtual_path = path.rfind("/vsi", 0) == 0;
+  if (!folder && !virtual_path) {
     // One reader of files for every input (ReadTextFile: a missing file named as such).
     const std::string text = ReadTextFile(path);
     const size_t first = text.find_first_not_of(" \t\r\n");

@@ -327,7 +327,30 @@ std::optional<std::pair<XY, double>> AsCircle(const Path& ring) {
     lo = std::min(lo, r);
     hi = std::max(hi, r);
   }
-  if (!(lo > 0.0) || hi - lo > 1e-6 * hi) return std::nullopt;
+  // Equidistant to 1e-6 of the radius or 0.1 mm (a lon/lat file keeps 10 decimals: 10 µm), and
+  // in order round the centre: the ring's area that of the regular polygon of its vertices
+  // within 1 % (a star or two slivers of one circle are equidistant too).
+  if (!(lo > 0.0) || hi - lo > std::max(1e-6 * hi, 1e-4)) return std::nullopt;
+  double twice_area = 0.0;
+  for (size_t k = 0; k < ring.size(); ++k) {
+    const XY& a = ring[k];
+    const XY& b = ring[(k + 1) % ring.size()];
+    twice_area += (a[0] - c[0]) * (b[1] - c[1]) - (b[0] - c[0]) * (a[1] - c[1]);
+  }
+  // Each vertex a step of under 45° on from the last, all one way round, once round in all.
+  double turned = 0.0;
+  for (size_t k = 0; k < ring.size(); ++k) {
+    const XY& a = ring[k];
+    const XY& b = ring[(k + 1) % ring.size()];
+    const double step = std::remainder(
+        std::atan2(b[1] - c[1], b[0] - c[0]) - std::atan2(a[1] - c[1], a[0] - c[0]), 2 * M_PI);
+    if (std::fabs(step) >= M_PI / 4 || (k > 0 && (step > 0) != (turned > 0))) return std::nullopt;
+    turned += step;
+  }
+  if (std::fabs(std::fabs(turned) - 2 * M_PI) > 1e-6) return std::nullopt;
+  const double n = static_cast<double>(ring.size());
+  const double regular = n / 2 * hi * hi * std::sin(2 * M_PI / n);
+  if (std::fabs(std::fabs(twice_area) / 2 - regular) > 0.01 * regular) return std::nullopt;
   return std::make_pair(c, hi);
 }
 
@@ -372,47 +395,57 @@ OGRSpatialReference Srs(const std::string& definition) {
   return srs;
 }
 
+// Every coordinate of every item through `move`. Attributes (radius_m, clearance_m) are metres
+// already and stay as they are.
+template <typename Move>
+void MoveAll(std::vector<Item>& items, const Move& move) {
+  for (Item& item : items) {
+    for (auto& polygon : item.polygons)
+      for (Path& ring : polygon)
+        for (XY& p : ring) move(p);
+    for (XY& p : item.points) move(p);
+    for (Path& line : item.lines)
+      for (XY& p : line) move(p);
+  }
+}
+
 void TransformAll(std::vector<Item>& items, OGRCoordinateTransformation& t,
                   const std::string& source) {
-  auto go = [&](XY& p) {
+  MoveAll(items, [&](XY& p) {
     double x = p[0], y = p[1];
     if (!t.Transform(1, &x, &y) || !std::isfinite(x) || !std::isfinite(y))
       throw CommandError(source + ": the point (" + Number(p[0]) + ", " + Number(p[1]) +
                          ") cannot be transformed to a local frame");
     p = {x, y};
-  };
-  for (Item& item : items) {
-    for (auto& polygon : item.polygons)
-      for (Path& ring : polygon)
-        for (XY& p : ring) go(p);
-    for (XY& p : item.points) go(p);
-    for (Path& line : item.lines)
-      for (XY& p : line) go(p);
-  }
+  });
 }
 
-void ShiftAndScale(std::vector<Item>& items, const XY& origin, double scale) {
+void ShiftAndScale(std::vector<Item>& items, const XY& origin, double metres_per_unit) {
   // Divided by the units per metre (1000 for mm: exact), not multiplied by 0.001 (inexact).
-  const double per_metre = 1.0 / scale;
-  auto go = [&](XY& p) { p = {(p[0] - origin[0]) / per_metre, (p[1] - origin[1]) / per_metre}; };
-  for (Item& item : items) {
-    for (auto& polygon : item.polygons)
-      for (Path& ring : polygon)
-        for (XY& p : ring) go(p);
-    for (XY& p : item.points) go(p);
-    for (Path& line : item.lines)
-      for (XY& p : line) go(p);
-    if (item.radius) *item.radius /= per_metre;
-    if (item.clearance) *item.clearance /= per_metre;
-  }
+  const double per_metre = 1.0 / metres_per_unit;
+  MoveAll(items, [&](XY& p) {
+    p = {(p[0] - origin[0]) / per_metre, (p[1] - origin[1]) / per_metre};
+  });
 }
 
 // ----- reading -------------------------------------------------------------------------------
 
-std::optional<double> NumberField(const OGRFeature& f, const char* name) {
+// A numeric attribute; text that is no number (CSV and KML carry numbers as text) is refused,
+// not read as 0. `where` names the feature.
+std::optional<double> NumberField(const OGRFeature& f, const char* name,
+                                  const std::string& where = "") {
   const int i = f.GetFieldIndex(name);
   if (i < 0 || !f.IsFieldSetAndNotNull(i)) return std::nullopt;
-  return f.GetFieldAsDouble(i);
+  const OGRFieldType type = f.GetFieldDefnRef(i)->GetType();
+  if (type == OFTReal || type == OFTInteger || type == OFTInteger64) return f.GetFieldAsDouble(i);
+  std::string text = f.GetFieldAsString(i);
+  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+  if (text.empty()) return std::nullopt;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !std::isfinite(v))
+    throw CommandError(where + ": " + name + " is \"" + text + "\", not a number");
+  return v;
 }
 std::string TextField(const OGRFeature& f, const char* name) {
   const int i = f.GetFieldIndex(name);
@@ -443,7 +476,14 @@ double HeadingOf(const Path& line) {
 
 // A closed ring as GeoJSON, a point equal to the one before it dropped (flattened arcs repeat
 // their end points).
-ordered_json RingJson(const Path& ring) {
+ordered_json RingJson(Path ring, bool outer) {
+  double twice_area = 0.0;
+  for (size_t k = 0; k < ring.size(); ++k) {
+    const XY& a = ring[k];
+    const XY& b = ring[(k + 1) % ring.size()];
+    twice_area += a[0] * b[1] - b[0] * a[1];
+  }
+  if ((twice_area > 0) != outer) std::reverse(ring.begin(), ring.end());
   ordered_json out = ordered_json::array();
   for (size_t i = 0; i < ring.size(); ++i)
     if (i == 0 || ring[i] != ring[i - 1]) out.push_back({ring[i][0], ring[i][1]});
@@ -540,7 +580,9 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       std::ifstream whole(path, std::ios::binary);
       const std::string text((std::istreambuf_iterator<char>(whole)),
                              std::istreambuf_iterator<char>());
-      if (!GeoJsonNeedsImport(text))
+      const json doc = json::parse(text, nullptr, false);
+      if (doc.is_object() && doc.value("type", json()) == "FeatureCollection" &&
+          !GeoJsonNeedsImport(text))
         throw CommandError(path +
                            ": is a site file in metres already (no crs, not in "
                            "longitude/latitude): plan it as it is");
@@ -587,7 +629,8 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   }
 
   std::vector<Item> items;
-  std::map<std::string, int> ignored;  // layer -> features
+  std::map<std::string, int> ignored;       // layer -> features
+  std::map<std::string, int> layers_found;  // layer -> features, as the source spells it
   const std::set<std::string> annotations =
       is_dxf ? DxfAnnotationHandles(path) : std::set<std::string>{};
   const OGRSpatialReference* srs = nullptr;
@@ -609,11 +652,14 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
         srs = &srs_copy;
       }
       const std::string layer_name = layer->GetName();
+      // Every layer and its features, mapped or not, empty or not, for the messages.
+      if (!is_dxf && pass != Pass::kEnds) layers_found.emplace(layer_name, 0);
       for (const auto& feature : *layer) {
         Item item;
         // A DXF's entities are one OGR layer; their own layer is the "Layer" field.
         const std::string cad_layer = TextField(*feature, "Layer");
         item.layer = is_dxf && !cad_layer.empty() ? cad_layer : layer_name;
+        if (pass != Pass::kEnds) ++layers_found[item.layer];
         const std::string handle = TextField(*feature, "EntityHandle");
         item.id = !handle.empty() ? handle : "feature " + std::to_string(feature->GetFID());
         item.name = TextField(*feature, "name");
@@ -662,14 +708,16 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
         item.role = role;
         // A Shapefile's field names stop at 10 characters: clearance_m and heading_rad arrive as
         // clearance_ and heading_ra.
-        item.radius = NumberField(*feature, "radius_m");
-        item.clearance = NumberField(*feature, "clearance_m");
-        if (!item.clearance) item.clearance = NumberField(*feature, "clearance_");
-        item.heading_rad = NumberField(*feature, "heading_rad");
-        if (!item.heading_rad) item.heading_rad = NumberField(*feature, "heading_ra");
+        item.radius = NumberField(*feature, "radius_m", path + ": " + item.Where());
+        item.clearance = NumberField(*feature, "clearance_m", path + ": " + item.Where());
+        if (!item.clearance)
+          item.clearance = NumberField(*feature, "clearance_", path + ": " + item.Where());
+        item.heading_rad = NumberField(*feature, "heading_rad", path + ": " + item.Where());
+        if (!item.heading_rad)
+          item.heading_rad = NumberField(*feature, "heading_ra", path + ": " + item.Where());
         if (!item.heading_rad) {
-          auto deg = NumberField(*feature, "heading_deg");
-          if (!deg) deg = NumberField(*feature, "heading_de");
+          auto deg = NumberField(*feature, "heading_deg", path + ": " + item.Where());
+          if (!deg) deg = NumberField(*feature, "heading_de", path + ": " + item.Where());
           if (deg) item.heading_rad = *deg * M_PI / 180.0;
         }
         if (pass == Pass::kEnds && !TextField(*feature, "BlockName").empty()) {
@@ -698,12 +746,13 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   // A --layer-role for a layer the source does not have is a slip in its name.
   {
     std::set<std::string> layers;
-    for (const Item& item : items) layers.insert(Upper(item.layer));
-    for (const auto& [layer, n] : ignored) layers.insert(Upper(layer.substr(0, layer.find(' '))));
+    std::string found;
+    for (const auto& [layer, n] : layers_found) {
+      layers.insert(Upper(layer));
+      found += (found.empty() ? "" : ", ") + layer;
+    }
     for (const auto& [layer, role] : overrides)
       if (!layers.count(layer)) {
-        std::string found;
-        for (const std::string& l : layers) found += (found.empty() ? "" : ", ") + l;
         throw CommandError("--layer-role " + layer + "=" + RoleName(role) + ": " + path +
                            " has no layer " + layer + " (layers: " + found + ")");
       }
@@ -732,7 +781,7 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       for (size_t k = 0; k < item.polygons.size(); ++k) pours.push_back(&item);
   if (pours.empty()) {
     std::string found;
-    for (const auto& [layer, n] : ignored)
+    for (const auto& [layer, n] : layers_found)
       found += (found.empty() ? "" : ", ") + layer + " (" + std::to_string(n) + ")";
     throw CommandError(path +
                        ": no pour: no feature has role pour nor is on a pour layer (SLAB, "
@@ -740,6 +789,10 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
                        (found.empty() ? std::string("none") : found) +
                        "; map one with --layer-role LAYER=pour");
   }
+  if (pours.size() > 1 && pours[0] == pours[1])
+    throw CommandError(path + ": " + pours[0]->Where() + ": the pour is " +
+                       std::to_string(pours[0]->polygons.size()) +
+                       " separate polygons (one slab per site)");
   if (pours.size() > 1)
     throw CommandError(path + ": two pours: " + pours[0]->Where() + " and " + pours[1]->Where() +
                        " (one slab per site)");
@@ -752,8 +805,11 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
     const char* wkt_options[] = {"FORMAT=WKT2_2019", nullptr};
     if (srs->exportToWkt(&wkt, wkt_options) == OGRERR_NONE && wkt) frame.crs_wkt = wkt;
     CPLFree(wkt);
-    const char* auth = srs->GetAuthorityName(nullptr);
-    const char* code = srs->GetAuthorityCode(nullptr);
+    // A compound CRS (horizontal + height) is named by its horizontal part, which is the one
+    // a plan's coordinates are in.
+    const char* key = srs->IsCompound() ? (srs->IsProjected() ? "PROJCS" : "GEOGCS") : nullptr;
+    const char* auth = srs->GetAuthorityName(key);
+    const char* code = srs->GetAuthorityCode(key);
     if (auth && code) frame.crs_name = std::string(auth) + ":" + code;
   }
   Bounds source_box;
@@ -804,7 +860,7 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
     }
     ShiftAndScale(items, frame.origin, 1.0);
   } else {
-    if (srs && srs->IsProjected()) {
+    if (srs && (srs->IsProjected() || srs->IsLocal())) {
       if (flag_unit) throw CommandError(path + ": its CRS fixes the units: --units does not apply");
       const char* unit_name = nullptr;
       const double m = srs->GetLinearUnits(&unit_name);
@@ -813,6 +869,34 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       for (const Unit& u : kUnits)
         if (std::fabs(m - u.metres) <= 1e-12 * u.metres) frame.units = u.name;
       unit_source = "the CRS";
+      if (srs->IsProjected()) {
+        // A projection's grid is not the ground: ground metres per grid metre at the pour's
+        // centre (1.0004 on a UTM central meridian, whose scale factor is 0.9996; 0.5 for Web
+        // Mercator at 60° N) make site metres ground metres, measured by PROJ against a
+        // transverse Mercator of scale 1 centred there. Where the
+        // grid is stretched unequally east and north (not conformal), no one scale does.
+        OGRSpatialReference source_srs = *srs;
+        source_srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+        XY c = {(source_box.x0 + source_box.x1) / 2, (source_box.y0 + source_box.y1) / 2};
+        XY lonlat = c;
+        MakeTransform(source_srs, Srs("EPSG:4326"), path)->Transform(1, &lonlat[0], &lonlat[1]);
+        const TransformPtr to_ground =
+            MakeTransform(source_srs, Srs(LocalProjection(lonlat[0], lonlat[1])), path);
+        const double step = 1.0 / m;  // 1 m of grid
+        double x[3] = {c[0], c[0] + step, c[0]}, y[3] = {c[1], c[1], c[1] + step};
+        if (!to_ground->Transform(3, x, y))
+          throw CommandError(path +
+                             ": cannot find its grid's scale at the pour: " + LastGdalError());
+        const double kx = std::hypot(x[1] - x[0], y[1] - y[0]);
+        const double ky = std::hypot(x[2] - x[0], y[2] - y[0]);
+        if (!(kx > 0) || std::fabs(kx - ky) > 1e-4 * kx)
+          throw CommandError(path + ": its CRS scales the ground by " + Number(kx) + " east and " +
+                             Number(ky) +
+                             " north at the pour (not conformal): reproject it to a "
+                             "conformal one (UTM, a national grid)");
+        frame.grid_scale = (kx + ky) / 2;
+        frame.metres_per_unit = m * frame.grid_scale;
+      }
     } else {
       if (!unit) {
         // No CRS and no units: metres, unless the coordinates are plainly degrees.
@@ -849,13 +933,6 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
     }
     ShiftAndScale(items, frame.origin, frame.metres_per_unit);
   }
-  // A Point obstacle's radius_m and clearance_m are metres already.
-  if (!frame.geographic && frame.metres_per_unit != 1.0)
-    for (Item& item : items) {
-      if (item.radius) *item.radius /= frame.metres_per_unit;
-      if (item.clearance) *item.clearance /= frame.metres_per_unit;
-    }
-
   // The site file.
   const Item& pour = *pours[0];
   std::vector<Path> pour_rings = pour.polygons.front();
@@ -878,9 +955,14 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       }
     }
     if (item.role != Role::kObstacle) continue;
-    for (const auto& polygon : item.polygons) {
+    for (size_t part = 0; part < item.polygons.size(); ++part) {
+      const auto& polygon = item.polygons[part];
       ++per_layer[item.layer];
-      ordered_json props = {{"role", "obstacle"}, {"name", DescribeName(item)}};
+      // The parts of one feature (a MultiPolygon of columns) are told apart in messages.
+      const std::string name =
+          DescribeName(item) +
+          (item.polygons.size() > 1 ? " part " + std::to_string(part + 1) : "");
+      ordered_json props = {{"role", "obstacle"}, {"name", name}};
       if (item.clearance) props["clearance_m"] = *item.clearance;
       const auto circle = polygon.size() == 1 ? AsCircle(polygon.front()) : std::nullopt;
       if (circle) {
@@ -895,7 +977,7 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       }
       ++polygonal;
       ordered_json rings = ordered_json::array();
-      for (const Path& ring : polygon) rings.push_back(RingJson(ring));
+      for (size_t r = 0; r < polygon.size(); ++r) rings.push_back(RingJson(polygon[r], r == 0));
       obstacles.push_back({{"type", "Feature"},
                            {"properties", props},
                            {"geometry", {{"type", "Polygon"}, {"coordinates", rings}}}});
@@ -919,7 +1001,7 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   ordered_json features = ordered_json::array();
   {
     ordered_json rings = ordered_json::array();
-    for (const Path& ring : pour_rings) rings.push_back(RingJson(ring));
+    for (size_t r = 0; r < pour_rings.size(); ++r) rings.push_back(RingJson(pour_rings[r], r == 0));
     features.push_back({{"type", "Feature"},
                         {"properties", {{"role", "pour"}, {"name", DescribeName(pour)}}},
                         {"geometry", {{"type", "Polygon"}, {"coordinates", rings}}}});
@@ -982,6 +1064,7 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   ordered_json frame_json = {{"source", frame.source},
                              {"units", frame.units},
                              {"metres_per_unit", frame.metres_per_unit},
+                             {"grid_scale", frame.grid_scale},
                              {"origin", {frame.origin[0], frame.origin[1]}},
                              {"rotation_rad", 0.0}};
   if (frame.geographic) frame_json["projection"] = frame.projection;
@@ -1016,16 +1099,23 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
            std::to_string(blockouts) + " of them blockouts" + by_layer(blockout_layers),
        "obstacles: " + std::to_string(round + polygonal) + " (" + std::to_string(round) +
            " round, " + std::to_string(polygonal) + " polygons)" + layers,
-       "units: " + frame.units + " (" + (frame.geographic ? "a geographic CRS" : unit_source) +
-           "), " + Number(frame.metres_per_unit) + " m each"});
+       frame.geographic
+           ? std::string("units: degrees (a geographic CRS), projected to metres")
+           : "units: " + frame.units + " (" + unit_source + "), " +
+                 Number(frame.metres_per_unit / frame.grid_scale) + " m each" +
+                 (frame.grid_scale != 1.0 ? ", times the grid's scale at the pour, " +
+                                                Number(frame.grid_scale) + ", to ground metres"
+                                          : "")});
   if (frame.geographic)
     summary.push_back("frame: " + frame.projection + ", origin (" + Number(frame.origin[0]) + ", " +
                       Number(frame.origin[1]) + ") m in it");
   else
-    summary.push_back(
-        "frame: " + (frame.crs_name.empty() ? std::string("no CRS") : frame.crs_name) +
-        ", axes kept, origin (" + Number(frame.origin[0]) + ", " + Number(frame.origin[1]) + ") " +
-        frame.units);
+    summary.push_back("frame: " +
+                      (!frame.crs_name.empty() ? frame.crs_name
+                       : frame.crs_wkt.empty() ? std::string("no CRS")
+                                               : std::string("a CRS with no code")) +
+                      ", axes kept, origin (" + Number(frame.origin[0]) + ", " +
+                      Number(frame.origin[1]) + ") " + frame.units);
   std::string ignored_text;
   for (const auto& [layer, n] : ignored)
     ignored_text += (ignored_text.empty() ? "" : ", ") + layer + " (" + std::to_string(n) + ")";
@@ -1044,6 +1134,7 @@ std::optional<SiteFrame> FrameOf(const std::string& geojson, const std::string& 
     frame.source = f->value("source", std::string());
     frame.units = f->at("units").get<std::string>();
     frame.metres_per_unit = f->at("metres_per_unit").get<double>();
+    frame.grid_scale = f->value("grid_scale", 1.0);
     frame.origin = {f->at("origin").at(0).get<double>(), f->at("origin").at(1).get<double>()};
     frame.projection = f->value("projection", std::string());
     frame.geographic = !frame.projection.empty();
@@ -1064,8 +1155,9 @@ ToSource::ToSource(const SiteFrame& frame) : frame_(frame) {
   if (!frame.geographic) return;
   InitGdal();
   OGRSpatialReference local = Srs(frame.projection);
-  OGRSpatialReference wgs84 = Srs("EPSG:4326");
-  transform_ = OGRCreateCoordinateTransformation(&local, &wgs84);
+  // Back to the source's own geographic CRS (OSGB36 lon/lat is not WGS 84's, by some 100 m).
+  OGRSpatialReference target = frame.crs_wkt.empty() ? Srs("EPSG:4326") : Srs(frame.crs_wkt);
+  transform_ = OGRCreateCoordinateTransformation(&local, &target);
   if (transform_ == nullptr)
     throw CommandError("cannot transform back to longitude/latitude: " + LastGdalError());
 }
@@ -1090,7 +1182,12 @@ std::string PlanGeoJsonInSource(const planner::Plan& plan, const SiteFrame& fram
   for (const planner::TrajectoryRun& run : planner::RunsOf(plan.segments, plan.trajectory)) {
     ordered_json coordinates = ordered_json::array();
     for (size_t j = run.first; j <= run.last; ++j) {
-      const auto p = to(plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m);
+      auto p = to(plan.trajectory[j].state.x_m, plan.trajectory[j].state.y_m);
+      // Longitudes run on continuously (180.0001, not -179.9999) so that a path across the
+      // antimeridian is drawn across it, not round the Earth.
+      if (frame.geographic && !coordinates.empty())
+        p[0] = coordinates.back()[0].get<double>() +
+               std::remainder(p[0] - coordinates.back()[0].get<double>(), 360.0);
       coordinates.push_back({p[0], p[1]});
     }
     features.push_back(
@@ -1100,7 +1197,7 @@ std::string PlanGeoJsonInSource(const planner::Plan& plan, const SiteFrame& fram
   }
   ordered_json doc = {{"type", "FeatureCollection"}, {"name", plan.site_name + " path"}};
   // GeoJSON of 2008 named a CRS; RFC 7946 is lon/lat only, and GDAL reads both.
-  if (!frame.geographic && !frame.crs_name.empty()) {
+  if (!frame.crs_name.empty() && frame.crs_name != "EPSG:4326") {
     const size_t colon = frame.crs_name.find(':');
     doc["crs"] = {{"type", "name"},
                   {"properties",

@@ -29,7 +29,11 @@ struct SiteFrame {
   bool geographic = false;  // the source is in degrees
   std::string projection;   // geographic only: the PROJ string of the local frame
   std::string units;        // of the source coordinates: mm, cm, dm, m, in, ft, us-ft, degree
+  // Ground metres per source unit: the unit's length times, for a projected CRS, the ground
+  // metres per grid metre at the pour (grid_scale: the inverse of the projection's scale
+  // factor there), so that site metres are metres on the slab.
   double metres_per_unit = 1.0;
+  double grid_scale = 1.0;
   std::array<double, 2> origin = {0.0, 0.0};  // in source units (projection metres if geographic)
 };
 

@@ -1,7 +1,8 @@
 # Tests mirror the sources: tests/<module>/<file>_test.cc tests <module>/<file>.cc.
 # CLI tests run the real `trowel` binary (TROWEL_BINARY) on real files.
 
-add_library(trowel_test_support STATIC support/run_trowel.cc support/temp_dir.cc)
+add_library(trowel_test_support STATIC support/run_trowel.cc support/temp_dir.cc
+            support/refusal.cc)
 target_include_directories(trowel_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trowel_test_support PUBLIC GTest::gtest)
 target_compile_definitions(trowel_test_support PUBLIC

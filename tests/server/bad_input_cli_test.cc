@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/refusal.h"
 #include "tests/support/run_trowel.h"
 #include "tests/support/temp_dir.h"
 
@@ -25,19 +26,10 @@ using trowel::testing::TempDir;
 
 constexpr double kBound_s = 5.0;
 
-// Runs trowel in `dir` (outputs go there) and expects a refusal that mentions `message`.
+// A refusal within kBound_s (tests/support/refusal.h).
 void ExpectRefused(const TempDir& dir, const std::vector<std::string>& args,
                    const std::string& message) {
-  const auto before = dir.Entries();
-  const auto run = RunTrowelWithin(kBound_s, args);
-  std::string command = "trowel";
-  for (const std::string& a : args) command += " " + a.substr(0, 80);
-  ASSERT_FALSE(run.timed_out) << command << ": still running after " << kBound_s << " s";
-  EXPECT_EQ(run.exit_code, 1) << command << "\n" << run.err;
-  EXPECT_EQ(LineCount(run.err), 1) << command << "\n" << run.err;
-  EXPECT_NE(run.err.find(message), std::string::npos)
-      << command << "\nexpected \"" << message << "\" in: " << run.err;
-  EXPECT_EQ(dir.Entries(), before) << command << ": wrote a file";
+  trowel::testing::ExpectRefused(dir, args, message, kBound_s);
 }
 
 std::string Pour(const std::string& ring, const std::string& more = "") {

@@ -4,10 +4,13 @@
 // from tests/data/cad/make_drawings.py; the Shapefile and GeoPackage are written here with GDAL.
 #include <gdal_priv.h>
 #include <gtest/gtest.h>
+#include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
 
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -15,6 +18,7 @@
 
 #include "coverage/geometry.h"
 #include "coverage/site.h"
+#include "tests/support/refusal.h"
 #include "tests/support/run_trowel.h"
 #include "tests/support/temp_dir.h"
 
@@ -409,19 +413,10 @@ TEST(ImportCli, EveryCorpusSiteComesBackFromAGeoPackageExactly) {
   EXPECT_EQ(sites, 28);
 }
 
-// A refusal: exit 1, one line naming the item, no file written.
+// A refusal (tests/support/refusal.h); GDAL opens some sources slowly under the sanitizers.
 void ExpectRefused(const TempDir& dir, const std::vector<std::string>& args,
                    const std::string& message) {
-  const auto before = dir.Entries();
-  const auto run = RunTrowelWithin(20.0, args);
-  std::string command = "trowel";
-  for (const std::string& a : args) command += " " + a;
-  ASSERT_FALSE(run.timed_out) << command;
-  EXPECT_EQ(run.exit_code, 1) << command << "\n" << run.err;
-  EXPECT_EQ(LineCount(run.err), 1) << command << "\n" << run.err;
-  EXPECT_NE(run.err.find(message), std::string::npos)
-      << command << "\nexpected \"" << message << "\" in: " << run.err;
-  EXPECT_EQ(dir.Entries(), before) << command << ": wrote a file";
+  trowel::testing::ExpectRefused(dir, args, message, 20.0);
 }
 
 TEST(ImportCli, EveryBadSourceIsRefusedNamingTheItem) {
@@ -442,7 +437,7 @@ TEST(ImportCli, EveryBadSourceIsRefusedNamingTheItem) {
             "two_pours.dxf: two pours: layer S-SLAB, entity 30 and layer S-SLAB, entity 31");
     refused(cad("no_pour.dxf"),
             "no_pour.dxf: no pour: no feature has role pour nor is on a pour layer (SLAB, "
-            "S-SLAB, POUR, CONC); layers found: A-ANNO-TEXT text (1), A-WALL (1)");
+            "S-SLAB, POUR, CONC); layers found: A-ANNO-TEXT (1), A-WALL (1)");
     refused(cad("no_units.dxf"),
             "no_units.dxf: the drawing states no units ($INSUNITS 0, unitless): give --units");
     refused(cad("make_drawings.py"), "make_drawings.py: GDAL cannot open it as a site");
@@ -629,6 +624,87 @@ TEST(ImportCli, AnInchDrawingWithArcsAndScaledBlocksPlansBothPasses) {
   const auto plan = RunTrowel({"plan", drawing, "-o", dir.File("plan.json")});
   EXPECT_EQ(plan.exit_code, 0) << plan.out;
   EXPECT_EQ(RunTrowel({"check", drawing, dir.File("plan.json")}).exit_code, 0);
+}
+
+// The lon/lat warehouse reprojected to UTM zone 32 by GDAL: there a grid metre is 1.00038
+// ground metres (the projection's scale factor is 0.99962), and the site, in ground metres,
+// keeps its 2400 m² (the grid's own figure is 2398.2 m²). Web Mercator, which is not conformal on
+// the ellipsoid, is refused.
+TEST(ImportCli, AProjectedGridIsScaledToTheGround) {
+  TempDir dir;
+  GDALAllRegister();
+  const std::string source = SourcePath("tests/data/gis/warehouse_lonlat.geojson");
+  for (const char* crs : {"EPSG:32632", "EPSG:3857"}) {
+    SCOPED_TRACE(crs);
+    OGRSpatialReference from, to;
+    from.SetWellKnownGeogCS("WGS84");
+    from.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    ASSERT_EQ(to.SetFromUserInput(crs), OGRERR_NONE);
+    to.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    std::unique_ptr<OGRCoordinateTransformation> t(OGRCreateCoordinateTransformation(&from, &to));
+    ASSERT_TRUE(t);
+    json site = ReadJson(source);
+    std::function<void(json&)> project = [&](json& c) {
+      if (c.is_array() && c.size() == 2 && c[0].is_number()) {
+        double x = c[0].get<double>(), y = c[1].get<double>();
+        ASSERT_TRUE(t->Transform(1, &x, &y));
+        c = {x, y};
+        return;
+      }
+      for (json& e : c) project(e);
+    };
+    for (json& f : site["features"]) project(f["geometry"]["coordinates"]);
+    const std::string gpkg = dir.File(std::string(crs).substr(5) + ".gpkg");
+    {
+      GDALDriver* driver = GetGDALDriverManager()->GetDriverByName("GPKG");
+      GDALDatasetUniquePtr out(driver->Create(gpkg.c_str(), 0, 0, 0, GDT_Unknown, nullptr));
+      ASSERT_TRUE(out);
+      OGRLayer* layer = out->CreateLayer("site", &to, wkbUnknown, nullptr);
+      for (const char* field : {"role", "name"}) {
+        OGRFieldDefn d(field, OFTString);
+        layer->CreateField(&d);
+      }
+      for (const char* field : {"radius_m", "heading_rad"}) {
+        OGRFieldDefn d(field, OFTReal);
+        layer->CreateField(&d);
+      }
+      for (const json& f : site["features"]) {
+        OGRFeature feature(layer->GetLayerDefn());
+        const json& p = f["properties"];
+        feature.SetField("role", p["role"].get<std::string>().c_str());
+        feature.SetField("name", p["name"].get<std::string>().c_str());
+        if (p.contains("radius_m")) feature.SetField("radius_m", p["radius_m"].get<double>());
+        if (p.contains("heading_rad"))
+          feature.SetField("heading_rad", p["heading_rad"].get<double>());
+        OGRGeometry* g = OGRGeometryFactory::createFromGeoJson(f["geometry"].dump().c_str());
+        ASSERT_NE(g, nullptr);
+        feature.SetGeometryDirectly(g);
+        ASSERT_EQ(layer->CreateFeature(&feature), OGRERR_NONE);
+      }
+    }
+    const auto run = RunTrowel({"import", gpkg, "-o", dir.File("site.geojson")});
+    if (std::string(crs) == "EPSG:3857") {
+      EXPECT_EQ(run.exit_code, 1);
+      EXPECT_NE(run.err.find("(not conformal): reproject it"), std::string::npos) << run.err;
+      continue;
+    }
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_NE(run.out.find("times the grid's scale at the pour, 1.00038"), std::string::npos)
+        << run.out;
+    EXPECT_NEAR(coverage::Area(ReadSite(dir.File("site.geojson")).pour), 2400.0, 0.05);
+  }
+}
+
+// Numbers carried as text (CSV, KML) are numbers or refused: "north" is no heading.
+TEST(ImportCli, AnAttributeThatIsNoNumberIsRefused) {
+  TempDir dir, inputs;
+  const std::string csv = inputs.Write("site.csv",
+                                       "WKT,role,name,heading_rad\n"
+                                       "\"POLYGON ((0 0,12 0,12 9,0 9,0 0))\",pour,slab,\n"
+                                       "\"POINT (2 2)\",entry,set-down,north\n");
+  ExpectRefused(dir, {"import", csv, "-o", dir.File("site.geojson")},
+                "site.csv: layer site, entity feature 2 (\"set-down\"): heading_rad is \"north\", "
+                "not a number");
 }
 
 TEST(ImportCli, LayerRolesOverrideTheDefaults) {
