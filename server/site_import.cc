@@ -563,9 +563,10 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
       throw CommandError("--units " + options.units + ": expected mm, cm, dm, m, in, ft or us-ft");
   }
   const bool is_dxf = Extension(path) == "dxf";
+  VSIStatBufL st;
+  if (VSIStatL(path.c_str(), &st) != 0) throw CommandError(path + ": cannot open file for reading");
+  const bool folder = VSI_ISDIR(st.st_mode);
   {
-    VSIStatBufL st;
-    const bool folder = VSIStatL(path.c_str(), &st) == 0 && VSI_ISDIR(st.st_mode);
     std::ifstream in(path, std::ios::binary);
     std::string head(64, '\0');
     in.read(head.data(), static_cast<std::streamsize>(head.size()));
@@ -589,11 +590,6 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
     }
   }
 
-  {
-    VSIStatBufL st;
-    if (VSIStatL(path.c_str(), &st) != 0)
-      throw CommandError(path + ": cannot open file for reading");
-  }
   // Units first: a DXF's stroking of arcs depends on them.
   std::optional<Unit> unit = flag_unit;
   std::string unit_source = flag_unit ? "--units" : "";
@@ -619,8 +615,6 @@ ImportedSite ImportSite(const std::string& path, const ImportOptions& options) {
   GDALDatasetUniquePtr ds(GDALDataset::Open(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY,
                                             nullptr, nullptr, nullptr));
   if (!ds) {
-    VSIStatBufL st;
-    const bool folder = VSIStatL(path.c_str(), &st) == 0 && VSI_ISDIR(st.st_mode);
     const std::string why = LastGdalError();
     throw CommandError(path +
                        (folder ? ": is a folder, not a file, and GDAL reads no site from it"
@@ -1218,7 +1212,6 @@ std::string PlanDxf(const planner::Plan& plan, const SiteFrame& frame) {
   // GDAL writes the HEADER section from a template (its header.dxf); a copy with the drawing's
   // $INSUNITS (and $MEASUREMENT: 1 metric, 0 imperial) makes readers take the units right.
   int insunits = 0;
-  const std::optional<Unit> unit = UnitNamed(frame.units);
   if (frame.units == "in")
     insunits = 1;
   else if (frame.units == "ft")
@@ -1255,7 +1248,7 @@ std::string PlanDxf(const planner::Plan& plan, const SiteFrame& frame) {
     header.replace(code_end + 1, value_end - code_end - 1, std::to_string(value));
   };
   set_variable("$INSUNITS", insunits);
-  set_variable("$MEASUREMENT", unit && (insunits == 1 || insunits == 2) ? 0 : 1);
+  set_variable("$MEASUREMENT", insunits == 1 || insunits == 2 || insunits == 21 ? 0 : 1);
   const std::string header_path = mem + ".header.dxf";
   {
     VSILFILE* f = VSIFOpenL(header_path.c_str(), "wb");
