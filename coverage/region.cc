@@ -129,4 +129,9 @@ Region ReachableFrom(const Region& centres, const Region& reachable, const Footp
   return internal::Intersection(grown, reachable);
 }
 
+Region Without(const Region& region, const Region& cut) {
+  if (region.empty() || cut.empty()) return region;
+  return internal::Difference(region, cut);
+}
+
 }  // namespace trowel::coverage

@@ -73,4 +73,8 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint, doubl
 // @throws std::invalid_argument if the footprint is not valid.
 Region ReachableFrom(const Region& centres, const Region& reachable, const Footprint& footprint);
 
+// What of `region` lies outside `cut` (exact booleans): the part of a slab left to finish where
+// `cut` is finished already.
+Region Without(const Region& region, const Region& cut);
+
 }  // namespace trowel::coverage

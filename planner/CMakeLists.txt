@@ -12,6 +12,7 @@ add_library(trowel_planner STATIC
   primitives.cc
   ordering.cc
   plan.cc
+  resume.cc
   check.cc
   trajectory.cc
   internal/check_geometry.cc
@@ -20,6 +21,7 @@ add_library(trowel_planner STATIC
   internal/headland.cc
   internal/flow.cc
   internal/stabs.cc
+  internal/rest.cc
 )
 target_include_directories(trowel_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(trowel_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

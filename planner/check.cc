@@ -135,6 +135,18 @@ void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) 
     compare(name + "pass", p.pass, static_cast<double>(k));
     compare(name + "covered_area_m2", p.covered_area_m2, r->passes[k].covered_area_m2);
     compare(name + "coverage_ratio", p.coverage_ratio, r->passes[k].coverage_ratio);
+    // (A plan of the rest of a run states each part too; a plan that is not one cannot.)
+    auto part = [&](const char* key, std::optional<double> stated,
+                    const std::vector<CheckPassCoverage>& measured) {
+      if (!stated) return;
+      if (k < measured.size()) return compare(name + key, stated, measured[k].covered_area_m2);
+      ++r->figures_differing;
+      if (problem->empty())
+        *problem = Format("metrics.%s%s is stated, but the plan takes over from no run",
+                          name.c_str(), key);
+    };
+    part("covered_before_m2", p.covered_before_m2, r->passes_before);
+    part("covered_by_rest_m2", p.covered_by_rest_m2, r->passes_by_rest);
   }
   r->figures_ok = r->figures_differing == 0;
 }
@@ -531,6 +543,43 @@ void Replay::CheckSampling(int missing_boundaries, bool diverged) {
   }
 }
 
+// The discs' sweep along logged poses: each disc's centres joined pose to pose within a pass,
+// afresh after a gap.
+void SweepOfLoggedPoses(const dynamics::Machine& m, const std::vector<LoggedPose>& logged,
+                        double merge_deviation_m, std::vector<geo::Capsule>* out) {
+  geo::CapsuleChain left(m.ring_outer_radius_m, merge_deviation_m, out),
+      right(m.ring_outer_radius_m, merge_deviation_m, out);
+  for (size_t i = 0; i < logged.size(); ++i) {
+    const LoggedPose& q = logged[i];
+    const auto discs = dynamics::DiscCentresAt(m, q.x_m, q.y_m, q.heading_rad);
+    if (i == 0 || q.after_gap) {
+      left.Restart({discs.left_x_m, discs.left_y_m}, q.pass);
+      right.Restart({discs.right_x_m, discs.right_y_m}, q.pass);
+    } else {
+      left.Add({discs.left_x_m, discs.left_y_m}, q.pass);
+      right.Add({discs.right_x_m, discs.right_y_m}, q.pass);
+    }
+  }
+  left.Flush();
+  right.Flush();
+}
+
+// The union of polygons on the rows.
+std::vector<geo::Intervals> RowsOf(const std::vector<coverage::PolygonWithHoles>& polygons,
+                                   const geo::RowGrid& grid) {
+  std::vector<geo::Intervals> rows(static_cast<size_t>(std::max(0, grid.count)));
+  for (const coverage::PolygonWithHoles& polygon : polygons) {
+    std::vector<std::vector<Point2>> rings{polygon.outer.points};
+    for (const coverage::Ring& hole : polygon.holes) rings.push_back(hole.points);
+    const std::vector<geo::Intervals> one = geo::PolygonRows(rings, grid);
+    for (size_t i = 0; i < rows.size() && i < one.size(); ++i) {
+      rows[i].insert(rows[i].end(), one[i].begin(), one[i].end());
+      geo::Normalize(&rows[i]);
+    }
+  }
+  return rows;
+}
+
 }  // namespace
 
 CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
@@ -541,8 +590,16 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
   JudgeTurning(plan, m, &r, &turning_problem);
 
   Replay replay(site, plan, options, &r);
-  replay.Run();
-  r.contact_ok = !plan.trajectory.empty() && !plan.segments.empty() && r.contact_violations == 0;
+  // A plan of the rest of a run with nothing left: one sample at rest, no command to replay.
+  const bool nothing_left = plan.before && plan.segments.empty() && plan.trajectory.size() == 1;
+  if (nothing_left) {
+    r.replay_ok = r.sampling_ok = true;
+    r.min_clearance_m = kInf;
+  } else {
+    replay.Run();
+  }
+  r.contact_ok = !plan.trajectory.empty() && (!plan.segments.empty() || nothing_left) &&
+                 r.contact_violations == 0;
 
   // Coverage of the reachable region by the replay's own sweep.
   std::string coverage_problem;
@@ -558,8 +615,27 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
   const double reach = m.disc_half_spacing_m + m.ring_outer_radius_m;
   const std::vector<geo::Intervals> reachable =
       geo::ReachableRows(replay.outline(), grid, reach, std::max(0.0, plan.clearance_m));
-  const geo::CoverageFigures figures =
+  geo::CoverageFigures figures =
       geo::MeasureCoverage(reachable, grid, replay.capsules(), plan.passes);
+  if (plan.before) {
+    // The rest of a run: each pass is judged on what was covered before it and what it covers,
+    // together; each part is measured alone too.
+    r.resumed = true;
+    std::vector<geo::Capsule> before;
+    SweepOfLoggedPoses(m, plan.before->logged, options.merge_deviation_m, &before);
+    const std::vector<geo::Intervals> done = RowsOf(plan.before->done, grid);
+    auto per_pass = [](const geo::CoverageFigures& f) {
+      std::vector<CheckPassCoverage> out;
+      for (const geo::AreaFigures& a : f.passes)
+        out.push_back({a.covered_area_m2, a.uncovered_area_m2, a.coverage_ratio, {}});
+      return out;
+    };
+    r.passes_by_rest = per_pass(figures);
+    r.passes_before = per_pass(geo::MeasureCoverage(reachable, grid, before, plan.passes, &done));
+    std::vector<geo::Capsule> both = replay.capsules();
+    both.insert(both.end(), before.begin(), before.end());
+    figures = geo::MeasureCoverage(reachable, grid, both, plan.passes, &done);
+  }
   r.reachable_area_m2 = figures.reachable_area_m2;
   r.covered_area_m2 = figures.overall.covered_area_m2;
   r.uncovered_area_m2 = figures.overall.uncovered_area_m2;

@@ -50,6 +50,9 @@ struct PlanClaims {
     int pass = 0;
     double covered_area_m2 = 0.0;
     double coverage_ratio = 0.0;
+    // A plan of the rest of a run: the pass's coverage before it, and by it alone.
+    std::optional<double> covered_before_m2;
+    std::optional<double> covered_by_rest_m2;
   };
   std::optional<double> duration_s;
   std::optional<double> path_length_m;  // of the samples, lifts included as straight jumps
@@ -58,6 +61,26 @@ struct PlanClaims {
   std::optional<double> coverage_ratio;
   std::optional<std::vector<Pass>> passes;
   std::optional<double> lift_count;
+};
+
+// A pose of the machine as a tracking system logged it during an executed run (trowel resume):
+// its discs swept the slab between one pose and the next of the same pass, unless the next comes
+// after a gap (a stretch of the log with no trustworthy pose), where nothing is swept.
+struct LoggedPose {
+  double t_s = 0.0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double heading_rad = 0.0;
+  int pass = 0;
+  bool after_gap = false;
+};
+
+// What a plan that takes over from an interrupted run counts as finished before its first
+// command: the discs' sweep along the logged poses, pass by pass, and polygons finished by other
+// means (by hand, by an edger), in every pass.
+struct CoveredBefore {
+  std::vector<LoggedPose> logged;
+  std::vector<coverage::PolygonWithHoles> done;
 };
 
 // What a plan file holds that the check needs.
@@ -75,6 +98,10 @@ struct PlanRecord {
   // The metrics a plan file states; none for a plan being made (the planner takes its figures
   // from the check).
   std::optional<PlanClaims> claims;
+  // A plan of the rest of an interrupted run: each pass is judged on what was covered before
+  // and what the plan covers, together. Such a plan may have no command at all (nothing left):
+  // then it is one sample at rest, where the machine stands.
+  std::optional<CoveredBefore> before;
 };
 
 struct CheckOptions {
@@ -133,6 +160,10 @@ struct CheckReport {
   double covered_area_m2 = 0.0;    // by any pass
   double uncovered_area_m2 = 0.0;  // by every pass
   std::vector<CheckPassCoverage> passes;
+  // For a plan of the rest of a run (PlanRecord::before): `passes` and the figures above are of
+  // what was covered before and by the plan together; these of each alone.
+  bool resumed = false;
+  std::vector<CheckPassCoverage> passes_before, passes_by_rest;
   double margin_m = 0.0;                // the plan's clearance, taken off the reachable region
   double coverage_row_spacing_m = 0.0;  // in force
   bool labels_ok = false;

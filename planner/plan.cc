@@ -36,6 +36,10 @@ constexpr size_t kMaxHeadlandHoles = 8;
 // duration: an estimate of a crew or a crane setting the machine down elsewhere, not a measure.
 constexpr double kLift_s = 300.0;
 
+// How far outside the admissible centres a resumed run's logged pose may be and still be started
+// from (at the nearest admissible centre): tracking noise, not a machine over an edge.
+constexpr double kStartSnap_m = 0.01;
+
 // "feature 2 ("ramp"): entry (0, 1) is closer than the machine's reach ..."
 std::string EntryNotAdmissible(const coverage::Site& site, const coverage::Footprint& footprint) {
   const std::string where =
@@ -73,10 +77,15 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     for (size_t k = 0; k < m.passes.size(); ++k) {
       m.passes[k].covered_area_m2 = report.passes[k].covered_area_m2;
       m.passes[k].coverage_ratio = report.passes[k].coverage_ratio;
+      if (report.resumed) {
+        m.passes[k].covered_before_m2 = report.passes_before[k].covered_area_m2;
+        m.passes[k].covered_by_rest_m2 = report.passes_by_rest[k].covered_area_m2;
+      }
     }
   }
   std::vector<std::string> shortfalls;
-  if (plan->segments.empty()) {
+  // (The rest of a run may have nothing left to do; whether that is so is judged pass by pass.)
+  if (plan->segments.empty() && !plan->resumed) {
     const std::string none = "the plan has no segment: the machine is not driven at all";
     plan->issues.push_back({-1, -1, none});
     shortfalls.push_back(none);
@@ -98,6 +107,10 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
     // What the pass leaves, from its own trajectory on its own.
     // (A pass driven piece by piece is taken up again where the machine is set down.)
     std::vector<coverage::TimedPose> own;
+    if (plan->resumed)  // with what was swept of it before
+      for (const LoggedPose& q : plan->resumed->before.logged)
+        if (q.pass == k)
+          own.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, 0, own.empty() || q.after_gap});
     for (size_t i = 0; i < poses.size(); ++i) {
       const coverage::TimedPose& q = poses[i];
       if (q.pass != k) continue;
@@ -105,10 +118,10 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
       own.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, 0, resumed});
     }
     // Patches above raster noise (kMopUpNoise_m2), the largest three named by their centre.
+    coverage::Region reachable = plan->coverage.region.reachable;
+    if (plan->resumed) reachable = coverage::Without(reachable, plan->resumed->before.done);
     const coverage::Region left =
-        own.empty()
-            ? plan->coverage.region.reachable
-            : coverage::VerifyCoverage(plan->coverage.region.reachable, own, footprint).uncovered;
+        own.empty() ? reachable : coverage::VerifyCoverage(reachable, own, footprint).uncovered;
     std::vector<std::pair<double, coverage::Point2>> patches;
     for (const coverage::PolygonWithHoles& patch : left) {
       const double area = coverage::Area(patch);
@@ -170,11 +183,22 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
   }
   if (shortfalls.empty()) {
     plan->status = PlanStatus::kComplete;
-    char message[200];
-    std::snprintf(message, sizeof message,
-                  "complete: every pass covers at least %.2f %% of the reachable slab and the "
-                  "check passes",
-                  100.0 * need);
+    char message[240];
+    if (plan->resumed && plan->segments.empty())
+      std::snprintf(message, sizeof message,
+                    "complete: nothing is left to do: every pass covers at least %.2f %% of the "
+                    "reachable slab with what was done before, and the check passes",
+                    100.0 * need);
+    else if (plan->resumed)
+      std::snprintf(message, sizeof message,
+                    "complete: every pass covers at least %.2f %% of the reachable slab with what "
+                    "was done before, and the check passes",
+                    100.0 * need);
+    else
+      std::snprintf(message, sizeof message,
+                    "complete: every pass covers at least %.2f %% of the reachable slab and the "
+                    "check passes",
+                    100.0 * need);
     plan->status_message = message;
   } else {
     plan->status = PlanStatus::kIncomplete;
@@ -221,19 +245,20 @@ void CheckTheMachineFits(const coverage::Site& site, const coverage::Region& adm
 
 // A slab whose admissible centres are several pieces (apart where the slab is narrower than the
 // machine, or an obstacle closes a gap) is planned piece by piece: all passes on the piece the
-// machine is set down on (the entry's, or without an entry the largest), then it is lifted
+// machine starts on (`start`: the entry, or where a resumed run stands; without one the
+// largest), then it is lifted
 // (Executor::Lift) to the nearest piece not yet done, and so on. No drive joins two pieces, so a
 // lift is the only way there; each costs kLift_s in the plan's duration. The pieces in that order.
-std::vector<size_t> PieceOrder(const coverage::Site& site, const coverage::Region& admissible) {
+std::vector<size_t> PieceOrder(const std::optional<coverage::Point2>& start,
+                               const coverage::Region& admissible) {
   std::vector<size_t> pieces;
   std::vector<char> done(admissible.size(), 0);
   size_t first = 0;
   double largest = -1.0;
   for (size_t i = 0; i < admissible.size(); ++i) {
-    const bool holds_entry = site.entry && coverage::Contains(coverage::Region{admissible[i]},
-                                                              {site.entry->x_m, site.entry->y_m});
+    const bool holds_entry = start && coverage::Contains(coverage::Region{admissible[i]}, *start);
     const double area = coverage::Area(admissible[i]);
-    if (holds_entry || (!site.entry && area > largest)) {
+    if (holds_entry || (!start && area > largest)) {
       first = i;
       largest = area;
       if (holds_entry) break;
@@ -408,10 +433,12 @@ struct Shortfalls {
   std::vector<int> not_planned_issue;
 };
 
-// Every pass of every piece, in PieceOrder; between pieces, a lift.
+// Every pass of every piece, in PieceOrder; between pieces, a lift. Resuming a run (`resume`),
+// the passes before its first are not driven, each other pass is driven without what was done
+// of it before (internal::PassLeft), and a piece with nothing left is not lifted to.
 void DrivePieces(const SiteSetting& s, const coverage::CoverageOptions& co,
                  const std::vector<size_t>& pieces, std::optional<coverage::CoveragePlan> inner,
-                 Executor& ex, Plan* plan, Shortfalls* shortfalls) {
+                 const Resumption* resume, Executor& ex, Plan* plan, Shortfalls* shortfalls) {
   const coverage::Region& admissible = s.admissible;
   // An empty raster of the piece's reachable region, copied for each pass verified as it is
   // driven.
@@ -420,6 +447,19 @@ void DrivePieces(const SiteSetting& s, const coverage::CoverageOptions& co,
   std::vector<coverage::Ring> small_holes;
   for (size_t piece_index = 0; piece_index < pieces.size(); ++piece_index) {
     const coverage::PolygonWithHoles& piece = admissible[pieces[piece_index]];
+    const coverage::Region piece_reachable =
+        pieces.size() > 1
+            ? coverage::ReachableFrom({piece}, plan->coverage.region.reachable, s.footprint)
+            : plan->coverage.region.reachable;
+    // What is left of each pass on the piece, resuming a run.
+    std::vector<std::optional<internal::PassLeft>> left(s.pass_count);
+    bool any_left = !resume;
+    for (int k = 0; resume && k < s.pass_count; ++k) {
+      if (k < resume->first_pass) continue;
+      left[k] = internal::LeftOf(s, resume->before, piece_reachable, k);
+      any_left |= !left[k]->finished;
+    }
+    if (!any_left) continue;
     if (piece_index > 0) {
       inner = HeadlandCoverage(s.site, s.options, s.coverage, s.footprint, co, piece);
       const dynamics::State to = SetDownOn(s, piece, inner);
@@ -436,15 +476,34 @@ void DrivePieces(const SiteSetting& s, const coverage::CoverageOptions& co,
         continue;
       }
     }
-    if (pieces.size() > 1)
-      blank = coverage::TrajectoryCoverage(
-          coverage::ReachableFrom({piece}, plan->coverage.region.reachable, s.footprint),
-          s.footprint);
+    if (pieces.size() > 1) blank = coverage::TrajectoryCoverage(piece_reachable, s.footprint);
     if (s.options.rotation_in_place)
       flow = FlowCoverage(s.site, s.coverage, s.footprint, co, piece, &small_holes);
     for (int k = 0; k < s.pass_count; ++k) {
-      const internal::PassScope scope{piece_index, k, piece, inner, blank, flow, small_holes};
-      internal::PassOutcome pass = internal::PassPlanner(s, scope, ex).Plan();
+      if (resume && (k < resume->first_pass || left[k]->finished)) continue;
+      std::optional<internal::PassScope> scope;
+      // Resuming: the pass's lanes only where something is left, its raster holding what was.
+      std::optional<coverage::CoveragePlan> inner_left, flow_left;
+      std::optional<coverage::PassPlan> lanes_left;
+      if (left[k]) {
+        const internal::PassLeft& l = *left[k];
+        lanes_left = internal::LanesLeft(s.coverage.passes[k], l.patches, s.lane_spacing);
+        if (inner) {
+          inner_left = inner;
+          inner_left->passes[k] = internal::LanesLeft(inner->passes[k], l.patches, s.lane_spacing);
+        }
+        if (flow) {
+          flow_left = flow;
+          flow_left->passes[k] = internal::LanesLeft(flow->passes[k], l.patches, s.lane_spacing);
+          CutLanesShortOfHoles(piece, &*flow_left);
+        }
+        scope.emplace(internal::PassScope{piece_index, k, piece, inner_left, l.raster, flow_left,
+                                          small_holes, *lanes_left, &l.patches});
+      } else {
+        scope.emplace(internal::PassScope{piece_index, k, piece, inner, blank, flow, small_holes,
+                                          s.coverage.passes[k], nullptr});
+      }
+      internal::PassOutcome pass = internal::PassPlanner(s, *scope, ex).Plan();
       if (pass.not_planned_issue >= 0)
         shortfalls->not_planned_issue[k] =
             static_cast<int>(plan->issues.size()) + pass.not_planned_issue;
@@ -622,9 +681,15 @@ RouteOptions RouteOptionsOf(const dynamics::Machine& machine, const PlanOptions&
   return ro;
 }
 
-// Start: the entry pose, or set down on the first piece.
+// Start: where a resumed run stands, the entry pose, or set down on the first piece.
 dynamics::State StartOf(const SiteSetting& s, const coverage::PolygonWithHoles& first_piece,
-                        const std::optional<coverage::CoveragePlan>& inner) {
+                        const std::optional<coverage::CoveragePlan>& inner,
+                        const Resumption* resume) {
+  if (resume) {
+    dynamics::State start = resume->start;
+    start.u_mps = start.w_mps = start.omega_radps = 0.0;
+    return start;
+  }
   if (!s.site.entry) return SetDownOn(s, first_piece, inner);
   dynamics::State start;
   start.x_m = s.site.entry->x_m;
@@ -677,10 +742,30 @@ void Finish(const SiteSetting& s, const Executor& ex, const Shortfalls& shortfal
   s.progress.Report(1.0, "done");
 }
 
-}  // namespace
+// A resumed run must stand where the machine fits, on a pass the plan has.
+// @throws std::invalid_argument saying where it stands.
+void CheckTheRestFits(const Resumption& resume, const coverage::Region& admissible,
+                      const coverage::Footprint& footprint, int passes) {
+  if (resume.first_pass < 0 || resume.first_pass >= passes)
+    throw std::invalid_argument("the run was on pass " + std::to_string(resume.first_pass + 1) +
+                                ", but the plan has " + std::to_string(passes) + " passes");
+  const dynamics::State& q = resume.start;
+  if (!std::isfinite(q.x_m) || !std::isfinite(q.y_m) || !std::isfinite(q.heading_rad) ||
+      !coverage::Contains(admissible, {q.x_m, q.y_m})) {
+    char message[300];
+    std::snprintf(message, sizeof message,
+                  "the machine stands at (%.3f, %.3f), closer than its reach (L + R2 = %g m) to "
+                  "the slab's edge or to an obstacle (with the planned clearance): a disc is off "
+                  "the slab or over the obstacle; move it clear and log its pose",
+                  q.x_m, q.y_m, footprint.reach_m());
+    throw std::invalid_argument(message);
+  }
+}
 
-Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
-              const PlanOptions& options, const PlanProgress& progress_callback) {
+// PlanSite and PlanRest: a plan from the entry, or from where a resumed run stands.
+Plan PlanFrom(const coverage::Site& site, const dynamics::Machine& machine,
+              const PlanOptions& options, const Resumption* resume,
+              const PlanProgress& progress_callback) {
   const auto clock_start = std::chrono::steady_clock::now();
   const double lane_speed = LaneSpeedOf(machine, options);
   internal::Progress progress(progress_callback);
@@ -689,6 +774,7 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   plan.machine = machine;
   plan.options = options;
   plan.lane_speed_mps = lane_speed;
+  if (resume) plan.resumed = *resume;
 
   progress.Report(0.0, "coverage");
   const coverage::Footprint footprint = CoverageFootprintOf(machine);
@@ -696,7 +782,30 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
   plan.coverage = coverage::PlanCoverage(site, footprint, co);
   const coverage::Region& admissible = plan.coverage.region.admissible_centres;
   CheckTheMachineFits(site, admissible, footprint);
-  const std::vector<size_t> pieces = PieceOrder(site, admissible);
+  // Tracking noise puts a machine standing on the edge of the admissible centres (at a lane's
+  // end, say) a few millimetres either side of it: within kStartSnap_m outside, the rest starts
+  // at the admissible centre nearest to the logged pose.
+  Resumption snapped;
+  if (resume && !coverage::Contains(admissible, {resume->start.x_m, resume->start.y_m}) &&
+      std::isfinite(resume->start.x_m) && std::isfinite(resume->start.y_m)) {
+    const coverage::Point2 logged{resume->start.x_m, resume->start.y_m};
+    const coverage::Point2 in = internal::NearestAdmissible(admissible, logged);
+    if (std::hypot(in.x_m - logged.x_m, in.y_m - logged.y_m) <= kStartSnap_m) {
+      snapped = *resume;
+      snapped.start.x_m = in.x_m;
+      snapped.start.y_m = in.y_m;
+      resume = &snapped;
+      plan.resumed = snapped;
+    }
+  }
+  if (resume)
+    CheckTheRestFits(*resume, admissible, footprint, static_cast<int>(plan.coverage.passes.size()));
+  std::optional<coverage::Point2> start_at;
+  if (resume)
+    start_at = coverage::Point2{resume->start.x_m, resume->start.y_m};
+  else if (site.entry)
+    start_at = coverage::Point2{site.entry->x_m, site.entry->y_m};
+  const std::vector<size_t> pieces = PieceOrder(start_at, admissible);
   std::optional<coverage::CoveragePlan> inner =
       HeadlandCoverage(site, options, plan.coverage, footprint, co, admissible[pieces.front()]);
 
@@ -727,14 +836,32 @@ Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
       [&admissible](const dynamics::State& q) {
         return coverage::Contains(admissible, {q.x_m, q.y_m});
       }};
-  plan.start = StartOf(s, admissible[pieces.front()], inner);
+  plan.start = StartOf(s, admissible[pieces.front()], inner, resume);
   Executor ex = ExecutorAt(s, plan.start);
 
   Shortfalls shortfalls{std::vector<std::string>(s.pass_count), std::vector<int>(s.pass_count, -1)};
-  DrivePieces(s, co, pieces, std::move(inner), ex, &plan, &shortfalls);
-  DriveToExit(s, ex, &plan);
+  for (int k = 0; resume && k < resume->first_pass; ++k)
+    shortfalls.why[k] = "the run went on to pass " + std::to_string(resume->first_pass + 1) +
+                        " before it was finished, and the rest does not go back to an earlier "
+                        "pass";
+  DrivePieces(s, co, pieces, std::move(inner), resume, ex, &plan, &shortfalls);
+  // (A resumed run with nothing left does not drive to the exit either: it is there already, or
+  // the operator takes it off.)
+  if (!resume || !ex.segments().empty()) DriveToExit(s, ex, &plan);
   Finish(s, ex, shortfalls, clock_start, &plan);
   return plan;
+}
+
+}  // namespace
+
+Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
+              const PlanOptions& options, const PlanProgress& progress) {
+  return PlanFrom(site, machine, options, nullptr, progress);
+}
+
+Plan PlanRest(const coverage::Site& site, const dynamics::Machine& machine,
+              const PlanOptions& options, const Resumption& resume, const PlanProgress& progress) {
+  return PlanFrom(site, machine, options, &resume, progress);
 }
 
 const char* PlanStatusName(PlanStatus s) {
@@ -764,7 +891,8 @@ PlanRecord RecordOf(const Plan& plan) {
           plan.trajectory,
           plan.options.rotation_in_place,
           plan.options.clearance_m,
-          std::nullopt};  // the plan's figures are being taken from this check
+          std::nullopt,  // the plan's figures are being taken from this check
+          plan.resumed ? std::optional<CoveredBefore>(plan.resumed->before) : std::nullopt};
 }
 
 }  // namespace trowel::planner

@@ -95,6 +95,10 @@ struct PassMetrics {
   int pass = 0;
   double covered_area_m2 = 0.0;
   double coverage_ratio = 0.0;
+  // A plan of the rest of an interrupted run (PlanRest): covered_area_m2 and coverage_ratio are
+  // of what was covered before and by the plan together; these of each alone.
+  double covered_before_m2 = 0.0;
+  double covered_by_rest_m2 = 0.0;
 };
 
 struct PlanMetrics {
@@ -120,6 +124,15 @@ struct PlanMetrics {
   // swath, not a half-overlapped one).
   double ideal_duration_s = 0.0;
   double planning_time_s = 0.0;
+};
+
+// Where a plan takes over from an interrupted run (`trowel resume`; planner/resume.h reads the
+// run's log into one).
+struct Resumption {
+  dynamics::State start;      // where the machine stands: the rest starts there, at rest
+  int first_pass = 0;         // the pass it was on; earlier passes are not driven again
+  double resumed_at_s = 0.0;  // the interrupted plan's clock at the log's last pose
+  CoveredBefore before;       // what its discs swept, and what was finished by other means
 };
 
 // A part of the site the plan leaves out, and why.
@@ -150,6 +163,9 @@ struct Plan {
   std::vector<int> sample_pass;     // pass of the segment each trajectory sample belongs to
   coverage::CoveragePlan coverage;  // region, edge bands, cells, lanes (for pictures and checks)
   std::vector<PlanIssue> issues;
+  // Set for a plan of the rest of an interrupted run (PlanRest): what it takes over from. Its
+  // clock starts at 0 at the resumption.
+  std::optional<Resumption> resumed;
 };
 
 // Progress of a long plan: fraction in [0, 1] and the stage. Return false to cancel.
@@ -176,6 +192,18 @@ class PlanCancelled : public std::runtime_error {
 // obstacle); PlanCancelled if progress said so.
 Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
               const PlanOptions& options, const PlanProgress& progress = {});
+
+// Plans the rest of an interrupted run: from where the machine stands (resume.start, at rest),
+// the passes from resume.first_pass on, each without what resume.before covered of it already;
+// passes before it are not driven again. The same layouts, checks and status as PlanSite, each
+// pass judged on what was covered before and by the rest together. A (piece, pass) finished
+// before is not driven; with nothing left the plan has no segment, one sample where the machine
+// stands, and is complete.
+// @throws as PlanSite, and std::invalid_argument where the machine stands off the admissible
+// centres (a disc off the slab or over an obstacle) or resume.first_pass is not a pass.
+Plan PlanRest(const coverage::Site& site, const dynamics::Machine& machine,
+              const PlanOptions& options, const Resumption& resume,
+              const PlanProgress& progress = {});
 
 // What `CheckPlan` (check.h) needs of a plan, taken from the plan itself.
 PlanRecord RecordOf(const Plan& plan);

@@ -68,6 +68,8 @@ add_library(trowel_cli STATIC
   site_import.cc
   import_command.cc
   plan_command.cc
+  resume_command.cc
+  rest_inputs.cc
   simulate_command.cc
   calibrate_command.cc
   coverage_command.cc

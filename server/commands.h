@@ -18,6 +18,7 @@ void AddPlanCommand(CLI::App& app);
 void AddCheckCommand(CLI::App& app);
 void AddServeCommand(CLI::App& app);
 void AddImportCommand(CLI::App& app);
+void AddResumeCommand(CLI::App& app);
 
 // The flags that say how a CAD or GIS source is read (`trowel import`'s), which `plan`,
 // `coverage` and `check` take too, so they read such a source directly.

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   trowel::cli::AddPlanCommand(app);
   trowel::cli::AddCheckCommand(app);
   trowel::cli::AddImportCommand(app);
+  trowel::cli::AddResumeCommand(app);
   trowel::cli::AddCalibrateCommand(app);
   trowel::cli::AddServeCommand(app);
   try {

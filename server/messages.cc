@@ -186,6 +186,8 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
     q->set_pass(p.pass);
     q->set_covered_area_m2(Canonical(p.covered_area_m2));
     q->set_coverage_ratio(Canonical(p.coverage_ratio));
+    q->set_covered_before_m2(Canonical(p.covered_before_m2));
+    q->set_covered_by_rest_m2(Canonical(p.covered_by_rest_m2));
   }
   metrics->set_path_length_m(Canonical(m.path_length_m));
   metrics->set_duration_s(Canonical(m.duration_s));
@@ -240,7 +242,51 @@ v1::Plan PlanToMessage(const planner::Plan& plan) {
   out.set_status(plan.status == planner::PlanStatus::kComplete ? v1::Plan::complete
                                                                : v1::Plan::incomplete);
   out.set_status_message(plan.status_message);
+  if (plan.resumed) {
+    const planner::Resumption& r = *plan.resumed;
+    v1::Resumed* q = out.mutable_resumed();
+    q->set_resumed_at_s(Canonical(r.resumed_at_s));
+    q->set_first_pass(r.first_pass);
+    q->mutable_start()->set_x_m(Canonical(r.start.x_m));
+    q->mutable_start()->set_y_m(Canonical(r.start.y_m));
+    q->mutable_start()->set_heading_rad(Canonical(r.start.heading_rad));
+    q->mutable_logged()->Reserve(static_cast<int>(r.before.logged.size()));
+    for (const planner::LoggedPose& p : r.before.logged) {
+      v1::LoggedPose* l = q->add_logged();
+      l->set_t_s(Canonical(p.t_s));
+      l->set_x_m(Canonical(p.x_m));
+      l->set_y_m(Canonical(p.y_m));
+      l->set_heading_rad(Canonical(p.heading_rad));
+      l->set_pass(p.pass);
+      l->set_after_gap(p.after_gap);
+    }
+    for (const coverage::PolygonWithHoles& d : r.before.done) PolygonToMessage(d, q->add_done());
+  }
   return out;
+}
+
+planner::Resumption ResumedFromMessage(const v1::Resumed& message) {
+  planner::Resumption r;
+  r.resumed_at_s = message.resumed_at_s();
+  r.first_pass = message.first_pass();
+  r.start.x_m = message.start().x_m();
+  r.start.y_m = message.start().y_m();
+  r.start.heading_rad = message.start().heading_rad();
+  for (const v1::LoggedPose& p : message.logged())
+    r.before.logged.push_back(
+        {p.t_s(), p.x_m(), p.y_m(), p.heading_rad(), p.pass(), p.after_gap()});
+  for (const v1::Polygon& d : message.done()) {
+    coverage::PolygonWithHoles polygon;
+    auto ring_of = [](const v1::Ring& ring) {
+      coverage::Ring out;
+      for (const v1::Point2& q : ring.points()) out.points.push_back({q.x_m(), q.y_m()});
+      return out;
+    };
+    polygon.outer = ring_of(d.outer());
+    for (const v1::Ring& h : d.holes()) polygon.holes.push_back(ring_of(h));
+    r.before.done.push_back(std::move(polygon));
+  }
+  return r;
 }
 
 v1::Route RouteToMessage(const planner::Route& route) {

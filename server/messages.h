@@ -40,6 +40,8 @@ planner::PlanOptions PlanOptionsFromMessage(const v1::PlanOptions& message);
 
 // The plan file's message (docs/formats.md, "Plan"); options.lane_speed_mps is the speed in force.
 v1::Plan PlanToMessage(const planner::Plan& plan);
+// What a plan of the rest of a run takes over from, as its message holds it (values unchecked).
+planner::Resumption ResumedFromMessage(const v1::Resumed& message);
 
 v1::Route RouteToMessage(const planner::Route& route);
 

@@ -6,6 +6,10 @@
 // half-written file behind.
 #pragma once
 
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -63,5 +67,35 @@ void CheckWritable(const std::vector<std::string>& paths);
 // Writes all files; if any fails, those already renamed are removed again, so a run writes all of
 // its outputs or none.
 void CommitAll(const std::vector<PendingFile>& files);
+
+// A progress bar on stderr, drawn only on a terminal so logs and pipes stay clean.
+class ProgressBar {
+ public:
+  ProgressBar() : enabled_(::isatty(STDERR_FILENO) == 1) {}
+  ~ProgressBar() {
+    if (enabled_ && drawn_) std::fprintf(stderr, "\n");
+  }
+  bool Update(double fraction, const std::string& stage) {
+    if (!enabled_) return true;
+    // The planner polls thousands of times a plan (planner/plan.h): redraw on a change only.
+    const long percent = std::lround(fraction * 100);
+    if (drawn_ && percent == percent_ && stage == stage_) return true;
+    percent_ = percent;
+    stage_ = stage;
+    const int width = 30, filled = static_cast<int>(std::lround(fraction * width));
+    std::fprintf(stderr, "\r[%s%s] %3d%% %-24s", std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(),
+                 static_cast<int>(std::lround(fraction * 100)), stage.c_str());
+    std::fflush(stderr);
+    drawn_ = true;
+    return true;
+  }
+
+ private:
+  bool enabled_;
+  bool drawn_ = false;
+  long percent_ = -1;
+  std::string stage_;
+};
 
 }  // namespace trowel::cli

@@ -30,36 +30,6 @@ struct PlanArgs {
   ImportFlags source;
 };
 
-// A progress bar on stderr, drawn only on a terminal so logs and pipes stay clean.
-class ProgressBar {
- public:
-  ProgressBar() : enabled_(::isatty(STDERR_FILENO) == 1) {}
-  ~ProgressBar() {
-    if (enabled_ && drawn_) std::fprintf(stderr, "\n");
-  }
-  bool Update(double fraction, const std::string& stage) {
-    if (!enabled_) return true;
-    // The planner polls thousands of times a plan (planner/plan.h): redraw on a change only.
-    const long percent = std::lround(fraction * 100);
-    if (drawn_ && percent == percent_ && stage == stage_) return true;
-    percent_ = percent;
-    stage_ = stage;
-    const int width = 30, filled = static_cast<int>(std::lround(fraction * width));
-    std::fprintf(stderr, "\r[%s%s] %3d%% %-24s", std::string(filled, '#').c_str(),
-                 std::string(width - filled, ' ').c_str(),
-                 static_cast<int>(std::lround(fraction * 100)), stage.c_str());
-    std::fflush(stderr);
-    drawn_ = true;
-    return true;
-  }
-
- private:
-  bool enabled_;
-  bool drawn_ = false;
-  long percent_ = -1;
-  std::string stage_;
-};
-
 // Plans and writes every requested file; returns 0 for a complete plan, kPlanIncomplete for an
 // incomplete one (planner/plan.h, PlanStatus).
 int RunPlan(const PlanArgs& a) {

@@ -214,8 +214,16 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
     claims.lift_count = figure("lift_count", m.lift_count());
     if (stated.find("pass_coverage") != stated.end()) {
       claims.passes.emplace();
-      for (const v1::PassCoverage& p : m.pass_coverage())
-        claims.passes->push_back({p.pass(), p.covered_area_m2(), p.coverage_ratio()});
+      for (const v1::PassCoverage& p : m.pass_coverage()) {
+        planner::PlanClaims::Pass c{p.pass(), p.covered_area_m2(), p.coverage_ratio(), {}, {}};
+        // A plan of the rest states its parts; any other plan states none (zeros), and one that
+        // does is held to them.
+        if (plan.has_resumed() || p.covered_before_m2() != 0.0)
+          c.covered_before_m2 = p.covered_before_m2();
+        if (plan.has_resumed() || p.covered_by_rest_m2() != 0.0)
+          c.covered_by_rest_m2 = p.covered_by_rest_m2();
+        claims.passes->push_back(c);
+      }
     }
     record.claims = claims;
   }
@@ -242,6 +250,35 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
     if (!record.trajectory.empty() && !(sample.t_s > record.trajectory.back().t_s))
       throw CommandError(source + ": " + where + "time does not increase");
     record.trajectory.push_back(sample);
+  }
+  // A plan of the rest of a run: what it counts as done before it.
+  if (plan.has_resumed()) {
+    const planner::Resumption r = server::ResumedFromMessage(plan.resumed());
+    for (size_t i = 0; i < r.before.logged.size(); ++i) {
+      const std::string where = "resumed.logged[" + std::to_string(i) + "]: ";
+      const planner::LoggedPose& q = r.before.logged[i];
+      finite(q.t_s, "t_s", where);
+      finite(q.x_m, "x_m", where);
+      finite(q.y_m, "y_m", where);
+      finite(q.heading_rad, "heading_rad", where);
+      if (q.pass < 0 || q.pass >= record.passes)
+        throw CommandError(source + ": " + where + "pass " + std::to_string(q.pass) +
+                           " is not one of the plan's");
+    }
+    for (size_t i = 0; i < r.before.done.size(); ++i) {
+      const coverage::PolygonWithHoles& d = r.before.done[i];
+      const std::string where = "resumed.done[" + std::to_string(i) + "]: ";
+      if (d.outer.points.size() < 3)
+        throw CommandError(source + ": " + where + "a polygon needs at least 3 points");
+      std::vector<const coverage::Ring*> rings{&d.outer};
+      for (const coverage::Ring& h : d.holes) rings.push_back(&h);
+      for (const coverage::Ring* ring : rings)
+        for (const coverage::Point2& q : ring->points) {
+          finite(q.x_m, "x_m", where);
+          finite(q.y_m, "y_m", where);
+        }
+    }
+    record.before = r.before;
   }
   return record;
 }

@@ -17,6 +17,7 @@
 #include "server/inputs.h"
 #include "server/messages.h"
 #include "server/output.h"
+#include "server/rest_inputs.h"
 #include "server/site_import.h"
 
 namespace trowel::server {
@@ -227,6 +228,57 @@ PlanningService::PlanningService(const ServiceLimits& limits)
     : limits_(limits), slots_(limits.worker_slots) {
   if (limits.worker_slots < 1)
     throw std::invalid_argument("PlanningService: worker_slots must be at least 1");
+}
+
+grpc::Status PlanningService::Resume(grpc::ServerContext* context, const v1::ResumeRequest* request,
+                                     grpc::ServerWriter<v1::PlanCoverageUpdate>* writer) {
+  if (refusing_) return ShuttingDown("Resume");
+  const CallState call(context);
+  return Guarded("Resume", call, [&]() -> grpc::Status {
+    // The order of `trowel resume`: site, plan, options, machine, done, log.
+    const coverage::Site site = SiteOf(request->site_geojson(), limits_);
+    const cli::InterruptedRun run = cli::ReadInterruptedPlan(request->plan_json(), "plan_json");
+    planner::PlanOptions options = run.options;
+    const v1::PlanOptions& o = request->options();
+    if (o.has_lane_speed_mps()) options.lane_speed_mps = o.lane_speed_mps().value();
+    if (o.has_rotation_in_place()) options.rotation_in_place = o.rotation_in_place().value();
+    if (o.has_min_coverage()) options.min_coverage = o.min_coverage().value();
+    if (o.has_clearance_m()) options.clearance_m = o.clearance_m().value();
+    cli::CheckPlanOptions(options, cli::Naming::kField);
+    const dynamics::Machine machine = request->has_machine()
+                                          ? MachineFromMessage(request->machine(), true, "machine")
+                                          : run.machine;
+    cli::CheckLaneSpeed(options, machine, cli::Naming::kField);
+    std::vector<coverage::PolygonWithHoles> done;
+    if (!request->done_geojson().empty())
+      done = cli::ReadDonePolygons(request->done_geojson(), "done_geojson");
+    planner::LogReading reading;
+    const planner::Resumption resume =
+        cli::ReadResumption(request->log_csv(), "log_csv", run, site, std::move(done), &reading);
+
+    const SlotGuard slot(&slots_, call);
+    if (!slot.held()) return call.StoppedStatus("Resume");
+    ProgressStream progress(writer);
+    bool client_gone = false;
+    planner::Plan plan;
+    try {
+      plan = planner::PlanRest(site, machine, options, resume,
+                               [&](double fraction, const std::string& stage) {
+                                 if (call.Stopped()) return false;
+                                 if (!progress.Send(fraction, stage)) {
+                                   client_gone = true;
+                                   return false;
+                                 }
+                                 return true;
+                               });
+    } catch (const std::invalid_argument& e) {
+      throw cli::CommandError(std::string("log_csv: ") + e.what());
+    }
+    v1::PlanCoverageUpdate last;
+    *last.mutable_plan() = PlanToMessage(plan);
+    if (client_gone || !writer->Write(last)) return call.StoppedStatus("Resume");
+    return grpc::Status::OK;
+  });
 }
 
 grpc::Status PlanningService::PlanCoverage(grpc::ServerContext* context,

@@ -2,7 +2,7 @@
 # CLI tests run the real `trowel` binary (TROWEL_BINARY) on real files.
 
 add_library(trowel_test_support STATIC support/run_trowel.cc support/temp_dir.cc
-            support/refusal.cc)
+            support/refusal.cc support/run_logs.cc)
 target_include_directories(trowel_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(trowel_test_support PUBLIC GTest::gtest)
 target_compile_definitions(trowel_test_support PUBLIC

@@ -643,7 +643,8 @@ void Tally(const Intervals& reach, const Intervals& covered, double y, double h,
 }  // namespace
 
 CoverageFigures MeasureCoverage(const std::vector<Intervals>& reachable, const RowGrid& grid,
-                                const std::vector<Capsule>& capsules, int passes) {
+                                const std::vector<Capsule>& capsules, int passes,
+                                const std::vector<Intervals>* covered_in_every_pass) {
   CoverageFigures figures;
   figures.passes.assign(static_cast<size_t>(std::max(0, passes)), {});
   std::vector<size_t> order(capsules.size());
@@ -672,6 +673,11 @@ CoverageFigures MeasureCoverage(const std::vector<Intervals>& reachable, const R
     any.clear();
     for (size_t p = 0; p < active.size(); ++p) {
       active[p].Chords(capsules, y, &covered[p]);
+      if (covered_in_every_pass && p < figures.passes.size()) {
+        const Intervals& done = (*covered_in_every_pass)[static_cast<size_t>(i)];
+        covered[p].insert(covered[p].end(), done.begin(), done.end());
+        Normalize(&covered[p]);
+      }
       any.insert(any.end(), covered[p].begin(), covered[p].end());
       if (p < figures.passes.size()) Tally(reach, covered[p], y, grid.h_m, &figures.passes[p]);
     }

@@ -240,8 +240,10 @@ struct CoverageFigures {
 };
 
 // Covered area of the `reachable` rows by the capsules, per pass (capsules with a pass outside
-// 0 .. passes − 1 count only overall).
+// 0 .. passes − 1 count only overall), and by `covered_in_every_pass` (rows of the same grid,
+// finished in every pass), if given.
 CoverageFigures MeasureCoverage(const std::vector<Intervals>& reachable, const RowGrid& grid,
-                                const std::vector<Capsule>& capsules, int passes);
+                                const std::vector<Capsule>& capsules, int passes,
+                                const std::vector<Intervals>* covered_in_every_pass = nullptr);
 
 }  // namespace trowel::planner::check_geometry

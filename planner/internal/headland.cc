@@ -26,16 +26,20 @@ std::optional<PassCandidate> PassPlanner::Headland(const coverage::CoveragePlan&
   std::vector<coverage::Point2> ring = Inset(scope_.piece.outer);  // CCW
   const size_t first = RingStart(&ring);
   const coverage::Point2 corner = ring.empty() ? coverage::Point2{} : ring[first];
-  const Route to_ring = s_.router.Plan(here_, {corner.x_m, corner.y_m, 0.0}, false);
+  // (Resuming a run, an edging run that finishes nothing is not driven.)
+  const bool run_ring = RunNeeded(ring);
+  const Route to_ring =
+      run_ring ? s_.router.Plan(here_, {corner.x_m, corner.y_m, 0.0}, false) : Route{};
   // Without lanes inside the edging run a pass would be the edging run alone, in the same
   // direction every pass: not the cross-trowelling the passes are for. Without turns in place
   // there is no other layout, and a slab too narrow for lanes inside the edging run gets the
   // edging run alone.
   if (!inner_strips.issues.empty() || (inner_strips.ways.empty() && s_.options.rotation_in_place) ||
-      ring.size() < 3 || !to_ring.found)
+      ring.size() < 3 || (run_ring && !to_ring.found))
     return std::nullopt;
-  Moved round = Follow(ex_, s_, to_ring, SegmentRole::kTransit, k_, s_.v_max);
-  if (round) round = EdgingRun(ring, first);
+  Moved round;
+  if (run_ring) round = Follow(ex_, s_, to_ring, SegmentRole::kTransit, k_, s_.v_max);
+  if (run_ring && round) round = EdgingRun(ring, first);
   if (!round) {
     if (why_not) *why_not = "the headland layout needs a turn where none fits: " + round.why();
     return std::nullopt;
@@ -243,7 +247,7 @@ void PassPlanner::HoleRuns(const Strips& inner_strips) {
   for (const coverage::Ring& hole : scope_.piece.holes) {
     if (flow_ && SwervesRound(hole)) continue;  // the flow layout swerves round it
     std::vector<coverage::Point2> r = Inset(hole);
-    if (r.size() >= 3) hole_rings.push_back(std::move(r));
+    if (r.size() >= 3 && RunNeeded(r)) hole_rings.push_back(std::move(r));
   }
   while (!hole_rings.empty()) {
     size_t best_ring = 0, best_vertex = 0;

@@ -54,7 +54,7 @@ PassPlanner::PassPlanner(const SiteSetting& setting, const PassScope& scope, Exe
 PassOutcome PassPlanner::Plan() {
   s_.progress.Report(s_.PassProgress(scope_.piece_index, k_, 0.0), s_.PassStage(k_));
   PassOutcome out;
-  const Strips strips = StripsOf(s_.coverage.passes[k_], s_.admissible);
+  const Strips strips = StripsOf(scope_.lanes, s_.admissible);
   out.issues = strips.issues;
 
   std::optional<PassCandidate> kept;

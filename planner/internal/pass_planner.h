@@ -69,7 +69,33 @@ struct PassScope {
   const coverage::TrajectoryCoverage& blank;           // an empty raster of its reachable region
   const std::optional<coverage::CoveragePlan>& flow;   // its flow coverage, if any
   const std::vector<coverage::Ring>& swerve_round;     // the holes the flow layout swerves round
+  const coverage::PassPlan& lanes;                     // the slab's own lanes of the pass
+  // Resuming a run: the patches of the pass left to do as it starts (PassLeft), which edging
+  // runs must come near to be driven; none otherwise.
+  const std::vector<coverage::PolygonWithHoles>* left_before = nullptr;
 };
+
+// What is left of a pass on a piece where a plan resumes an interrupted run (PlanRest).
+struct PassLeft {
+  // The piece's reachable region less what was finished by other means, with the logged sweep
+  // of the pass already laid on it: the pass's raster from its start.
+  coverage::TrajectoryCoverage raster;
+  // Its patches left, at least kMopUpNoise_m2 each.
+  std::vector<coverage::PolygonWithHoles> patches;
+  // Nothing worth a trip is left (the raster's ratio at least kMopUpTargetRatio).
+  bool finished = false;
+};
+PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
+                const coverage::Region& piece_reachable, int k);
+
+// The parts of a pass's lanes that something left lies beside: a stretch of a lane is kept where
+// a patch reaches within half the lane spacing of its line (the band of the slab that lane, of
+// all the pass's lanes, lies nearest), run on kRunOn_m either way, stretches less than kBridge_m
+// apart joined; lanes with nothing kept are dropped. Each kept stretch is a lane of the same
+// cell, so a lane cut in two is run like one a column splits.
+coverage::PassPlan LanesLeft(const coverage::PassPlan& lanes,
+                             const std::vector<coverage::PolygonWithHoles>& patches,
+                             double lane_spacing_m);
 
 // What planning a pass gives the plan, besides the executor it leaves at the pass's end.
 struct PassOutcome {
@@ -132,6 +158,10 @@ class PassPlanner {
 
   // The headland layout's edging runs (headland.cc).
   std::vector<coverage::Point2> Inset(const coverage::Ring& outline) const;
+  // Whether an edging run along `ring` finishes anything: always, but where a resumed pass
+  // starts with patches left (PassScope::left_before), only if one comes within the reach of the
+  // ring (rest.cc).
+  bool RunNeeded(const std::vector<coverage::Point2>& ring) const;
   Moved EdgingRun(const std::vector<coverage::Point2>& r, size_t from);
   size_t RingStart(std::vector<coverage::Point2>* ring) const;
   void HoleRuns(const Strips& inner_strips);

@@ -37,3 +37,21 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/corpus_labels.cmake
      "set_tests_properties(\${corpus_quick_tests} PROPERTIES LABELS \"corpus;corpus_quick\")\n"
      "set_tests_properties(\${corpus_full_tests} PROPERTIES LABELS \"corpus;corpus_full\")\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/corpus_labels.cmake)
+
+# The rest of interrupted plans (resume_test.cc): every bundled map and two corpus sites in both
+# modes, four interruptions each. Labelled like the corpus: the rectangle's case and the log
+# refusals `corpus_quick`, the rest `corpus_full` (left out of the sanitizer run).
+set(resume_quick_filter "Sites/Rest.*/rectangle_turning:RestLog.*")
+add_executable(planner_resume_test resume_test.cc)
+target_link_libraries(planner_resume_test PRIVATE trowel_planner trowel_test_support
+                                                  GTest::gtest_main)
+add_dependencies(planner_resume_test trowel)
+trowel_target_warnings(planner_resume_test)
+gtest_discover_tests(planner_resume_test DISCOVERY_TIMEOUT 120 TEST_FILTER "${resume_quick_filter}"
+                     TEST_LIST resume_quick_tests PROPERTIES TIMEOUT 900)
+gtest_discover_tests(planner_resume_test DISCOVERY_TIMEOUT 120 TEST_FILTER "-${resume_quick_filter}"
+                     TEST_LIST resume_full_tests PROPERTIES TIMEOUT 900)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/resume_labels.cmake
+     "set_tests_properties(\${resume_quick_tests} PROPERTIES LABELS \"corpus;corpus_quick\")\n"
+     "set_tests_properties(\${resume_full_tests} PROPERTIES LABELS \"corpus;corpus_full\")\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/resume_labels.cmake)

@@ -138,7 +138,7 @@ PlanClaims ClaimsOf(const PlanMetrics& m) {
   c.lift_count = m.lift_count;
   c.passes.emplace();
   for (const PassMetrics& p : m.passes)
-    c.passes->push_back({p.pass, p.covered_area_m2, p.coverage_ratio});
+    c.passes->push_back({p.pass, p.covered_area_m2, p.coverage_ratio, {}, {}});
   return c;
 }
 
@@ -195,7 +195,7 @@ TEST_F(CheckTest, StatedFiguresOtherThanTheChecksFail) {
   claims = stated;
   std::vector<PlanClaims::Pass> passes;
   for (const PassMetrics& p : plan_->metrics.passes)
-    passes.push_back({p.pass, p.covered_area_m2, p.coverage_ratio});
+    passes.push_back({p.pass, p.covered_area_m2, p.coverage_ratio, {}, {}});
   passes.front().coverage_ratio = 1.0;
   claims.passes = std::move(passes);
   claims.covered_area_m2 = *claims.covered_area_m2 + 0.01;

@@ -411,6 +411,70 @@ TEST_F(Service, ASiteInLongitudeAndLatitudeIsSentToTrowelImport) {
             "metres: convert it with `trowel import` first");
 }
 
+// The rest of an interrupted plan over the service is the CLI's (`trowel resume`), and a bad
+// log gets the CLI's message with the request field for the file.
+TEST_F(Service, ResumeStreamsProgressThenTheCliRest) {
+  TempDir dir;
+  const std::string site = SourcePath("maps/rectangle.geojson");
+  ASSERT_EQ(RunTrowel({"plan", site, "--passes", "1", "-o", dir.File("plan.json")}).exit_code, 0);
+  const std::string plan_json = ReadFile(dir.File("plan.json"));
+  const nlohmann::json plan = nlohmann::json::parse(plan_json);
+  // The plan's own samples up to a third of its time, as the log.
+  std::string csv = "t_s,x_m,y_m,heading_rad,theta1_rad,theta2_rad,omega1_radps,omega2_radps\n";
+  double last_t = -1.0;
+  for (const auto& q : plan["trajectory"]) {
+    const double t = q["t_s"];
+    if (t > plan["metrics"]["duration_s"].get<double>() / 3.0) break;
+    if (t - last_t < 0.05) continue;
+    last_t = t;
+    char row[200];
+    std::snprintf(row, sizeof row, "%.6f,%.6f,%.6f,%.6f,0,0,10,-10\n", t, q["x_m"].get<double>(),
+                  q["y_m"].get<double>(), q["heading_rad"].get<double>());
+    csv += row;
+  }
+  {
+    std::FILE* f = std::fopen(dir.File("run.csv").c_str(), "wb");
+    ASSERT_NE(f, nullptr);
+    std::fwrite(csv.data(), 1, csv.size(), f);
+    std::fclose(f);
+  }
+  const auto cli = RunTrowel(
+      {"resume", site, dir.File("plan.json"), dir.File("run.csv"), "-o", dir.File("rest.json")});
+  ASSERT_EQ(cli.exit_code, 0) << cli.out << cli.err;
+
+  v1::ResumeRequest request;
+  request.set_site_geojson(ReadFile(site));
+  request.set_plan_json(plan_json);
+  request.set_log_csv(csv);
+  const auto stub = Stub();
+  grpc::ClientContext context;
+  auto reader = stub->Resume(&context, request);
+  v1::PlanCoverageUpdate update;
+  int progress = 0;
+  std::optional<v1::Plan> rest;
+  while (reader->Read(&update)) {
+    if (update.has_progress()) ++progress;
+    if (update.has_plan()) rest = update.plan();
+  }
+  const grpc::Status status = reader->Finish();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_GT(progress, 0);
+  ASSERT_TRUE(rest.has_value());
+  EXPECT_TRUE(rest->has_resumed());
+  EXPECT_EQ(PlanDifferences(*rest, MessageFromJsonFile<v1::Plan>(dir.File("rest.json"))), "");
+
+  request.set_log_csv(csv + "1e9,1,1,0,0,0,10,-10\n");
+  grpc::ClientContext bad_context;
+  auto bad = stub->Resume(&bad_context, request);
+  while (bad->Read(&update)) {
+  }
+  const grpc::Status refused = bad->Finish();
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(refused.error_message().find("log_csv line "), std::string::npos)
+      << refused.error_message();
+  EXPECT_NE(refused.error_message().find("is beyond the plan's end"), std::string::npos);
+}
+
 TEST_F(Service, BadProfilesGetTheClisMessage) {
   TempDir dir;
   const auto stub = Stub();

@@ -1,0 +1,180 @@
+// Planning the rest of an interrupted run (PlanRest): what is left of each pass, the parts of its
+// lanes that lie beside it, and which edging runs still finish something.
+#include <algorithm>
+#include <cmath>
+
+#include "coverage/region.h"
+#include "coverage/verification.h"
+#include "planner/internal/pass_planner.h"
+
+namespace trowel::planner::internal {
+
+namespace {
+
+// A kept stretch of a lane runs on this far past the patch it is kept for, either way: the lane
+// is at speed and on its line where it passes the patch.
+constexpr double kRunOn_m = 0.3;
+// Two kept stretches of one lane closer than this are one: stopping, turning away and coming
+// back costs more than driving the gap.
+constexpr double kBridge_m = 4.0;
+// A kept stretch is at least this long (a lane end's turn finishes the rest of a short patch).
+constexpr double kShortestStretch_m = 0.5;
+// Patches narrower than this on average (two raster cells) are not driven for (LeftOf).
+constexpr double kThinPatch_m = 0.1;
+
+}  // namespace
+
+PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
+                const coverage::Region& piece_reachable, int k) {
+  coverage::Region to_do = coverage::Without(piece_reachable, before.done);
+  PassLeft left{coverage::TrajectoryCoverage(to_do, s.footprint), {}, false};
+  if (to_do.empty()) {
+    left.finished = true;
+    return left;
+  }
+  std::vector<coverage::TimedPose> swept;
+  for (const LoggedPose& q : before.logged)
+    if (q.pass == k)
+      swept.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, k, swept.empty() || q.after_gap});
+  left.raster.Extend(swept);
+  const coverage::CoverageReport report = left.raster.Report();
+  // Tracking noise frays the edge of what the log swept, and where that edge is the slab's (an
+  // edging run's outer side) it leaves a strip a raster cell wide along it: no reason to drive a
+  // lane or a run again. A patch is kept where it is wider than that (its area over half its
+  // perimeter, its mean width, above kThinPatch_m); the mop-up still sees the strips.
+  for (const coverage::PolygonWithHoles& patch : report.uncovered) {
+    const double area = coverage::Area(patch);
+    double perimeter = 0.0;
+    auto add = [&](const coverage::Ring& ring) {
+      for (size_t i = 0; i < ring.points.size(); ++i) {
+        const coverage::Point2 a = ring.points[i], b = ring.points[(i + 1) % ring.points.size()];
+        perimeter += std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+      }
+    };
+    add(patch.outer);
+    for (const coverage::Ring& hole : patch.holes) add(hole);
+    if (area >= kMopUpNoise_m2 && 2.0 * area / perimeter > kThinPatch_m)
+      left.patches.push_back(patch);
+  }
+  left.finished = report.coverage_ratio >= kMopUpTargetRatio || left.patches.empty();
+  return left;
+}
+
+namespace {
+
+// Where the line through `o` along the unit vector (ux, uy) runs inside the patches: the
+// intervals of the distance along it, each patch read even-odd over all its rings.
+std::vector<std::pair<double, double>> InsideAlong(
+    const std::vector<coverage::PolygonWithHoles>& patches, coverage::Point2 o, double ux,
+    double uy) {
+  std::vector<std::pair<double, double>> inside;
+  std::vector<double> crossings;
+  for (const coverage::PolygonWithHoles& patch : patches) {
+    crossings.clear();
+    auto ring_crossings = [&](const coverage::Ring& ring) {
+      const auto& r = ring.points;
+      for (size_t i = 0; i < r.size(); ++i) {
+        const coverage::Point2 p = r[i], q = r[(i + 1) % r.size()];
+        const double tp = -(p.x_m - o.x_m) * uy + (p.y_m - o.y_m) * ux;
+        const double tq = -(q.x_m - o.x_m) * uy + (q.y_m - o.y_m) * ux;
+        if ((tp > 0.0) == (tq > 0.0)) continue;
+        const double sp = (p.x_m - o.x_m) * ux + (p.y_m - o.y_m) * uy;
+        const double sq = (q.x_m - o.x_m) * ux + (q.y_m - o.y_m) * uy;
+        crossings.push_back(sp + (0.0 - tp) * (sq - sp) / (tq - tp));
+      }
+    };
+    ring_crossings(patch.outer);
+    for (const coverage::Ring& hole : patch.holes) ring_crossings(hole);
+    std::sort(crossings.begin(), crossings.end());
+    for (size_t i = 0; i + 1 < crossings.size(); i += 2)
+      inside.push_back({crossings[i], crossings[i + 1]});
+  }
+  return inside;
+}
+
+// How far p is from the patch (0 inside it).
+double DistanceToPatch(const coverage::PolygonWithHoles& patch, coverage::Point2 p) {
+  if (coverage::Contains(patch, p)) return 0.0;
+  double d = 1e300;
+  auto ring_distance = [&](const coverage::Ring& ring) {
+    const auto& r = ring.points;
+    for (size_t i = 0; i < r.size(); ++i)
+      d = std::min(d, coverage::DistanceToSegment(p, r[i], r[(i + 1) % r.size()]));
+  };
+  ring_distance(patch.outer);
+  for (const coverage::Ring& hole : patch.holes) ring_distance(hole);
+  return d;
+}
+
+}  // namespace
+
+coverage::PassPlan LanesLeft(const coverage::PassPlan& lanes,
+                             const std::vector<coverage::PolygonWithHoles>& patches,
+                             double lane_spacing_m) {
+  coverage::PassPlan out = lanes;
+  out.lanes.clear();
+  out.links.clear();  // (the planner lays its own links between the lanes it drives)
+  // The band is read on five lines along the lane, a quarter of the spacing apart: a patch
+  // thinner than that between two of them is left to the mop-up.
+  const double band_m = 0.5 * lane_spacing_m;
+  for (const coverage::Lane& lane : lanes.lanes) {
+    const double len = lane.length_m();
+    if (!(len > 0.0)) continue;
+    const double ux = (lane.end.x_m - lane.start.x_m) / len,
+                 uy = (lane.end.y_m - lane.start.y_m) / len;
+    std::vector<std::pair<double, double>> stretches;
+    for (const double across : {-band_m, -0.5 * band_m, 0.0, 0.5 * band_m, band_m}) {
+      const coverage::Point2 o{lane.start.x_m - across * uy, lane.start.y_m + across * ux};
+      for (auto [lo, hi] : InsideAlong(patches, o, ux, uy)) {
+        // (A patch past the lane's end is finished by the turn there.)
+        lo = std::clamp(lo - kRunOn_m, 0.0, len);
+        hi = std::clamp(hi + kRunOn_m, 0.0, len);
+        if (hi - lo < kShortestStretch_m) {
+          if (lo <= 0.0)
+            hi = std::min(len, kShortestStretch_m);
+          else if (hi >= len)
+            lo = std::max(0.0, len - kShortestStretch_m);
+          else
+            hi = std::min(len, lo + kShortestStretch_m);
+        }
+        stretches.push_back({lo, hi});
+      }
+    }
+    std::sort(stretches.begin(), stretches.end());
+    std::vector<std::pair<double, double>> merged;
+    for (const auto& st : stretches) {
+      if (!merged.empty() && st.first <= merged.back().second + kBridge_m)
+        merged.back().second = std::max(merged.back().second, st.second);
+      else
+        merged.push_back(st);
+    }
+    for (const auto& [lo, hi] : merged) {
+      coverage::Lane piece = lane;
+      piece.start = {lane.start.x_m + lo * ux, lane.start.y_m + lo * uy};
+      piece.end = {lane.start.x_m + hi * ux, lane.start.y_m + hi * uy};
+      out.lanes.push_back(piece);
+    }
+  }
+  return out;
+}
+
+bool PassPlanner::RunNeeded(const std::vector<coverage::Point2>& ring) const {
+  if (!scope_.left_before) return true;
+  // The run's swath reaches L + R2 to either side; a run that was driven before leaves what is
+  // left about that far from its line, so only a patch well inside the swath calls for it.
+  const double within_m = 0.7 * s_.footprint.reach_m();
+  for (size_t i = 0; i < ring.size(); ++i) {
+    const coverage::Point2 a = ring[i], b = ring[(i + 1) % ring.size()];
+    const double len = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+    const int steps = std::max(1, static_cast<int>(std::ceil(len / 0.5)));
+    for (int j = 0; j < steps; ++j) {
+      const double f = static_cast<double>(j) / steps;
+      const coverage::Point2 p{a.x_m + f * (b.x_m - a.x_m), a.y_m + f * (b.y_m - a.y_m)};
+      for (const coverage::PolygonWithHoles& patch : *scope_.left_before)
+        if (DistanceToPatch(patch, p) < within_m) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace trowel::planner::internal

@@ -1,0 +1,195 @@
+#include "planner/resume.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "coverage/geometry.h"
+#include "dynamics/csv.h"
+#include "dynamics/steady_state.h"
+
+namespace trowel::planner {
+namespace {
+
+// Outliers (resume.h): the least residual that makes a glitch, in position and heading, and the
+// multiple of the log's median residual that does where the noise is larger.
+constexpr double kOutlierFloor_m = 0.05;
+constexpr double kOutlierFloor_rad = 0.2;
+constexpr double kOutlierMedians = 8.0;
+// Nothing is counted as swept across a stretch of the log longer than this with no kept row.
+constexpr double kGap_s = 1.0;
+// Times may reach past the plan's end by rounding only.
+constexpr double kTimeTolerance_s = 1e-6;
+
+std::string Format(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char buffer[200];
+  std::snprintf(buffer, sizeof buffer, format, a, b, c);
+  return buffer;
+}
+
+// Where the rows i1, i2 (in that order of distance from i, on one side) put the machine at
+// row i's time, moving at constant velocity; position and heading.
+struct Predicted {
+  double x = 0, y = 0, h = 0;
+};
+Predicted Extrapolate(const std::vector<dynamics::LogSample>& s, size_t i, size_t near,
+                      size_t far) {
+  const double dt = s[near].t_s - s[far].t_s;
+  const double f = dt != 0.0 ? (s[i].t_s - s[near].t_s) / dt : 0.0;
+  const double dh = coverage::WrapAngle(s[near].heading_rad - s[far].heading_rad);
+  return {s[near].x_m + f * (s[near].x_m - s[far].x_m),
+          s[near].y_m + f * (s[near].y_m - s[far].y_m), s[near].heading_rad + f * dh};
+}
+
+}  // namespace
+
+std::optional<ResumeLog> ParseResumeLog(const std::string& text, const std::string& source,
+                                        std::string* error) {
+  std::optional<dynamics::CalibrationRun> run = dynamics::ParseCalibrationLog(text, source, error);
+  if (!run) return std::nullopt;
+  ResumeLog log{std::move(*run), {}};
+  std::string message;
+  const std::optional<dynamics::CsvTable> table = dynamics::ParseCsv(text, source, &message);
+  if (!table) {  // (read once already by the calibration reader)
+    if (error) *error = message;
+    return std::nullopt;
+  }
+  const int column = table->Column("pass");
+  log.pass.assign(log.run.samples.size(), std::nullopt);
+  if (column < 0) return log;
+  for (size_t i = 0; i < table->rows.size() && i < log.pass.size(); ++i) {
+    double v = 0.0;
+    if (!dynamics::CsvNumber(*table, table->rows[i], column, &v, &message)) {
+      if (error) *error = message;
+      return std::nullopt;
+    }
+    if (v != std::floor(v) || std::fabs(v) > 1e6) {
+      if (error)
+        *error = source + " line " + std::to_string(table->rows[i].line) + ", column pass: '" +
+                 table->rows[i].fields[static_cast<size_t>(column)] + "' is not a whole number";
+      return std::nullopt;
+    }
+    log.pass[i] = static_cast<int>(v);
+  }
+  return log;
+}
+
+Resumption ResumptionFromLog(const ResumeLog& log, const InterruptedPlan& plan,
+                             const coverage::Site& site, const dynamics::Machine& machine,
+                             std::vector<coverage::PolygonWithHoles> done, LogReading* reading) {
+  const std::vector<dynamics::LogSample>& s = log.run.samples;
+  const std::string& source = log.run.source;
+  auto fail = [&](size_t i, const std::string& what) {
+    throw std::invalid_argument(source + " line " + std::to_string(s[i].line) + ": " + what);
+  };
+  if (s.empty()) throw std::invalid_argument(source + ": no samples (header only)");
+  // Times and passes first: they do not depend on the poses.
+  std::vector<int> pass(s.size(), 0);
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i].t_s < -kTimeTolerance_s)
+      fail(i, Format("t_s = %.6g is before the plan's start (0 s)", s[i].t_s));
+    if (s[i].t_s > plan.end_s + kTimeTolerance_s)
+      fail(i, Format("t_s = %.6g is beyond the plan's end (%.6g s): is the log on the plan's "
+                     "clock?",
+                     s[i].t_s, plan.end_s));
+    if (log.pass[i]) {
+      pass[i] = *log.pass[i];
+      if (pass[i] < 0 || pass[i] >= plan.passes)
+        fail(i, "pass " + std::to_string(pass[i]) + " is not one of the plan's passes (0 to " +
+                    std::to_string(plan.passes - 1) + ", 0-based)");
+      continue;
+    }
+    // The pass of the segment in force at the row's time.
+    const auto after =
+        std::upper_bound(plan.segments.begin(), plan.segments.end(), s[i].t_s + kTimeTolerance_s,
+                         [](double t, const PlanSegment& seg) { return t < seg.start_s; });
+    pass[i] = after == plan.segments.begin() ? 0 : std::prev(after)->pass;
+  }
+
+  // Residuals of each row against the rows before it and after it (resume.h).
+  const size_t n = s.size();
+  auto contiguous = [&](size_t a, size_t b) {  // rows a < b with no gap between
+    return s[b].t_s - s[a].t_s <= kGap_s * static_cast<double>(b - a);
+  };
+  std::vector<double> back_m(n, -1), ahead_m(n, -1), back_rad(n, -1), ahead_rad(n, -1);
+  for (size_t i = 0; i < n; ++i) {
+    if (i >= 2 && contiguous(i - 2, i)) {
+      const Predicted p = Extrapolate(s, i, i - 1, i - 2);
+      back_m[i] = std::hypot(s[i].x_m - p.x, s[i].y_m - p.y);
+      back_rad[i] = std::fabs(coverage::WrapAngle(s[i].heading_rad - p.h));
+    }
+    if (i + 2 < n && contiguous(i, i + 2)) {
+      const Predicted p = Extrapolate(s, i, i + 1, i + 2);
+      ahead_m[i] = std::hypot(s[i].x_m - p.x, s[i].y_m - p.y);
+      ahead_rad[i] = std::fabs(coverage::WrapAngle(s[i].heading_rad - p.h));
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return x < 0; }), v.end());
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const double residual_m = median(back_m), residual_rad = median(back_rad);
+  const double limit_m = std::max(kOutlierFloor_m, kOutlierMedians * residual_m);
+  const double limit_rad = std::max(kOutlierFloor_rad, kOutlierMedians * residual_rad);
+  auto far = [](double r, double limit) { return r < 0 || r > limit; };
+  std::vector<char> glitch(n, 0);
+  for (size_t i = 0; i < n; ++i) {
+    const bool judged = back_m[i] >= 0 || ahead_m[i] >= 0;
+    // Far on every side that has rows: the last row has none after it, and is judged on the
+    // rows before alone.
+    const bool off_m = far(back_m[i], limit_m) && far(ahead_m[i], limit_m);
+    const bool off_rad = far(back_rad[i], limit_rad) && far(ahead_rad[i], limit_rad);
+    glitch[i] = judged && (off_m || off_rad);
+  }
+
+  LogReading r;
+  r.rows = static_cast<int>(n);
+  r.residual_m = residual_m;
+  Resumption resume;
+  const double v_max = dynamics::MaxSpeed(machine);
+  const coverage::Region pour{site.pour};
+  for (size_t i = 0; i < n; ++i) {
+    if (glitch[i]) {
+      ++r.glitches;
+      continue;
+    }
+    const coverage::Point2 p{s[i].x_m, s[i].y_m};
+    if (!coverage::Contains(pour, p))
+      fail(i, Format("the pose (%.3f, %.3f) is off the slab (outside the pour or in a blockout)",
+                     p.x_m, p.y_m));
+    for (const coverage::Obstacle& o : site.obstacles) {
+      const bool inside = o.is_circle()
+                              ? std::hypot(p.x_m - o.centre.x_m, p.y_m - o.centre.y_m) < o.radius_m
+                              : coverage::Contains(coverage::Region{o.polygon}, p);
+      if (inside)
+        fail(i, Format("the pose (%.3f, %.3f) is inside ", p.x_m, p.y_m) +
+                    coverage::DescribeFeature(o.feature_index, o.name, "an obstacle"));
+    }
+    LoggedPose q{s[i].t_s, p.x_m, p.y_m, s[i].heading_rad, pass[i], false};
+    if (!resume.before.logged.empty()) {
+      const LoggedPose& before = resume.before.logged.back();
+      const double dt = q.t_s - before.t_s;
+      const double d = std::hypot(q.x_m - before.x_m, q.y_m - before.y_m);
+      q.after_gap = dt > kGap_s || d > 2.0 * v_max * dt + 0.1;
+      r.gaps += q.after_gap;
+    }
+    resume.before.logged.push_back(q);
+  }
+  if (resume.before.logged.empty())
+    throw std::invalid_argument(source +
+                                ": every row is a tracking glitch: no pose to resume from");
+  const LoggedPose& last = resume.before.logged.back();
+  resume.start.x_m = last.x_m;
+  resume.start.y_m = last.y_m;
+  resume.start.heading_rad = last.heading_rad;
+  resume.first_pass = last.pass;
+  resume.resumed_at_s = last.t_s;
+  resume.before.done = std::move(done);
+  if (reading) *reading = r;
+  return resume;
+}
+
+}  // namespace trowel::planner

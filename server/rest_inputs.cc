@@ -1,0 +1,127 @@
+#include "server/rest_inputs.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "coverage/geometry.h"
+#include "server/messages.h"
+#include "server/output.h"
+#include "server/plan_io.h"
+
+namespace trowel::cli {
+
+InterruptedRun ReadInterruptedPlan(const std::string& json, const std::string& source) {
+  // The reading `trowel check` gives it: every field it needs present and sound.
+  const planner::PlanRecord record = ParsePlanJson(json, source);
+  v1::Plan message;
+  std::string error;
+  if (!server::FromJson(json, &message, /*ignore_unknown=*/true, &error))
+    throw CommandError(source + ": not a plan: " + error);
+  InterruptedRun run;
+  run.options = server::PlanOptionsFromMessage(message.options());
+  run.machine = record.machine;
+  run.plan.passes = record.passes;
+  run.plan.segments = record.segments;
+  run.plan.end_s = record.segments.empty()
+                       ? 0.0
+                       : record.segments.back().start_s + record.segments.back().duration_s;
+  if (record.segments.empty())
+    throw CommandError(source + ": the plan has no segment: there is nothing to resume");
+  run.earlier = record.before;
+  return run;
+}
+
+std::vector<coverage::PolygonWithHoles> ReadDonePolygons(const std::string& geojson,
+                                                         const std::string& source) {
+  using nlohmann::json;
+  json doc;
+  try {
+    doc = json::parse(geojson);
+  } catch (const json::exception&) {
+    throw CommandError(source + ": not JSON");
+  }
+  if (!doc.is_object() || doc.value("type", json()) != "FeatureCollection" ||
+      !doc.contains("features") || !doc["features"].is_array())
+    throw CommandError(source + ": must be a GeoJSON FeatureCollection of polygons");
+  std::vector<coverage::PolygonWithHoles> out;
+  const json& features = doc["features"];
+  for (size_t i = 0; i < features.size(); ++i) {
+    const std::string where = source + ": feature " + std::to_string(i);
+    const json& f = features[i];
+    if (!f.is_object() || !f.contains("geometry") || !f["geometry"].is_object())
+      throw CommandError(where + ": a Feature with a geometry is needed");
+    const json& g = f["geometry"];
+    const std::string type = g.value("type", std::string());
+    if ((type != "Polygon" && type != "MultiPolygon") || !g.contains("coordinates") ||
+        !g["coordinates"].is_array())
+      throw CommandError(where + ": the geometry must be a Polygon or a MultiPolygon, got \"" +
+                         type + "\"");
+    std::vector<json> polygons;
+    if (type == "Polygon")
+      polygons.push_back(g["coordinates"]);
+    else
+      for (const json& p : g["coordinates"]) polygons.push_back(p);
+    for (const json& rings : polygons) {
+      if (!rings.is_array() || rings.empty())
+        throw CommandError(where + ": a polygon needs an outer ring");
+      coverage::PolygonWithHoles polygon;
+      for (size_t r = 0; r < rings.size(); ++r) {
+        coverage::Ring ring;
+        if (!rings[r].is_array()) throw CommandError(where + ": a ring must be an array");
+        for (const json& q : rings[r]) {
+          if (!q.is_array() || q.size() < 2 || !q[0].is_number() || !q[1].is_number() ||
+              !std::isfinite(q[0].get<double>()) || !std::isfinite(q[1].get<double>()))
+            throw CommandError(where + ": a position must be [x_m, y_m], finite numbers");
+          const coverage::Point2 p{q[0].get<double>(), q[1].get<double>()};
+          if (ring.points.empty() || p.x_m != ring.points.back().x_m ||
+              p.y_m != ring.points.back().y_m)
+            ring.points.push_back(p);
+        }
+        if (ring.points.size() > 1 && ring.points.front().x_m == ring.points.back().x_m &&
+            ring.points.front().y_m == ring.points.back().y_m)
+          ring.points.pop_back();
+        if (ring.points.size() < 3 || std::fabs(coverage::SignedArea(ring)) <= 0.0)
+          throw CommandError(where + ": ring " + std::to_string(r) +
+                             " needs at least 3 distinct points and an area");
+        if (std::fabs(ring.points.front().x_m) > 1e6 || std::fabs(ring.points.front().y_m) > 1e6)
+          throw CommandError(where +
+                             ": coordinates beyond 1000 km: the file must be in the "
+                             "site frame, in metres");
+        (r == 0 ? polygon.outer : polygon.holes.emplace_back()) = std::move(ring);
+      }
+      coverage::Orient(&polygon);
+      out.push_back(std::move(polygon));
+    }
+  }
+  return out;
+}
+
+planner::Resumption ReadResumption(const std::string& csv, const std::string& log_source,
+                                   const InterruptedRun& run, const coverage::Site& site,
+                                   std::vector<coverage::PolygonWithHoles> done,
+                                   planner::LogReading* reading) {
+  std::string error;
+  const std::optional<planner::ResumeLog> log = planner::ParseResumeLog(csv, log_source, &error);
+  if (!log) throw CommandError(error);
+  planner::Resumption resume;
+  try {
+    resume =
+        planner::ResumptionFromLog(*log, run.plan, site, run.machine, std::move(done), reading);
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(e.what());
+  }
+  if (run.earlier) {
+    // The earlier part first, then the log's, nothing swept across from the one to the other.
+    std::vector<planner::LoggedPose> logged = run.earlier->logged;
+    const size_t join = logged.size();
+    logged.insert(logged.end(), resume.before.logged.begin(), resume.before.logged.end());
+    if (join < logged.size() && join > 0) logged[join].after_gap = true;
+    resume.before.logged = std::move(logged);
+    resume.before.done.insert(resume.before.done.begin(), run.earlier->done.begin(),
+                              run.earlier->done.end());
+  }
+  return resume;
+}
+
+}  // namespace trowel::cli

@@ -1,0 +1,187 @@
+// The rest of an interrupted plan (PlanRest, planner/resume.h) on bundled maps and two corpus
+// sites, in both modes (the cases that hold today; l_shape, curved_edge and osm_kaiser_garage
+// turning in place, narrow_strip and warehouse_bay without, are open: see docs/resume.md): logs
+// made from the plan itself (tracking noise and glitches), interrupted at 20 %, 50 % and 90 % of
+// its time, and once pushed 0.5 m aside and turned 20° at the interruption. Each rest is judged by
+// the check on what was logged and what it drives together, and against the time the interrupted
+// plan had left.
+#include "planner/resume.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "coverage/geometry.h"
+#include "coverage/site.h"
+#include "dynamics/machine.h"
+#include "planner/check.h"
+#include "planner/plan.h"
+#include "tests/support/run_logs.h"
+#include "tests/support/run_trowel.h"
+
+namespace trowel::planner {
+namespace {
+
+struct SiteCase {
+  std::string name;  // the test's name
+  std::string path;  // under the source tree
+  bool rotation_in_place = true;
+};
+
+std::string PrintName(const ::testing::TestParamInfo<SiteCase>& info) { return info.param.name; }
+
+testing::PlanForLog ForLog(const Plan& plan) {
+  testing::PlanForLog out;
+  for (const PlanSegment& s : plan.segments)
+    out.segments.push_back({s.start_s, s.pass, s.command.theta1_rad, s.command.theta2_rad,
+                            s.command.omega1_radps, s.command.omega2_radps});
+  for (const dynamics::Sample& q : plan.trajectory)
+    out.samples.push_back({q.t_s, q.state.x_m, q.state.y_m, q.state.heading_rad});
+  return out;
+}
+
+class Rest : public ::testing::TestWithParam<SiteCase> {};
+
+TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
+  const SiteCase& c = GetParam();
+  std::string error;
+  const std::optional<coverage::Site> site =
+      coverage::ReadSiteFile(trowel::testing::SourcePath(c.path), &error);
+  ASSERT_TRUE(site) << error;
+  const dynamics::Machine machine = dynamics::Machine{};
+  PlanOptions options;
+  options.rotation_in_place = c.rotation_in_place;
+  const Plan plan = PlanSite(*site, machine, options);
+  ASSERT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
+  const double end_s = plan.metrics.duration_s;
+  const InterruptedPlan interrupted{options.passes, plan.segments, end_s};
+
+  struct Interruption {
+    double fraction;
+    bool push;
+  };
+  for (const Interruption& at : {Interruption{0.2, false}, Interruption{0.5, false},
+                                 Interruption{0.9, false}, Interruption{0.5, true}}) {
+    SCOPED_TRACE("interrupted at " + std::to_string(at.fraction) + (at.push ? ", pushed" : ""));
+    // Pushed to whichever side leaves the machine where it fits.
+    std::optional<Resumption> resume;
+    std::string log_text;
+    for (const double side : at.push ? std::vector<double>{1.0, -1.0} : std::vector<double>{0.0}) {
+      testing::RunLogOptions lo;
+      lo.stop_at_s = at.fraction * end_s;
+      lo.push_left_m = 0.5 * side;
+      lo.push_turn_rad = at.push ? 20.0 * dynamics::kPi / 180.0 : 0.0;
+      log_text = testing::MakeRunLog(ForLog(plan), lo);
+      const std::optional<ResumeLog> log = ParseResumeLog(log_text, "run.csv", &error);
+      ASSERT_TRUE(log) << error;
+      LogReading reading;
+      resume = ResumptionFromLog(*log, interrupted, *site, machine, {}, &reading);
+      EXPECT_GT(reading.glitches, 0);  // the maker's glitches are found
+      if (coverage::Contains(plan.coverage.region.admissible_centres,
+                             {resume->start.x_m, resume->start.y_m}))
+        break;
+    }
+    const Plan rest = PlanRest(*site, machine, options, *resume);
+    CheckOptions check_options;
+    const CheckReport report = CheckPlan(*site, RecordOf(rest), check_options);
+    EXPECT_TRUE(report.ok()) << report.first_violation;
+    EXPECT_EQ(rest.status, PlanStatus::kComplete) << rest.status_message;
+    for (size_t k = 0; k < report.passes.size(); ++k)
+      EXPECT_GE(report.passes[k].coverage_ratio, 0.995) << "pass " << k + 1;
+    EXPECT_TRUE(report.contact_ok) << report.first_violation;
+    // It starts where the log's last row puts the machine.
+    ASSERT_FALSE(rest.trajectory.empty());
+    const dynamics::State& first = rest.trajectory.front().state;
+    EXPECT_LE(std::hypot(first.x_m - resume->start.x_m, first.y_m - resume->start.y_m), 0.01);
+    const size_t last_line = log_text.rfind('\n', log_text.size() - 2) + 1;
+    double t = 0, x = 0, y = 0;
+    ASSERT_EQ(std::sscanf(log_text.c_str() + last_line, "%lf,%lf,%lf", &t, &x, &y), 3);
+    EXPECT_LE(std::hypot(first.x_m - x, first.y_m - y), 0.01);
+    // Within 1.15 times what the plan had left, a minute more after a push; and at the 90 %
+    // interruption, where the fixed costs of starting again weigh most, within twice.
+    const double left_s = end_s - resume->resumed_at_s;
+    const double bound_s =
+        at.fraction > 0.8 ? 2.0 * left_s : 1.15 * left_s + (at.push ? 60.0 : 0.0);
+    EXPECT_LE(rest.metrics.duration_s, bound_s) << "left " << left_s << " s";
+    std::printf("[ resume ] %s %.0f%%%s: left %.1f s, rest %.1f s (%.3f), passes", c.name.c_str(),
+                100 * at.fraction, at.push ? " pushed" : "", left_s, rest.metrics.duration_s,
+                rest.metrics.duration_s / left_s);
+    for (const auto& p : report.passes) std::printf(" %.2f %%", 100.0 * p.coverage_ratio);
+    std::printf("\n");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Sites, Rest,
+    ::testing::Values(
+        SiteCase{"rectangle_turning", "maps/rectangle.geojson", true},
+        SiteCase{"rectangle_no_rotation", "maps/rectangle.geojson", false},
+        SiteCase{"l_shape_no_rotation", "maps/l_shape.geojson", false},
+        SiteCase{"curved_edge_no_rotation", "maps/curved_edge.geojson", false},
+        SiteCase{"deck_with_holes_turning", "maps/deck_with_holes.geojson", true},
+        SiteCase{"deck_with_holes_no_rotation", "maps/deck_with_holes.geojson", false},
+        SiteCase{"warehouse_bay_turning", "maps/warehouse_bay.geojson", true},
+        SiteCase{"osm_kaiser_garage_no_rotation",
+                 "tests/data/real/osm_kaiser_garage_oakland.geojson", false},
+        SiteCase{"eth_non_convex_turning", "tests/data/real/eth_non_convex.geojson", true},
+        SiteCase{"eth_non_convex_no_rotation", "tests/data/real/eth_non_convex.geojson", false}),
+    PrintName);
+
+// Bad logs: refused naming the line, before anything is planned.
+TEST(RestLog, BadRowsAreRefusedNamingTheLine) {
+  std::string error;
+  const std::optional<coverage::Site> site =
+      coverage::ReadSiteFile(trowel::testing::SourcePath("maps/rectangle.geojson"), &error);
+  ASSERT_TRUE(site) << error;
+  const dynamics::Machine machine = dynamics::Machine{};
+  const Plan plan = PlanSite(*site, machine, PlanOptions{});
+  const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s};
+  testing::RunLogOptions lo;
+  lo.stop_at_s = 0.3 * plan.metrics.duration_s;
+  lo.with_pass_column = true;
+  const std::string good = testing::MakeRunLog(ForLog(plan), lo);
+  auto refused = [&](const std::string& text) -> std::string {
+    const std::optional<ResumeLog> log = ParseResumeLog(text, "run.csv", &error);
+    if (!log) return error;
+    try {
+      ResumptionFromLog(*log, interrupted, *site, machine, {}, nullptr);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_EQ(refused(good), "");
+  // Line 5 (the fourth row) edited in each way.
+  auto with_row = [&](const std::string& row) {
+    std::string text = good;
+    size_t at = 0;
+    for (int i = 0; i < 4; ++i) at = text.find('\n', at) + 1;
+    const size_t end = text.find('\n', at);
+    return text.replace(at, end - at, row);
+  };
+  EXPECT_EQ(refused(with_row("0.3,1,1,0,0,0,abc,-10,0")),
+            "run.csv line 5, column omega1_radps: 'abc' is not a number");
+  EXPECT_EQ(refused(with_row("0.3,1,1,0,0,0,10,-10,1.5")),
+            "run.csv line 5, column pass: '1.5' is not a whole number");
+  EXPECT_NE(refused(with_row("0.3,1,1,0,0,0,10,-10,7"))
+                .find("run.csv line 5: pass 7 is not one "
+                      "of the plan's passes"),
+            std::string::npos);
+  EXPECT_NE(refused(good + "1e9,1,1,0,0,0,10,-10,0\n").find("is beyond the plan's end"),
+            std::string::npos);
+  // Twenty rows off the slab are no glitch.
+  std::string off = good;
+  double t = lo.stop_at_s;
+  for (int i = 0; i < 20; ++i) {
+    char row[120];
+    std::snprintf(row, sizeof row, "%.6f,-50,-50,0,0,0,10,-10,0\n", t += 0.1);
+    off += row;
+  }
+  EXPECT_NE(refused(off).find("is off the slab"), std::string::npos) << refused(off);
+}
+
+}  // namespace
+}  // namespace trowel::planner

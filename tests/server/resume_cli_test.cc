@@ -1,0 +1,171 @@
+// `trowel resume` through the real binary on real files: the rest of an interrupted plan, checked
+// by `trowel check`; bad logs refused; a run with nothing left.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/support/refusal.h"
+#include "tests/support/run_logs.h"
+#include "tests/support/run_trowel.h"
+#include "tests/support/temp_dir.h"
+
+namespace trowel {
+namespace {
+
+using nlohmann::json;
+using testing::ReadFile;
+using testing::RunTrowel;
+using testing::SourcePath;
+using testing::TempDir;
+
+testing::PlanForLog ForLog(const json& plan) {
+  testing::PlanForLog out;
+  for (const json& s : plan["segments"])
+    out.segments.push_back({s["start_s"], s["pass"], s["theta1_rad"], s["theta2_rad"],
+                            s["omega1_radps"], s["omega2_radps"]});
+  for (const json& q : plan["trajectory"])
+    out.samples.push_back({q["t_s"], q["x_m"], q["y_m"], q["heading_rad"]});
+  return out;
+}
+
+void Write(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr) << path;
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
+}
+
+class ResumeCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    site_ = SourcePath("maps/l_shape.geojson");
+    const auto r = RunTrowel({"plan", site_, "-o", in_.File("plan.json")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    plan_ = json::parse(ReadFile(in_.File("plan.json")));
+  }
+  // A log of the plan stopped at `fraction` of its time, written to `name`.
+  std::string Log(double fraction, const std::string& name, bool pass_column = false,
+                  double noise_m = 0.005) {
+    testing::RunLogOptions o;
+    o.noise_m = noise_m;
+    o.stop_at_s = fraction * plan_["metrics"]["duration_s"].get<double>();
+    o.with_pass_column = pass_column;
+    const std::string text = testing::MakeRunLog(ForLog(plan_), o);
+    Write(in_.File(name), text);
+    return text;
+  }
+  TempDir in_;
+  std::string site_;
+  json plan_;
+};
+
+TEST_F(ResumeCli, TheRestFinishesEveryPassAndPassesTheCheck) {
+  Log(0.4, "run.csv");
+  TempDir out;
+  const auto r = RunTrowel({"resume", site_, in_.File("plan.json"), in_.File("run.csv"), "-o",
+                            out.File("rest.json"), "--svg", out.File("rest.svg")});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("tracking glitches dropped"), std::string::npos) << r.out;
+  const json rest = json::parse(ReadFile(out.File("rest.json")));
+  EXPECT_EQ(rest["status"], "complete");
+  ASSERT_TRUE(rest.contains("resumed"));
+  EXPECT_EQ(rest["resumed"]["first_pass"], 0);
+  EXPECT_GT(rest["resumed"]["logged"].size(), 100u);
+  const json& passes = rest["metrics"]["pass_coverage"];
+  ASSERT_EQ(passes.size(), 2u);
+  EXPECT_GT(passes[0]["covered_before_m2"].get<double>(), 50.0);
+  EXPECT_GT(passes[0]["covered_by_rest_m2"].get<double>(), 50.0);
+  EXPECT_GE(passes[0]["coverage_ratio"].get<double>(), 0.995);
+  EXPECT_GE(passes[1]["coverage_ratio"].get<double>(), 0.995);
+  // The rest starts where the machine stands.
+  EXPECT_NEAR(rest["trajectory"][0]["x_m"].get<double>(),
+              rest["resumed"]["start"]["x_m"].get<double>(), 1e-9);
+  EXPECT_NE(ReadFile(out.File("rest.svg")).find("<svg"), std::string::npos);
+
+  const auto check = RunTrowel({"check", site_, out.File("rest.json")});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+  // Without what was logged, the rest alone does not finish pass 1: the check counts it.
+  json alone = rest;
+  alone.erase("resumed");
+  alone["metrics"].erase("pass_coverage");
+  Write(out.File("alone.json"), alone.dump());
+  const auto alone_check = RunTrowel({"check", site_, out.File("alone.json")});
+  EXPECT_NE(alone_check.exit_code, 0) << alone_check.out;
+  // A stated part the check measures otherwise is found.
+  json tampered = rest;
+  tampered["metrics"]["pass_coverage"][0]["covered_before_m2"] =
+      passes[0]["covered_before_m2"].get<double>() + 1.0;
+  Write(out.File("tampered.json"), tampered.dump());
+  const auto tampered_check = RunTrowel({"check", site_, out.File("tampered.json")});
+  EXPECT_NE(tampered_check.exit_code, 0);
+  EXPECT_NE(tampered_check.out.find("covered_before_m2"), std::string::npos) << tampered_check.out;
+}
+
+TEST_F(ResumeCli, ARunThatFinishedLeavesAnEmptyCompletePlan) {
+  // (Light noise: the plan ends on the edge of the admissible centres, and noise beyond 1 cm
+  // there puts the machine over it.)
+  Log(1.0, "run.csv", false, 0.001);
+  TempDir out;
+  const auto r = RunTrowel(
+      {"resume", site_, in_.File("plan.json"), in_.File("run.csv"), "-o", out.File("rest.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json rest = json::parse(ReadFile(out.File("rest.json")));
+  EXPECT_EQ(rest["status"], "complete");
+  EXPECT_NE(rest["status_message"].get<std::string>().find("nothing is left"), std::string::npos);
+  EXPECT_TRUE(rest["segments"].empty());
+  EXPECT_EQ(rest["trajectory"].size(), 1u);
+  const auto check = RunTrowel({"check", site_, out.File("rest.json")});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+}
+
+TEST_F(ResumeCli, BadLogsAreRefusedNamingTheLine) {
+  const std::string good = Log(0.3, "good.csv", true);
+  auto edited = [&](const std::string& name, const std::string& text) {
+    Write(in_.File(name), text);
+    return in_.File(name);
+  };
+  // Line 5 replaced.
+  auto row5 = [&](const std::string& row) {
+    std::string text = good;
+    size_t at = 0;
+    for (int i = 0; i < 4; ++i) at = text.find('\n', at) + 1;
+    return text.replace(at, text.find('\n', at) - at, row);
+  };
+  std::string off = good;
+  double t = 0.3 * plan_["metrics"]["duration_s"].get<double>();
+  for (int i = 0; i < 20; ++i) {
+    char row[120];
+    std::snprintf(row, sizeof row, "%.6f,-50,-50,0,0,0,10,-10,0\n", t += 0.1);
+    off += row;
+  }
+  struct Case {
+    std::string log, message;
+  };
+  const std::string off_path = edited("off.csv", off);
+  const Case cases[] = {
+      {off_path, off_path + " line "},
+      {edited("late.csv", good + "1e9,1,1,0,0,0,10,-10,0\n"), "is beyond the plan's end"},
+      {edited("pass.csv", row5("0.3,1,1,0,0,0,10,-10,9")),
+       "line 5: pass 9 is not one of the plan's passes"},
+      {edited("word.csv", row5("0.3,1,abc,0,0,0,10,-10,0")),
+       "line 5, column y_m: 'abc' is not a number"},
+      {edited("back.csv", row5("0,1,1,0,0,0,10,-10,0")), "line 5: t_s = 0 goes back in time"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.log);
+    TempDir out;
+    testing::ExpectRefused(
+        out, {"resume", site_, in_.File("plan.json"), c.log, "-o", out.File("rest.json")},
+        c.message, 30.0);
+  }
+  // The off-slab rows are named as such.
+  TempDir out;
+  const auto r =
+      RunTrowel({"resume", site_, in_.File("plan.json"), off_path, "-o", out.File("rest.json")});
+  EXPECT_NE(r.err.find("is off the slab"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace trowel
