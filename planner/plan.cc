@@ -497,11 +497,14 @@ void DrivePieces(const SiteSetting& s, const coverage::CoverageOptions& co,
           flow_left->passes[k] = internal::LanesLeft(flow->passes[k], l.patches, s.lane_spacing);
           CutLanesShortOfHoles(piece, &*flow_left);
         }
+        const bool continuing =
+            piece_index == 0 && k == resume->first_pass && !resume->continuation.empty();
         scope.emplace(internal::PassScope{piece_index, k, piece, inner_left, l.raster, flow_left,
-                                          small_holes, *lanes_left, &l.patches});
+                                          small_holes, *lanes_left, &l.patches,
+                                          continuing ? resume : nullptr});
       } else {
         scope.emplace(internal::PassScope{piece_index, k, piece, inner, blank, flow, small_holes,
-                                          s.coverage.passes[k], nullptr});
+                                          s.coverage.passes[k], nullptr, nullptr});
       }
       internal::PassOutcome pass = internal::PassPlanner(s, *scope, ex).Plan();
       if (pass.not_planned_issue >= 0)

@@ -133,6 +133,11 @@ struct Resumption {
   int first_pass = 0;         // the pass it was on; earlier passes are not driven again
   double resumed_at_s = 0.0;  // the interrupted plan's clock at the log's last pose
   CoveredBefore before;       // what its discs swept, and what was finished by other means
+  // The interrupted plan from the last pose on: its segments that start then or later, each
+  // with the state it starts in (the plan's sample there). Where one of them starts at rest in
+  // the interrupted pass, the rest may go there and play the plan on (PlanRest); empty: not.
+  std::vector<PlanSegment> continuation;
+  std::vector<dynamics::State> continuation_starts;
 };
 
 // A part of the site the plan leaves out, and why.
@@ -193,12 +198,15 @@ class PlanCancelled : public std::runtime_error {
 Plan PlanSite(const coverage::Site& site, const dynamics::Machine& machine,
               const PlanOptions& options, const PlanProgress& progress = {});
 
-// Plans the rest of an interrupted run: from where the machine stands (resume.start, at rest),
-// the passes from resume.first_pass on, each without what resume.before covered of it already;
-// passes before it are not driven again. The same layouts, checks and status as PlanSite, each
-// pass judged on what was covered before and by the rest together. A (piece, pass) finished
-// before is not driven; with nothing left the plan has no segment, one sample where the machine
-// stands, and is complete.
+// Plans the rest of an interrupted run: from where the machine stands (resume.start, at rest;
+// a logged pose up to 1 cm outside the admissible centres, tracking noise at a lane's end, is
+// moved onto them), the passes from resume.first_pass on, each without what resume.before
+// covered of it already; passes before it are not driven again. In the interrupted pass the
+// interrupted plan itself, taken up again where the machine can join it (resume.continuation),
+// is one more layout, kept where it is the fastest that finishes the pass. The same layouts, checks
+// and status as PlanSite, each pass judged on what was covered before and by the rest together. A
+// (piece, pass) finished before is not driven; with nothing left the plan has no segment, one
+// sample where the machine stands, and is complete.
 // @throws as PlanSite, and std::invalid_argument where the machine stands off the admissible
 // centres (a disc off the slab or over an obstacle) or resume.first_pass is not a pass.
 Plan PlanRest(const coverage::Site& site, const dynamics::Machine& machine,

@@ -188,6 +188,12 @@ void Executor::Confine(std::function<bool(const State&)> within) {
   within_ = std::move(within);
 }
 
+Moved Executor::Play(const PlanSegment& segment) {
+  if (segment.role == SegmentRole::kLift || !(segment.duration_s >= 0.0))
+    return Moved::Refused("a lift, or a segment of no duration, is not played");
+  return Hold(segment.command, segment.duration_s, segment.primitive, segment.role, segment.pass);
+}
+
 Moved Executor::Hold(const DiscCommand& command, double duration_s, Primitive primitive,
                      SegmentRole role, int pass) {
   if (!(duration_s > 0.0)) return {};

@@ -196,6 +196,11 @@ class Executor {
   // set-down pose outside the region is refused, the segment laid.
   Moved Lift(const dynamics::State& to, double duration_s, int pass);
 
+  // Holds another plan's segment (its command, duration, primitive and role; a lift is refused)
+  // from where the machine is: a plan taken up again where it stood (PlanRest). Confined, refused
+  // like any held command.
+  Moved Play(const PlanSegment& segment);
+
   // How far the U-turn's braking phase carries a machine cruising at speed_mps.
   double UTurnBrakeDistance(double speed_mps) const;
 

@@ -107,42 +107,65 @@ Resumption ResumptionFromLog(const ResumeLog& log, const InterruptedPlan& plan,
     pass[i] = after == plan.segments.begin() ? 0 : std::prev(after)->pass;
   }
 
-  // Residuals of each row against the rows before it and after it (resume.h).
+  // Residuals of each row against the rows before it and after it (resume.h), in two rounds:
+  // the second extrapolates past the rows the first found to be glitches, so that a glitch next
+  // to a row (the last one, judged on one side only) does not make that row one too.
   const size_t n = s.size();
-  auto contiguous = [&](size_t a, size_t b) {  // rows a < b with no gap between
-    return s[b].t_s - s[a].t_s <= kGap_s * static_cast<double>(b - a);
-  };
-  std::vector<double> back_m(n, -1), ahead_m(n, -1), back_rad(n, -1), ahead_rad(n, -1);
-  for (size_t i = 0; i < n; ++i) {
-    if (i >= 2 && contiguous(i - 2, i)) {
-      const Predicted p = Extrapolate(s, i, i - 1, i - 2);
-      back_m[i] = std::hypot(s[i].x_m - p.x, s[i].y_m - p.y);
-      back_rad[i] = std::fabs(coverage::WrapAngle(s[i].heading_rad - p.h));
-    }
-    if (i + 2 < n && contiguous(i, i + 2)) {
-      const Predicted p = Extrapolate(s, i, i + 1, i + 2);
-      ahead_m[i] = std::hypot(s[i].x_m - p.x, s[i].y_m - p.y);
-      ahead_rad[i] = std::fabs(coverage::WrapAngle(s[i].heading_rad - p.h));
-    }
-  }
-  auto median = [](std::vector<double> v) {
-    v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return x < 0; }), v.end());
-    if (v.empty()) return 0.0;
-    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  const double residual_m = median(back_m), residual_rad = median(back_rad);
-  const double limit_m = std::max(kOutlierFloor_m, kOutlierMedians * residual_m);
-  const double limit_rad = std::max(kOutlierFloor_rad, kOutlierMedians * residual_rad);
-  auto far = [](double r, double limit) { return r < 0 || r > limit; };
   std::vector<char> glitch(n, 0);
-  for (size_t i = 0; i < n; ++i) {
-    const bool judged = back_m[i] >= 0 || ahead_m[i] >= 0;
-    // Far on every side that has rows: the last row has none after it, and is judged on the
-    // rows before alone.
-    const bool off_m = far(back_m[i], limit_m) && far(ahead_m[i], limit_m);
-    const bool off_rad = far(back_rad[i], limit_rad) && far(ahead_rad[i], limit_rad);
-    glitch[i] = judged && (off_m || off_rad);
+  std::vector<double> back_m(n), ahead_m(n), back_rad(n), ahead_rad(n);
+  // The two rows nearest to i on one side (step −1 or +1) that are no glitch, within a few rows
+  // and without a gap; false where there are none.
+  auto pair_of = [&](size_t i, int step, size_t* near, size_t* far) {
+    size_t found[2];
+    int count = 0;
+    for (long j = static_cast<long>(i) + step; j >= 0 && j < static_cast<long>(n) && count < 2 &&
+                                               std::labs(j - static_cast<long>(i)) <= 4;
+         j += step) {
+      if (glitch[static_cast<size_t>(j)]) continue;
+      found[count++] = static_cast<size_t>(j);
+    }
+    if (count < 2 || std::fabs(s[found[1]].t_s - s[i].t_s) > 2.0 * kGap_s) return false;
+    *near = found[0];
+    *far = found[1];
+    return true;
+  };
+  double residual_m = 0.0;
+  for (int round = 0; round < 2; ++round) {
+    for (size_t i = 0; i < n; ++i) {
+      back_m[i] = ahead_m[i] = back_rad[i] = ahead_rad[i] = -1;
+      size_t near = 0, far = 0;
+      if (pair_of(i, -1, &near, &far)) {
+        const Predicted p = Extrapolate(s, i, near, far);
+        back_m[i] = std::hypot(s[i].x_m - p.x, s[i].y_m - p.y);
+        back_rad[i] = std::fabs(coverage::WrapAngle(s[i].heading_rad - p.h));
+      }
+      if (pair_of(i, +1, &near, &far)) {
+        const Predicted p = Extrapolate(s, i, near, far);
+        ahead_m[i] = std::hypot(s[i].x_m - p.x, s[i].y_m - p.y);
+        ahead_rad[i] = std::fabs(coverage::WrapAngle(s[i].heading_rad - p.h));
+      }
+    }
+    auto median = [](std::vector<double> v) {
+      v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return x < 0; }), v.end());
+      if (v.empty()) return 0.0;
+      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+      return v[v.size() / 2];
+    };
+    residual_m = median(back_m);
+    const double residual_rad = median(back_rad);
+    const double limit_m = std::max(kOutlierFloor_m, kOutlierMedians * residual_m);
+    const double limit_rad = std::max(kOutlierFloor_rad, kOutlierMedians * residual_rad);
+    auto off = [](double r, double limit) { return r < 0 || r > limit; };
+    std::vector<char> next(n, 0);
+    for (size_t i = 0; i < n; ++i) {
+      const bool judged = back_m[i] >= 0 || ahead_m[i] >= 0;
+      // Far on every side that has rows: the last row has none after it, and is judged on the
+      // rows before alone.
+      const bool off_m = off(back_m[i], limit_m) && off(ahead_m[i], limit_m);
+      const bool off_rad = off(back_rad[i], limit_rad) && off(ahead_rad[i], limit_rad);
+      next[i] = judged && (off_m || off_rad);
+    }
+    glitch = std::move(next);
   }
 
   LogReading r;
@@ -188,6 +211,12 @@ Resumption ResumptionFromLog(const ResumeLog& log, const InterruptedPlan& plan,
   resume.first_pass = last.pass;
   resume.resumed_at_s = last.t_s;
   resume.before.done = std::move(done);
+  if (plan.segment_starts.size() == plan.segments.size())
+    for (size_t j = 0; j < plan.segments.size(); ++j)
+      if (plan.segments[j].start_s >= last.t_s) {
+        resume.continuation.push_back(plan.segments[j]);
+        resume.continuation_starts.push_back(plan.segment_starts[j]);
+      }
   if (reading) *reading = r;
   return resume;
 }

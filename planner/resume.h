@@ -50,6 +50,9 @@ struct InterruptedPlan {
   int passes = 1;
   std::vector<PlanSegment> segments;  // for the pass in force at a row's time
   double end_s = 0.0;                 // when its last command ends
+  // The state each segment starts in (the plan's sample at its start), for continuing it
+  // (Resumption::continuation); empty: not known.
+  std::vector<dynamics::State> segment_starts;
 };
 
 // How the log was read, for the user.

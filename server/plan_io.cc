@@ -299,6 +299,21 @@ std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
   svg::Style cell{"#999", 0.6, "none", 1.0, "3 3"};
   for (const auto& p : plan.coverage.passes)
     for (const auto& c : p.decomposition.cells) canvas.Polygon(c.boundary, cell);
+  // A plan of the rest of a run: the logged path before it, faint grey, and the done polygons.
+  if (plan.resumed) {
+    svg::Style done{"#7a7", 0.8, "#cfe8cf", 0.6, ""};
+    for (const auto& d : plan.resumed->before.done) canvas.Rings(d, done);
+    std::vector<coverage::Point2> points;
+    auto flush = [&]() {
+      if (points.size() > 1) canvas.Polyline(points, {"#aaa", 0.8, "none", 0.7, ""});
+      points.clear();
+    };
+    for (const planner::LoggedPose& q : plan.resumed->before.logged) {
+      if (q.after_gap) flush();
+      points.push_back({q.x_m, q.y_m});
+    }
+    flush();
+  }
   // The driven path, split into runs of one pass and role.
   for (const planner::TrajectoryRun& run : planner::RunsOf(plan.segments, plan.trajectory)) {
     std::vector<coverage::Point2> points;
@@ -334,17 +349,23 @@ std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
     canvas.Legend("pass " + std::to_string(k + 1) + " lanes (solid) and turns (dotted)",
                   svg::PaletteColour(static_cast<int>(k)));
   canvas.Legend("transits (dashed)", "#111");
+  if (plan.resumed) {
+    canvas.Legend("logged before the interruption", "#aaa");
+    if (!plan.resumed->before.done.empty()) canvas.Legend("finished by other means", "#7a7");
+  }
   if (plan.metrics.lift_count > 0)
     canvas.Legend("lifts (dotted): carried between pieces of the slab no drive joins", "#d95f02");
   canvas.Legend("edge bands: left for the edger", "#f6c28b");
   canvas.Legend("obstacles", "#444");
-  char title[320];
-  std::snprintf(
-      title, sizeof title,
-      "trowel plan: %s, %d passes, %.0f s (ideal %.0f s, lower bound %.0f s), coverage %.2f %%, %s",
-      plan.site_name.empty() ? "site" : plan.site_name.c_str(), plan.options.passes,
-      plan.metrics.duration_s, plan.metrics.ideal_duration_s, plan.metrics.lower_bound_duration_s,
-      100.0 * plan.metrics.coverage_ratio, planner::PlanStatusName(plan.status));
+  char title[360];
+  std::snprintf(title, sizeof title,
+                "trowel %s: %s, %d passes, %.0f s (ideal %.0f s, lower bound %.0f s), coverage%s "
+                "%.2f %%, %s",
+                plan.resumed ? "rest" : "plan",
+                plan.site_name.empty() ? "site" : plan.site_name.c_str(), plan.options.passes,
+                plan.metrics.duration_s, plan.metrics.ideal_duration_s,
+                plan.metrics.lower_bound_duration_s, plan.resumed ? " with what was done" : "",
+                100.0 * plan.metrics.coverage_ratio, planner::PlanStatusName(plan.status));
   return canvas.Render(title);
 }
 

@@ -29,6 +29,16 @@ InterruptedRun ReadInterruptedPlan(const std::string& json, const std::string& s
   if (record.segments.empty())
     throw CommandError(source + ": the plan has no segment: there is nothing to resume");
   run.earlier = record.before;
+  // The state at each segment's start: the plan's sample there (one at every boundary).
+  size_t k = 0;
+  for (const planner::PlanSegment& seg : record.segments) {
+    while (k < record.trajectory.size() && record.trajectory[k].t_s < seg.start_s - 1e-9) ++k;
+    if (k == record.trajectory.size() || record.trajectory[k].t_s > seg.start_s + 1e-9) {
+      run.plan.segment_starts.clear();  // not known: the rest is planned afresh
+      break;
+    }
+    run.plan.segment_starts.push_back(record.trajectory[k].state);
+  }
   return run;
 }
 

@@ -82,6 +82,9 @@ PassOutcome PassPlanner::Plan() {
       scope_.flow ? Headland(*scope_.flow, true, nullptr) : std::nullopt;
   losing_after_s_ = kInf;
   if (flow && (!kept || Better(*flow, *kept))) kept = std::move(flow);
+  if (std::optional<PassCandidate> continued = scope_.continuing ? Continued() : std::nullopt;
+      continued && (!kept || Better(*continued, *kept)))
+    kept = std::move(continued);
 
   // Without turns in place and with no lane driven, a corridor can still be shuttled. What the
   // headland layout did drive (an edging run that got part of the way round) is kept if the

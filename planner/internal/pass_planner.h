@@ -14,7 +14,14 @@
 //                 drains), each swerved round at speed (flow.cc), and edging runs round the
 //                 others only (turning in place, where the piece has a small hole);
 //   shuttle       a corridor too narrow to turn in driven forward and back along its two sides
-//                 (without turns in place, where no other layout drives a lane).
+//                 (without turns in place, where no other layout drives a lane);
+//   continued     resuming an interrupted run, in the pass it was on: the interrupted plan taken
+//                 up again at its next stop or straight run and played on, then the mop-up
+//                 (rest.cc).
+//
+// Resuming a run (PlanRest), every layout sees only what is left of the pass: its raster starts
+// with the logged sweep, its lanes are cut to what is left beside them, and edging runs that
+// finish nothing are not driven (PassScope, PassLeft).
 #pragma once
 
 #include <optional>
@@ -73,6 +80,9 @@ struct PassScope {
   // Resuming a run: the patches of the pass left to do as it starts (PassLeft), which edging
   // runs must come near to be driven; none otherwise.
   const std::vector<coverage::PolygonWithHoles>* left_before = nullptr;
+  // Resuming a run in this pass: the interrupted plan from the interruption on, to continue it
+  // (PassPlanner::Continued); none otherwise.
+  const Resumption* continuing = nullptr;
 };
 
 // What is left of a pass on a piece where a plan resumes an interrupted run (PlanRest).
@@ -129,6 +139,10 @@ class PassPlanner {
   std::optional<PassCandidate> Headland(const coverage::CoveragePlan& inner, bool flow,
                                         std::string* why_not);
   std::optional<PassCandidate> Shuttled();
+  // Resuming a run: to the interrupted plan's next stop at rest in this pass, its segments
+  // played from there to the pass's end, then the mop-up (rest.cc). None where the plan has no
+  // such stop or a move finds no room.
+  std::optional<PassCandidate> Continued();
 
   // The pass's strips, from where the machine stands at the pass's start.
   Strips StripsOf(const coverage::PassPlan& lanes_of, const coverage::Region& link_region);

@@ -19,8 +19,8 @@ constexpr double kRunOn_m = 0.3;
 constexpr double kBridge_m = 4.0;
 // A kept stretch is at least this long (a lane end's turn finishes the rest of a short patch).
 constexpr double kShortestStretch_m = 0.5;
-// Patches narrower than this on average (two raster cells) are not driven for (LeftOf).
-constexpr double kThinPatch_m = 0.1;
+// Patches narrower than this on average (about a raster cell) are not driven for (LeftOf).
+constexpr double kThinPatch_m = 0.06;
 
 }  // namespace
 
@@ -39,9 +39,11 @@ PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
   left.raster.Extend(swept);
   const coverage::CoverageReport report = left.raster.Report();
   // Tracking noise frays the edge of what the log swept, and where that edge is the slab's (an
-  // edging run's outer side) it leaves a strip a raster cell wide along it: no reason to drive a
-  // lane or a run again. A patch is kept where it is wider than that (its area over half its
-  // perimeter, its mean width, above kThinPatch_m); the mop-up still sees the strips.
+  // edging run's outer side) it leaves a strip a raster cell or two wide along it: no reason to
+  // drive a lane, a run or a mop-up spin again. A patch is kept where it is wider than that (its
+  // area over half its perimeter, its mean width, above kThinPatch_m); the strips are taken out
+  // of the region the pass's raster measures (the check still measures them, exactly).
+  coverage::Region thin;
   for (const coverage::PolygonWithHoles& patch : report.uncovered) {
     const double area = coverage::Area(patch);
     double perimeter = 0.0;
@@ -53,10 +55,18 @@ PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
     };
     add(patch.outer);
     for (const coverage::Ring& hole : patch.holes) add(hole);
-    if (area >= kMopUpNoise_m2 && 2.0 * area / perimeter > kThinPatch_m)
+    if (!(2.0 * area / perimeter > kThinPatch_m))
+      thin.push_back(patch);
+    else if (area >= kMopUpNoise_m2)
       left.patches.push_back(patch);
   }
-  left.finished = report.coverage_ratio >= kMopUpTargetRatio || left.patches.empty();
+  double ratio = report.coverage_ratio;
+  if (!thin.empty()) {
+    left.raster = coverage::TrajectoryCoverage(coverage::Without(to_do, thin), s.footprint);
+    left.raster.Extend(swept);
+    ratio = left.raster.Report().coverage_ratio;
+  }
+  left.finished = ratio >= kMopUpTargetRatio || left.patches.empty();
   return left;
 }
 
@@ -175,6 +185,102 @@ bool PassPlanner::RunNeeded(const std::vector<coverage::Point2>& ring) const {
     }
   }
   return false;
+}
+
+std::optional<PassCandidate> PassPlanner::Continued() {
+  const std::vector<PlanSegment>& segments = scope_.continuing->continuation;
+  const std::vector<dynamics::State>& starts = scope_.continuing->continuation_starts;
+  auto in_pass = [&](size_t j) {
+    return j < segments.size() && segments[j].pass == k_ && segments[j].role != SegmentRole::kLift;
+  };
+  constexpr double kRunUpMin_m = 2.0;
+  // Takes the plan up at segment j, if the machine can be brought to where and how the plan is
+  // there: a segment that starts at rest (routed to), or one that starts cruising straight
+  // (|w|, |Ω| below 0.01) with a run-up behind it along a lane, the machine's own where it
+  // stands on that line, else the plan's lane into it (routed to the run-up's start at rest and
+  // cruised up: Executor::Cruise arrives moving). Lays nothing where it cannot.
+  auto take_up = [&](size_t j) {
+    const dynamics::State& q = starts[j];
+    const Executor::Mark before = ex_.mark();
+    bool taken = false;
+    if (std::fabs(q.u_mps) < 1e-9 && std::fabs(q.w_mps) < 1e-9 && std::fabs(q.omega_radps) < 1e-9) {
+      const Route to = RouteFrom(ex_, s_, {q.x_m, q.y_m, q.heading_rad}, true);
+      taken = to.found && Follow(ex_, s_, to, SegmentRole::kTransit, k_, s_.v_max) &&
+              ex_.RotateTo(q.heading_rad, SegmentRole::kTransit, k_);
+    } else if (std::fabs(q.w_mps) < 0.01 && std::fabs(q.omega_radps) < 0.01 && q.u_mps > 0.1) {
+      const double c = std::cos(q.heading_rad), sn = std::sin(q.heading_rad);
+      const dynamics::State& here = ex_.state();
+      const double along = (q.x_m - here.x_m) * c + (q.y_m - here.y_m) * sn;
+      const double across = std::fabs(-(q.x_m - here.x_m) * sn + (q.y_m - here.y_m) * c);
+      double run_up = 0.0;
+      if (across < 0.05 && along - 0.3 >= kRunUpMin_m)
+        run_up = along - 0.3;
+      else if (j > 0 && segments[j - 1].role == SegmentRole::kLane &&
+               segments[j - 1].primitive == dynamics::Primitive::kLine)
+        run_up = std::hypot(q.x_m - starts[j - 1].x_m, q.y_m - starts[j - 1].y_m);
+      if (run_up >= kRunUpMin_m) {
+        const coverage::Pose2 from{q.x_m - run_up * c, q.y_m - run_up * sn, q.heading_rad};
+        const Route to = RouteFrom(ex_, s_, from, true);
+        taken = to.found && Follow(ex_, s_, to, SegmentRole::kTransit, k_, s_.v_max) &&
+                ex_.RotateTo(q.heading_rad, SegmentRole::kTransit, k_) &&
+                ex_.Cruise(run_up, q.heading_rad, q.u_mps, SegmentRole::kLane, k_);
+        // Taken up only where the machine is where the plan was, and about as fast.
+        const dynamics::State& at = ex_.state();
+        taken = taken && std::hypot(at.x_m - q.x_m, at.y_m - q.y_m) < 0.005 &&
+                std::fabs(at.u_mps - q.u_mps) < 0.01 &&
+                std::fabs(coverage::WrapAngle(at.heading_rad - q.heading_rad)) < 0.002;
+      }
+    }
+    if (!taken) ex_.Rollback(before);
+    return taken;
+  };
+  StartOver();
+  Drive d;
+  bool any = false;
+  size_t j = 0;
+  while (in_pass(j) && ex_.time_s() < losing_after_s_) {
+    while (in_pass(j) && !take_up(j)) ++j;
+    if (!in_pass(j)) break;
+    any = true;
+    // Played on until the pass ends, or a segment strays (a take-up is never exact, and a long
+    // chain of U-turns carries the difference on): that one is taken back, and the plan taken
+    // up again further on.
+    // The machine must be at rest to be taken up again: where the segment that strayed began
+    // with it moving, it is stopped there along its heading, or, failing that, the play goes
+    // back to where it last stood.
+    auto at_rest = [](const dynamics::State& q) {
+      return std::fabs(q.u_mps) < 1e-6 && std::fabs(q.w_mps) < 1e-6 &&
+             std::fabs(q.omega_radps) < 1e-6;
+    };
+    Executor::Mark stood = ex_.mark();
+    SegmentRole previous = SegmentRole::kTransit;
+    for (; in_pass(j) && ex_.time_s() < losing_after_s_; ++j) {
+      s_.progress.Poll();
+      const Executor::Mark before = ex_.mark();
+      if (!ex_.Play(segments[j])) {
+        ex_.Rollback(before);
+        const dynamics::State& q = ex_.state();
+        if (!at_rest(q)) {
+          const bool stopped =
+              q.u_mps > 0.0 && std::fabs(q.omega_radps) < 0.01 &&
+              ex_.CruiseToStop(0.0, q.heading_rad, std::clamp(q.u_mps, 1e-3, s_.v_max),
+                               SegmentRole::kTransit, k_) &&
+              std::fabs(ex_.state().omega_radps) < 1e-3;
+          if (!stopped) ex_.Rollback(stood);
+        }
+        ++j;
+        break;
+      }
+      if (at_rest(ex_.state())) stood = ex_.mark();
+      // (Lanes and turns counted as runs of segments of that role.)
+      if (segments[j].role != previous && segments[j].role == SegmentRole::kLane) ++d.lanes;
+      if (segments[j].role != previous && segments[j].role == SegmentRole::kTurn) ++d.turns;
+      previous = segments[j].role;
+    }
+  }
+  if (!any) return std::nullopt;
+  const double ratio = MopUp();
+  return Candidate(std::move(d), ratio);
 }
 
 }  // namespace trowel::planner::internal

@@ -1,6 +1,5 @@
-// The rest of an interrupted plan (PlanRest, planner/resume.h) on bundled maps and two corpus
-// sites, in both modes (the cases that hold today; l_shape, curved_edge and osm_kaiser_garage
-// turning in place, narrow_strip and warehouse_bay without, are open: see docs/resume.md): logs
+// The rest of an interrupted plan (PlanRest, planner/resume.h) on every bundled map and two
+// corpus sites, in both modes, but the narrow strip (open: docs/resume.md): logs
 // made from the plan itself (tracking noise and glitches), interrupted at 20 %, 50 % and 90 % of
 // its time, and once pushed 0.5 m aside and turned 20° at the interruption. Each rest is judged by
 // the check on what was logged and what it drives together, and against the time the interrupted
@@ -43,6 +42,18 @@ testing::PlanForLog ForLog(const Plan& plan) {
   return out;
 }
 
+// The state each segment starts in: the plan's sample at its start.
+std::vector<dynamics::State> StartsOf(const Plan& plan) {
+  std::vector<dynamics::State> starts;
+  size_t k = 0;
+  for (const PlanSegment& seg : plan.segments) {
+    while (k < plan.trajectory.size() && plan.trajectory[k].t_s < seg.start_s - 1e-9) ++k;
+    if (k == plan.trajectory.size()) return {};
+    starts.push_back(plan.trajectory[k].state);
+  }
+  return starts;
+}
+
 class Rest : public ::testing::TestWithParam<SiteCase> {};
 
 TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
@@ -57,7 +68,7 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
   const Plan plan = PlanSite(*site, machine, options);
   ASSERT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
   const double end_s = plan.metrics.duration_s;
-  const InterruptedPlan interrupted{options.passes, plan.segments, end_s};
+  const InterruptedPlan interrupted{options.passes, plan.segments, end_s, StartsOf(plan)};
 
   struct Interruption {
     double fraction;
@@ -100,11 +111,12 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
     double t = 0, x = 0, y = 0;
     ASSERT_EQ(std::sscanf(log_text.c_str() + last_line, "%lf,%lf,%lf", &t, &x, &y), 3);
     EXPECT_LE(std::hypot(first.x_m - x, first.y_m - y), 0.01);
-    // Within 1.15 times what the plan had left, a minute more after a push; and at the 90 %
-    // interruption, where the fixed costs of starting again weigh most, within twice.
+    // Within 1.15 times what the plan had left, a minute more after a push; at the 90 %
+    // interruption, where the fixed cost of joining the plan again weighs most, within 1.25
+    // times (the L-shaped slab turning in place measures 1.21: docs/resume.md).
     const double left_s = end_s - resume->resumed_at_s;
     const double bound_s =
-        at.fraction > 0.8 ? 2.0 * left_s : 1.15 * left_s + (at.push ? 60.0 : 0.0);
+        at.fraction > 0.8 ? 1.25 * left_s : 1.15 * left_s + (at.push ? 60.0 : 0.0);
     EXPECT_LE(rest.metrics.duration_s, bound_s) << "left " << left_s << " s";
     std::printf("[ resume ] %s %.0f%%%s: left %.1f s, rest %.1f s (%.3f), passes", c.name.c_str(),
                 100 * at.fraction, at.push ? " pushed" : "", left_s, rest.metrics.duration_s,
@@ -119,11 +131,16 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         SiteCase{"rectangle_turning", "maps/rectangle.geojson", true},
         SiteCase{"rectangle_no_rotation", "maps/rectangle.geojson", false},
+        SiteCase{"l_shape_turning", "maps/l_shape.geojson", true},
         SiteCase{"l_shape_no_rotation", "maps/l_shape.geojson", false},
+        SiteCase{"curved_edge_turning", "maps/curved_edge.geojson", true},
         SiteCase{"curved_edge_no_rotation", "maps/curved_edge.geojson", false},
         SiteCase{"deck_with_holes_turning", "maps/deck_with_holes.geojson", true},
         SiteCase{"deck_with_holes_no_rotation", "maps/deck_with_holes.geojson", false},
         SiteCase{"warehouse_bay_turning", "maps/warehouse_bay.geojson", true},
+        SiteCase{"warehouse_bay_no_rotation", "maps/warehouse_bay.geojson", false},
+        SiteCase{"osm_kaiser_garage_turning", "tests/data/real/osm_kaiser_garage_oakland.geojson",
+                 true},
         SiteCase{"osm_kaiser_garage_no_rotation",
                  "tests/data/real/osm_kaiser_garage_oakland.geojson", false},
         SiteCase{"eth_non_convex_turning", "tests/data/real/eth_non_convex.geojson", true},
@@ -138,7 +155,7 @@ TEST(RestLog, BadRowsAreRefusedNamingTheLine) {
   ASSERT_TRUE(site) << error;
   const dynamics::Machine machine = dynamics::Machine{};
   const Plan plan = PlanSite(*site, machine, PlanOptions{});
-  const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s};
+  const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s, {}};
   testing::RunLogOptions lo;
   lo.stop_at_s = 0.3 * plan.metrics.duration_s;
   lo.with_pass_column = true;

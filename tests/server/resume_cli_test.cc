@@ -82,7 +82,9 @@ TEST_F(ResumeCli, TheRestFinishesEveryPassAndPassesTheCheck) {
   // The rest starts where the machine stands.
   EXPECT_NEAR(rest["trajectory"][0]["x_m"].get<double>(),
               rest["resumed"]["start"]["x_m"].get<double>(), 1e-9);
-  EXPECT_NE(ReadFile(out.File("rest.svg")).find("<svg"), std::string::npos);
+  const std::string svg = ReadFile(out.File("rest.svg"));
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("logged before the interruption"), std::string::npos);
 
   const auto check = RunTrowel({"check", site_, out.File("rest.json")});
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
