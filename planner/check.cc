@@ -543,19 +543,32 @@ void Replay::CheckSampling(int missing_boundaries, bool diverged) {
   }
 }
 
-// The discs' sweep along logged poses: each disc's centres joined pose to pose within a pass,
-// afresh after a gap.
+// The discs' sweep along logged poses: from one pose to the next of a pass the machine's pose is
+// taken to move linearly in position and heading, so each disc's centre follows that path (laid
+// in steps of at most kLoggedTurnStep_rad of heading: a log 0.1 s apart joined by straight chords
+// would cut the rim of every turn in place short by a lens a few millimetres deep); nothing is
+// swept across a gap.
 void SweepOfLoggedPoses(const dynamics::Machine& m, const std::vector<LoggedPose>& logged,
                         double merge_deviation_m, std::vector<geo::Capsule>* out) {
+  constexpr double kLoggedTurnStep_rad = 0.02;
   geo::CapsuleChain left(m.ring_outer_radius_m, merge_deviation_m, out),
       right(m.ring_outer_radius_m, merge_deviation_m, out);
   for (size_t i = 0; i < logged.size(); ++i) {
     const LoggedPose& q = logged[i];
-    const auto discs = dynamics::DiscCentresAt(m, q.x_m, q.y_m, q.heading_rad);
     if (i == 0 || q.after_gap) {
+      const auto discs = dynamics::DiscCentresAt(m, q.x_m, q.y_m, q.heading_rad);
       left.Restart({discs.left_x_m, discs.left_y_m}, q.pass);
       right.Restart({discs.right_x_m, discs.right_y_m}, q.pass);
-    } else {
+      continue;
+    }
+    const LoggedPose& a = logged[i - 1];
+    const double turn = geo::WrapAngle(q.heading_rad - a.heading_rad);
+    const int steps =
+        std::clamp(static_cast<int>(std::ceil(std::fabs(turn) / kLoggedTurnStep_rad)), 1, 400);
+    for (int n = 1; n <= steps; ++n) {
+      const double f = static_cast<double>(n) / steps;
+      const auto discs = dynamics::DiscCentresAt(
+          m, a.x_m + f * (q.x_m - a.x_m), a.y_m + f * (q.y_m - a.y_m), a.heading_rad + f * turn);
       left.Add({discs.left_x_m, discs.left_y_m}, q.pass);
       right.Add({discs.right_x_m, discs.right_y_m}, q.pass);
     }

@@ -246,9 +246,9 @@ void CheckTheMachineFits(const coverage::Site& site, const coverage::Region& adm
 // A slab whose admissible centres are several pieces (apart where the slab is narrower than the
 // machine, or an obstacle closes a gap) is planned piece by piece: all passes on the piece the
 // machine starts on (`start`: the entry, or where a resumed run stands; without one the
-// largest), then it is lifted
-// (Executor::Lift) to the nearest piece not yet done, and so on. No drive joins two pieces, so a
-// lift is the only way there; each costs kLift_s in the plan's duration. The pieces in that order.
+// largest), then it is lifted (Executor::Lift) to the nearest piece not yet done, and so on. No
+// drive joins two pieces, so a lift is the only way there; each costs kLift_s in the plan's
+// duration. The pieces in that order.
 std::vector<size_t> PieceOrder(const std::optional<coverage::Point2>& start,
                                const coverage::Region& admissible) {
   std::vector<size_t> pieces;

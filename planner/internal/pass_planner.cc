@@ -426,6 +426,10 @@ double PassPlanner::MopUp(const std::vector<coverage::Point2>* known, double kno
   double ratio = known_ratio;
   for (int round = 0;; ++round) {
     std::vector<coverage::Point2> targets = round == 0 && known ? *known : PatchesLeft(&ratio);
+    // Resuming a run, specks below kMopUpNoise_m2 strewn by the tracking noise of the logged
+    // sweep can hold the raster short of kMopUpTargetRatio with nothing left for a mop-up to go
+    // for: the pass is then as finished as the planner can make it (the check judges it).
+    if (targets.empty() && scope_.left_before) ratio = std::max(ratio, kMopUpTargetRatio);
     if (targets.empty() || round == 2) break;
     std::vector<coverage::Point2> visited;
     if (flow_) targets = MopUpTour(targets, {ex_.state().x_m, ex_.state().y_m});

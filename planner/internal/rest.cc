@@ -32,20 +32,43 @@ PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
     left.finished = true;
     return left;
   }
+  // The logged sweep as the check takes it (check.cc, SweepOfLoggedPoses): the pose moving
+  // linearly in position and heading from one logged pose to the next, in steps of at most
+  // 0.02 rad of heading.
   std::vector<coverage::TimedPose> swept;
-  for (const LoggedPose& q : before.logged)
-    if (q.pass == k)
-      swept.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, k, swept.empty() || q.after_gap});
+  const LoggedPose* previous = nullptr;
+  for (const LoggedPose& q : before.logged) {
+    if (q.pass != k) {
+      previous = nullptr;
+      continue;
+    }
+    if (!previous || q.after_gap) {
+      swept.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, k, true});
+    } else {
+      const LoggedPose& a = *previous;
+      const double turn = coverage::WrapAngle(q.heading_rad - a.heading_rad);
+      const int steps = std::clamp(static_cast<int>(std::ceil(std::fabs(turn) / 0.02)), 1, 400);
+      for (int n = 1; n <= steps; ++n) {
+        const double f = static_cast<double>(n) / steps;
+        swept.push_back({a.t_s + f * (q.t_s - a.t_s), a.x_m + f * (q.x_m - a.x_m),
+                         a.y_m + f * (q.y_m - a.y_m), a.heading_rad + f * turn, k, false});
+      }
+    }
+    previous = &q;
+  }
   left.raster.Extend(swept);
   const coverage::CoverageReport report = left.raster.Report();
   // Tracking noise frays the edge of what the log swept, and where that edge is the slab's (an
   // edging run's outer side) it leaves a strip a raster cell or two wide along it: no reason to
-  // drive a lane, a run or a mop-up spin again. A patch is kept where it is wider than that (its
-  // area over half its perimeter, its mean width, above kThinPatch_m); the strips are taken out
-  // of the region the pass's raster measures (the check still measures them, exactly).
-  coverage::Region thin;
+  // drive a lane or a run again. A patch is kept where it is wider than that (its area over half
+  // its perimeter, its mean width, above kThinPatch_m); the mop-up still sees the strips.
+  // Patches below kMopUpNoise_m2, which no mop-up goes for, are left out of the region the pass's
+  // raster measures: noise strewn along the logged sweep would otherwise hold every layout short
+  // of kMopUpTargetRatio on a small slab (the check measures them all the same, exactly).
+  coverage::Region specks;
   for (const coverage::PolygonWithHoles& patch : report.uncovered) {
     const double area = coverage::Area(patch);
+    if (area < kMopUpNoise_m2) specks.push_back(patch);
     double perimeter = 0.0;
     auto add = [&](const coverage::Ring& ring) {
       for (size_t i = 0; i < ring.points.size(); ++i) {
@@ -55,14 +78,12 @@ PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
     };
     add(patch.outer);
     for (const coverage::Ring& hole : patch.holes) add(hole);
-    if (!(2.0 * area / perimeter > kThinPatch_m))
-      thin.push_back(patch);
-    else if (area >= kMopUpNoise_m2)
+    if (area >= kMopUpNoise_m2 && 2.0 * area / perimeter > kThinPatch_m)
       left.patches.push_back(patch);
   }
   double ratio = report.coverage_ratio;
-  if (!thin.empty()) {
-    left.raster = coverage::TrajectoryCoverage(coverage::Without(to_do, thin), s.footprint);
+  if (!specks.empty()) {
+    left.raster = coverage::TrajectoryCoverage(coverage::Without(to_do, specks), s.footprint);
     left.raster.Extend(swept);
     ratio = left.raster.Report().coverage_ratio;
   }

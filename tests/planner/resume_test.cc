@@ -1,5 +1,6 @@
 // The rest of an interrupted plan (PlanRest, planner/resume.h) on every bundled map and two
-// corpus sites, in both modes, but the narrow strip (open: docs/resume.md): logs
+// corpus sites, in both modes (but the narrow strip without turns in place, whose plan itself
+// is incomplete: a corridor's ends): logs
 // made from the plan itself (tracking noise and glitches), interrupted at 20 %, 50 % and 90 % of
 // its time, and once pushed 0.5 m aside and turned 20° at the interruption. Each rest is judged by
 // the check on what was logged and what it drives together, and against the time the interrupted
@@ -135,6 +136,7 @@ INSTANTIATE_TEST_SUITE_P(
         SiteCase{"l_shape_no_rotation", "maps/l_shape.geojson", false},
         SiteCase{"curved_edge_turning", "maps/curved_edge.geojson", true},
         SiteCase{"curved_edge_no_rotation", "maps/curved_edge.geojson", false},
+        SiteCase{"narrow_strip_turning", "maps/narrow_strip.geojson", true},
         SiteCase{"deck_with_holes_turning", "maps/deck_with_holes.geojson", true},
         SiteCase{"deck_with_holes_no_rotation", "maps/deck_with_holes.geojson", false},
         SiteCase{"warehouse_bay_turning", "maps/warehouse_bay.geojson", true},
