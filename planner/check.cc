@@ -151,6 +151,51 @@ void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) 
   r->figures_ok = r->figures_differing == 0;
 }
 
+// A plan of the rest of a run: its header (PlanRecord::resumed) must say what its logged poses
+// and its first sample say. Where the machine stands is the last logged pose, or up to 1 cm from
+// it (moved onto the admissible centres, PlanRest), and the plan's first sample is there; the
+// time and pass are those of the last logged pose; no segment drives a pass before it. A
+// mismatch fails the figures.
+void JudgeResumedHeader(const PlanRecord& plan, CheckReport* r, std::string* problem) {
+  if (!plan.resumed) return;
+  const PlanRecord::Resumed& h = *plan.resumed;
+  auto fail = [&](const std::string& what) {
+    ++r->figures_differing;
+    r->figures_ok = false;
+    if (problem->empty()) *problem = what;
+  };
+  if (h.first_pass < 0 || h.first_pass >= plan.passes)
+    fail(Format("resumed.first_pass is %d, not one of the plan's %d passes", h.first_pass,
+                plan.passes));
+  for (size_t i = 0; i < plan.segments.size(); ++i)
+    if (plan.segments[i].pass < h.first_pass) {
+      fail(Format("segments[%zu] drives pass %d, before resumed.first_pass %d", i,
+                  plan.segments[i].pass + 1, h.first_pass + 1));
+      break;
+    }
+  if (plan.before && !plan.before->logged.empty()) {
+    const LoggedPose& last = plan.before->logged.back();
+    if (std::fabs(last.t_s - h.resumed_at_s) > 1e-9)
+      fail(Format("resumed.resumed_at_s is %.6f s, but the last logged pose is at %.6f s",
+                  h.resumed_at_s, last.t_s));
+    if (last.pass != h.first_pass)
+      fail(Format("resumed.first_pass is %d, but the last logged pose is of pass %d", h.first_pass,
+                  last.pass));
+    if (std::hypot(h.x_m - last.x_m, h.y_m - last.y_m) > 0.01 + 1e-9)
+      fail(Format("resumed.start is %.4f m from the last logged pose (at most 0.01 m)",
+                  std::hypot(h.x_m - last.x_m, h.y_m - last.y_m)));
+  }
+  if (!plan.trajectory.empty()) {
+    const dynamics::State& q = plan.trajectory.front().state;
+    if (std::hypot(q.x_m - h.x_m, q.y_m - h.y_m) > 1e-6 ||
+        std::fabs(geo::WrapAngle(q.heading_rad - h.heading_rad)) > 1e-6)
+      fail(
+          Format("the plan's first sample (%.4f, %.4f, heading %.4f rad) is not at "
+                 "resumed.start (%.4f, %.4f, heading %.4f rad)",
+                 q.x_m, q.y_m, q.heading_rad, h.x_m, h.y_m, h.heading_rad));
+  }
+}
+
 // The replay: commands chained from the start pose, every sample compared, every step judged
 // for contact and swept for coverage.
 class Replay {
@@ -682,6 +727,7 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
   std::string labels_problem, figures_problem;
   JudgeLabels(plan, m, &r, &labels_problem);
   JudgeFigures(plan, &r, &figures_problem);
+  JudgeResumedHeader(plan, &r, &figures_problem);
 
   for (const std::string& problem :
        {replay.replay_problem(), replay.sampling_problem(), replay.contact_problem(),

@@ -102,6 +102,15 @@ struct PlanRecord {
   // and what the plan covers, together. Such a plan may have no command at all (nothing left):
   // then it is one sample at rest, where the machine stands.
   std::optional<CoveredBefore> before;
+  // What such a plan says of where it takes over (its file's `resumed` header), held by the
+  // check against the logged poses and its own first sample: the interrupted plan's time at the
+  // last logged pose, the pass it was on, and where the machine stands.
+  struct Resumed {
+    double resumed_at_s = 0.0;
+    int first_pass = 0;
+    double x_m = 0.0, y_m = 0.0, heading_rad = 0.0;
+  };
+  std::optional<Resumed> resumed;
 };
 
 struct CheckOptions {

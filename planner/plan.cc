@@ -147,10 +147,16 @@ void SetStatus(const coverage::Site& site, const std::vector<coverage::TimedPose
       where += patches.size() > 3 ? ", ...)" : ")";
     }
     char message[400];
+    // (The planner's raster measures a rest's own samples alone: no figure to show beside the
+    // check's, which counts what was done before.)
+    char raster_figure[80] = "";
+    if (!plan->resumed)
+      std::snprintf(raster_figure, sizeof raster_figure, " (the planner's raster: %.2f %%)",
+                    100.0 * p.coverage_ratio);
     std::snprintf(message, sizeof message,
-                  "pass %d covers %.2f %% of the reachable slab (the planner's raster: %.2f %%), "
-                  "short of the %.2f %% asked: %.2f m2 not covered%s",
-                  k + 1, 100.0 * ratio, 100.0 * p.coverage_ratio, 100.0 * need,
+                  "pass %d covers %.2f %% of the reachable slab%s, short of the %.2f %% asked: "
+                  "%.2f m2 not covered%s",
+                  k + 1, 100.0 * ratio, raster_figure, 100.0 * need,
                   std::max(0.0, (1.0 - ratio) * m.reachable_area_m2), where.c_str());
     std::string text = message;
     bool others = false;
@@ -895,7 +901,12 @@ PlanRecord RecordOf(const Plan& plan) {
           plan.options.rotation_in_place,
           plan.options.clearance_m,
           std::nullopt,  // the plan's figures are being taken from this check
-          plan.resumed ? std::optional<CoveredBefore>(plan.resumed->before) : std::nullopt};
+          plan.resumed ? std::optional<CoveredBefore>(plan.resumed->before) : std::nullopt,
+          plan.resumed
+              ? std::optional<PlanRecord::Resumed>(PlanRecord::Resumed{
+                    plan.resumed->resumed_at_s, plan.resumed->first_pass, plan.resumed->start.x_m,
+                    plan.resumed->start.y_m, plan.resumed->start.heading_rad})
+              : std::nullopt};
 }
 
 }  // namespace trowel::planner

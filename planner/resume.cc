@@ -204,6 +204,18 @@ Resumption ResumptionFromLog(const ResumeLog& log, const InterruptedPlan& plan,
   if (resume.before.logged.empty())
     throw std::invalid_argument(source +
                                 ": every row is a tracking glitch: no pose to resume from");
+  if (!plan.samples.empty()) {
+    std::vector<double> off;
+    for (const LoggedPose& q : resume.before.logged) {
+      const auto at =
+          std::lower_bound(plan.samples.begin(), plan.samples.end(), q.t_s,
+                           [](const dynamics::Sample& a, double t) { return a.t_s < t; });
+      const dynamics::Sample& p = at == plan.samples.end() ? plan.samples.back() : *at;
+      off.push_back(std::hypot(q.x_m - p.state.x_m, q.y_m - p.state.y_m));
+    }
+    std::nth_element(off.begin(), off.begin() + static_cast<long>(off.size() / 2), off.end());
+    r.median_off_plan_m = off[off.size() / 2];
+  }
   const LoggedPose& last = resume.before.logged.back();
   resume.start.x_m = last.x_m;
   resume.start.y_m = last.y_m;

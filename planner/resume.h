@@ -53,6 +53,9 @@ struct InterruptedPlan {
   // The state each segment starts in (the plan's sample at its start), for continuing it
   // (Resumption::continuation); empty: not known.
   std::vector<dynamics::State> segment_starts;
+  // Its samples, to say how far the log strays from them (LogReading::median_off_plan_m);
+  // empty: not known.
+  std::vector<dynamics::Sample> samples;
 };
 
 // How the log was read, for the user.
@@ -61,6 +64,9 @@ struct LogReading {
   int glitches = 0;         // outliers dropped
   int gaps = 0;             // places where nothing was counted as swept
   double residual_m = 0.0;  // the median residual of the positions (about the noise level)
+  // The median distance of the kept poses from the plan's samples at the same times (−1: not
+  // known). A machine pushed aside strays at the end; a log of another plan strays throughout.
+  double median_off_plan_m = -1.0;
 };
 
 // The resumption a log gives: the kept poses with their passes, the last one where the machine

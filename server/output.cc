@@ -90,8 +90,13 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
 }
 
 void CheckWritable(const std::vector<std::string>& paths) {
-  for (const std::string& path : paths) {
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const std::string& path = paths[i];
     if (path.empty()) continue;
+    // (Two outputs to one file: the second would overwrite the first.)
+    for (size_t j = 0; j < i; ++j)
+      if (paths[j] == path)
+        throw CommandError(path + ": given for two outputs; each output needs a file of its own");
     struct stat st {};
     if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
       throw CommandError(path + ": is a folder, not a file to write");

@@ -279,6 +279,11 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
         }
     }
     record.before = r.before;
+    record.resumed =
+        planner::PlanRecord::Resumed{finite(r.resumed_at_s, "resumed_at_s", "resumed: "),
+                                     r.first_pass, finite(r.start.x_m, "x_m", "resumed.start: "),
+                                     finite(r.start.y_m, "y_m", "resumed.start: "),
+                                     finite(r.start.heading_rad, "heading_rad", "resumed.start: ")};
   }
   return record;
 }

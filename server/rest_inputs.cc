@@ -19,6 +19,7 @@ InterruptedRun ReadInterruptedPlan(const std::string& json, const std::string& s
   if (!server::FromJson(json, &message, /*ignore_unknown=*/true, &error))
     throw CommandError(source + ": not a plan: " + error);
   InterruptedRun run;
+  run.site_name = message.site();
   run.options = server::PlanOptionsFromMessage(message.options());
   run.machine = record.machine;
   run.plan.passes = record.passes;
@@ -29,6 +30,7 @@ InterruptedRun ReadInterruptedPlan(const std::string& json, const std::string& s
   if (record.segments.empty())
     throw CommandError(source + ": the plan has no segment: there is nothing to resume");
   run.earlier = record.before;
+  run.plan.samples = record.trajectory;
   // The state at each segment's start: the plan's sample there (one at every boundary).
   size_t k = 0;
   for (const planner::PlanSegment& seg : record.segments) {
@@ -88,12 +90,23 @@ std::vector<coverage::PolygonWithHoles> ReadDonePolygons(const std::string& geoj
               p.y_m != ring.points.back().y_m)
             ring.points.push_back(p);
         }
-        if (ring.points.size() > 1 && ring.points.front().x_m == ring.points.back().x_m &&
-            ring.points.front().y_m == ring.points.back().y_m)
-          ring.points.pop_back();
+        // (GeoJSON rings are closed: the last position repeats the first.)
+        if (ring.points.size() < 2 || ring.points.front().x_m != ring.points.back().x_m ||
+            ring.points.front().y_m != ring.points.back().y_m)
+          throw CommandError(where + ": ring " + std::to_string(r) +
+                             " is not closed (its last position must repeat its first)");
+        ring.points.pop_back();
         if (ring.points.size() < 3 || std::fabs(coverage::SignedArea(ring)) <= 0.0)
           throw CommandError(where + ": ring " + std::to_string(r) +
                              " needs at least 3 distinct points and an area");
+        const auto& p = ring.points;
+        for (size_t a = 0; a < p.size(); ++a)
+          for (size_t b = a + 2; b < p.size(); ++b) {
+            if (a == 0 && b + 1 == p.size()) continue;  // (neighbours across the closing edge)
+            if (coverage::DistanceBetweenSegments(p[a], p[(a + 1) % p.size()], p[b],
+                                                  p[(b + 1) % p.size()]) <= 0.0)
+              throw CommandError(where + ": ring " + std::to_string(r) + " crosses itself");
+          }
         if (std::fabs(ring.points.front().x_m) > 1e6 || std::fabs(ring.points.front().y_m) > 1e6)
           throw CommandError(where +
                              ": coordinates beyond 1000 km: the file must be in the "
@@ -111,6 +124,11 @@ planner::Resumption ReadResumption(const std::string& csv, const std::string& lo
                                    const InterruptedRun& run, const coverage::Site& site,
                                    std::vector<coverage::PolygonWithHoles> done,
                                    planner::LogReading* reading) {
+  // A plan of another site would be resumed on this one's geometry with its own clock and
+  // passes: refused where both are named and the names differ.
+  if (!run.site_name.empty() && !site.name.empty() && run.site_name != site.name)
+    throw CommandError("the plan is of the site \"" + run.site_name + "\", not of \"" + site.name +
+                       "\": resume a plan on the site it was made for");
   std::string error;
   const std::optional<planner::ResumeLog> log = planner::ParseResumeLog(csv, log_source, &error);
   if (!log) throw CommandError(error);

@@ -16,6 +16,7 @@ namespace trowel::cli {
 // What an interrupted plan file gives the rest: its options and machine, and what the reading
 // of the log needs of it.
 struct InterruptedRun {
+  std::string site_name;  // the plan's `site`
   planner::PlanOptions options;
   dynamics::Machine machine;
   planner::InterruptedPlan plan;

@@ -1,4 +1,5 @@
 // `trowel resume`: the rest of an interrupted plan, from what the machine actually did.
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <stdexcept>
@@ -65,8 +66,15 @@ int RunResume(const ResumeArgs& a) {
       "log %s: %d rows, %d tracking glitches dropped, %d gaps, median residual %.4f m; the machine "
       "stands at (%.3f, %.3f) heading %.1f deg, on pass %d at t = %.1f s of %.1f s\n",
       a.log_path.c_str(), reading.rows, reading.glitches, reading.gaps, reading.residual_m,
-      resume.start.x_m, resume.start.y_m, resume.start.heading_rad * 180.0 / dynamics::kPi,
+      resume.start.x_m, resume.start.y_m,
+      std::remainder(resume.start.heading_rad, 2.0 * dynamics::kPi) * 180.0 / dynamics::kPi,
       resume.first_pass + 1, resume.resumed_at_s, run.plan.end_s);
+  // A log that is not of this plan strays from it throughout, not only where it was pushed.
+  if (reading.median_off_plan_m > 0.5)
+    std::printf(
+        "note: the log lies a median %.2f m from the plan's path at the same times: is it "
+        "the run of this plan?\n",
+        reading.median_off_plan_m);
   std::printf(
       "rest of %s: %d lanes, %d turns, %zu segments; duration %.1f s (the plan had %.1f s "
       "left)\n",

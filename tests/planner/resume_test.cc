@@ -69,7 +69,8 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
   const Plan plan = PlanSite(*site, machine, options);
   ASSERT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
   const double end_s = plan.metrics.duration_s;
-  const InterruptedPlan interrupted{options.passes, plan.segments, end_s, StartsOf(plan)};
+  const InterruptedPlan interrupted{options.passes, plan.segments, end_s, StartsOf(plan),
+                                    plan.trajectory};
 
   struct Interruption {
     double fraction;
@@ -157,7 +158,7 @@ TEST(RestLog, BadRowsAreRefusedNamingTheLine) {
   ASSERT_TRUE(site) << error;
   const dynamics::Machine machine = dynamics::Machine{};
   const Plan plan = PlanSite(*site, machine, PlanOptions{});
-  const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s, {}};
+  const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s, {}, {}};
   testing::RunLogOptions lo;
   lo.stop_at_s = 0.3 * plan.metrics.duration_s;
   lo.with_pass_column = true;

@@ -95,6 +95,19 @@ TEST_F(ResumeCli, TheRestFinishesEveryPassAndPassesTheCheck) {
   Write(out.File("alone.json"), alone.dump());
   const auto alone_check = RunTrowel({"check", site_, out.File("alone.json")});
   EXPECT_NE(alone_check.exit_code, 0) << alone_check.out;
+  // A header that does not say what the logged poses and the first sample say is found.
+  json moved = rest;
+  moved["resumed"]["start"]["x_m"] = rest["resumed"]["start"]["x_m"].get<double>() + 0.02;
+  Write(out.File("moved.json"), moved.dump());
+  const auto moved_check = RunTrowel({"check", site_, out.File("moved.json")});
+  EXPECT_NE(moved_check.exit_code, 0);
+  EXPECT_NE(moved_check.out.find("resumed.start"), std::string::npos) << moved_check.out;
+  json later = rest;
+  later["resumed"]["first_pass"] = 1;
+  Write(out.File("later.json"), later.dump());
+  const auto later_check = RunTrowel({"check", site_, out.File("later.json")});
+  EXPECT_NE(later_check.exit_code, 0);
+  EXPECT_NE(later_check.out.find("first_pass"), std::string::npos) << later_check.out;
   // A stated part the check measures otherwise is found.
   json tampered = rest;
   tampered["metrics"]["pass_coverage"][0]["covered_before_m2"] =
@@ -161,6 +174,22 @@ TEST_F(ResumeCli, BadLogsAreRefusedNamingTheLine) {
     testing::ExpectRefused(
         out, {"resume", site_, in_.File("plan.json"), c.log, "-o", out.File("rest.json")},
         c.message, 30.0);
+  }
+  // A plan of another site, and one file for two outputs.
+  {
+    ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/rectangle.geojson"), "--passes", "1", "-o",
+                         in_.File("rect.json")})
+                  .exit_code,
+              0);
+    TempDir out;
+    testing::ExpectRefused(
+        out,
+        {"resume", site_, in_.File("rect.json"), in_.File("good.csv"), "-o", out.File("rest.json")},
+        "the plan is of the site \"Plain rectangle 30 x 20 m\", not of \"L-shaped slab\"", 30.0);
+    testing::ExpectRefused(out,
+                           {"resume", site_, in_.File("plan.json"), in_.File("good.csv"), "-o",
+                            out.File("rest.json"), "--svg", out.File("rest.json")},
+                           "given for two outputs", 30.0);
   }
   // The off-slab rows are named as such.
   TempDir out;
