@@ -24,28 +24,34 @@ std::optional<CalibrationRun> ParseCalibrationLog(const std::string& text,
     if (error) *error = message;
     return std::nullopt;
   }
+  return CalibrationRunOf(*table, error);
+}
+
+std::optional<CalibrationRun> CalibrationRunOf(const CsvTable& table, std::string* error) {
+  const std::string& source = table.source;
+  std::string message;
   const char* const names[] = {"t_s",        "x_m",        "y_m",          "heading_rad",
                                "theta1_rad", "theta2_rad", "omega1_radps", "omega2_radps"};
   int columns[std::size(names)];
   for (size_t i = 0; i < std::size(names); ++i) {
-    columns[i] = RequireCsvColumn(*table, names[i], &message);
+    columns[i] = RequireCsvColumn(table, names[i], &message);
     if (columns[i] < 0) {
       if (error) *error = message;
       return std::nullopt;
     }
   }
-  if (table->rows.empty()) {
+  if (table.rows.empty()) {
     if (error) *error = source + ": no samples (header only)";
     return std::nullopt;
   }
 
   CalibrationRun run;
   run.source = source;
-  run.samples.reserve(table->rows.size());
-  for (const CsvRow& row : table->rows) {
+  run.samples.reserve(table.rows.size());
+  for (const CsvRow& row : table.rows) {
     double v[std::size(names)];
     for (size_t i = 0; i < std::size(names); ++i) {
-      if (!CsvNumber(*table, row, columns[i], &v[i], &message)) {
+      if (!CsvNumber(table, row, columns[i], &v[i], &message)) {
         if (error) *error = message;
         return std::nullopt;
       }

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "dynamics/csv.h"
 #include "dynamics/model.h"
 
 namespace trowel::dynamics {
@@ -44,5 +45,9 @@ struct CalibrationRun {
 //   "<source> line 4: omega1_radps and omega2_radps must be non-zero and of opposite sign".
 std::optional<CalibrationRun> ParseCalibrationLog(const std::string& text,
                                                   const std::string& source, std::string* error);
+
+// The same, of a CSV table already read (ParseCsv): for a reader that needs other columns of it
+// too (planner/resume.h, the `pass` column of a resume log).
+std::optional<CalibrationRun> CalibrationRunOf(const CsvTable& table, std::string* error);
 
 }  // namespace trowel::dynamics

@@ -44,17 +44,29 @@ Predicted Extrapolate(const std::vector<dynamics::LogSample>& s, size_t i, size_
 
 }  // namespace
 
+std::vector<dynamics::State> SegmentStartStates(const std::vector<PlanSegment>& segments,
+                                                const std::vector<dynamics::Sample>& samples) {
+  std::vector<dynamics::State> starts;
+  size_t k = 0;
+  for (const PlanSegment& seg : segments) {
+    while (k < samples.size() && samples[k].t_s < seg.start_s - 1e-9) ++k;
+    if (k == samples.size() || samples[k].t_s > seg.start_s + 1e-9) return {};
+    starts.push_back(samples[k].state);
+  }
+  return starts;
+}
+
 std::optional<ResumeLog> ParseResumeLog(const std::string& text, const std::string& source,
                                         std::string* error) {
-  std::optional<dynamics::CalibrationRun> run = dynamics::ParseCalibrationLog(text, source, error);
-  if (!run) return std::nullopt;
-  ResumeLog log{std::move(*run), {}};
   std::string message;
   const std::optional<dynamics::CsvTable> table = dynamics::ParseCsv(text, source, &message);
-  if (!table) {  // (read once already by the calibration reader)
+  if (!table) {
     if (error) *error = message;
     return std::nullopt;
   }
+  std::optional<dynamics::CalibrationRun> run = dynamics::CalibrationRunOf(*table, error);
+  if (!run) return std::nullopt;
+  ResumeLog log{std::move(*run), {}};
   const int column = table->Column("pass");
   log.pass.assign(log.run.samples.size(), std::nullopt);
   if (column < 0) return log;

@@ -58,6 +58,11 @@ struct InterruptedPlan {
   std::vector<dynamics::Sample> samples;
 };
 
+// The state each segment starts in: the plan's sample at its start (a plan has one at every
+// segment boundary). Empty where a boundary has no sample.
+std::vector<dynamics::State> SegmentStartStates(const std::vector<PlanSegment>& segments,
+                                                const std::vector<dynamics::Sample>& samples);
+
 // How the log was read, for the user.
 struct LogReading {
   int rows = 0;

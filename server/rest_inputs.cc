@@ -31,6 +31,9 @@ InterruptedRun ReadInterruptedPlan(const std::string& json, const std::string& s
     throw CommandError(source + ": the plan has no segment: there is nothing to resume");
   run.earlier = record.before;
   run.plan.samples = record.trajectory;
+  // (Not known where a boundary has no sample: the rest is then planned afresh.)
+  run.plan.segment_starts = planner::SegmentStartStates(record.segments, record.trajectory);
+  run.plan.samples = record.trajectory;
   // The state at each segment's start: the plan's sample there (one at every boundary).
   size_t k = 0;
   for (const planner::PlanSegment& seg : record.segments) {

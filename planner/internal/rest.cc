@@ -123,20 +123,6 @@ std::vector<std::pair<double, double>> InsideAlong(
   return inside;
 }
 
-// How far p is from the patch (0 inside it).
-double DistanceToPatch(const coverage::PolygonWithHoles& patch, coverage::Point2 p) {
-  if (coverage::Contains(patch, p)) return 0.0;
-  double d = 1e300;
-  auto ring_distance = [&](const coverage::Ring& ring) {
-    const auto& r = ring.points;
-    for (size_t i = 0; i < r.size(); ++i)
-      d = std::min(d, coverage::DistanceToSegment(p, r[i], r[(i + 1) % r.size()]));
-  };
-  ring_distance(patch.outer);
-  for (const coverage::Ring& hole : patch.holes) ring_distance(hole);
-  return d;
-}
-
 }  // namespace
 
 coverage::PassPlan LanesLeft(const coverage::PassPlan& lanes,
@@ -202,7 +188,7 @@ bool PassPlanner::RunNeeded(const std::vector<coverage::Point2>& ring) const {
       const double f = static_cast<double>(j) / steps;
       const coverage::Point2 p{a.x_m + f * (b.x_m - a.x_m), a.y_m + f * (b.y_m - a.y_m)};
       for (const coverage::PolygonWithHoles& patch : *scope_.left_before)
-        if (DistanceToPatch(patch, p) < within_m) return true;
+        if (DistanceTo(patch, p) < within_m) return true;
     }
   }
   return false;
@@ -215,6 +201,12 @@ std::optional<PassCandidate> PassPlanner::Continued() {
     return j < segments.size() && segments[j].pass == k_ && segments[j].role != SegmentRole::kLift;
   };
   constexpr double kRunUpMin_m = 2.0;
+  // At rest to `tolerance` in every speed: the plan's stops are at rest to rounding (1e-9), the
+  // executor's stops (after CruiseToStop) to 1e-6.
+  auto at_rest = [](const dynamics::State& q, double tolerance) {
+    return std::fabs(q.u_mps) < tolerance && std::fabs(q.w_mps) < tolerance &&
+           std::fabs(q.omega_radps) < tolerance;
+  };
   // Takes the plan up at segment j, if the machine can be brought to where and how the plan is
   // there: a segment that starts at rest (routed to), or one that starts cruising straight
   // (|w|, |Ω| below 0.01) with a run-up behind it along a lane, the machine's own where it
@@ -224,7 +216,7 @@ std::optional<PassCandidate> PassPlanner::Continued() {
     const dynamics::State& q = starts[j];
     const Executor::Mark before = ex_.mark();
     bool taken = false;
-    if (std::fabs(q.u_mps) < 1e-9 && std::fabs(q.w_mps) < 1e-9 && std::fabs(q.omega_radps) < 1e-9) {
+    if (at_rest(q, 1e-9)) {
       const Route to = RouteFrom(ex_, s_, {q.x_m, q.y_m, q.heading_rad}, true);
       taken = to.found && Follow(ex_, s_, to, SegmentRole::kTransit, k_, s_.v_max) &&
               ex_.RotateTo(q.heading_rad, SegmentRole::kTransit, k_);
@@ -269,10 +261,6 @@ std::optional<PassCandidate> PassPlanner::Continued() {
     // The machine must be at rest to be taken up again: where the segment that strayed began
     // with it moving, it is stopped there along its heading, or, failing that, the play goes
     // back to where it last stood.
-    auto at_rest = [](const dynamics::State& q) {
-      return std::fabs(q.u_mps) < 1e-6 && std::fabs(q.w_mps) < 1e-6 &&
-             std::fabs(q.omega_radps) < 1e-6;
-    };
     Executor::Mark stood = ex_.mark();
     SegmentRole previous = SegmentRole::kTransit;
     for (; in_pass(j) && ex_.time_s() < losing_after_s_; ++j) {
@@ -281,7 +269,7 @@ std::optional<PassCandidate> PassPlanner::Continued() {
       if (!ex_.Play(segments[j])) {
         ex_.Rollback(before);
         const dynamics::State& q = ex_.state();
-        if (!at_rest(q)) {
+        if (!at_rest(q, 1e-6)) {
           const bool stopped =
               q.u_mps > 0.0 && std::fabs(q.omega_radps) < 0.01 &&
               ex_.CruiseToStop(0.0, q.heading_rad, std::clamp(q.u_mps, 1e-3, s_.v_max),
@@ -292,7 +280,7 @@ std::optional<PassCandidate> PassPlanner::Continued() {
         ++j;
         break;
       }
-      if (at_rest(ex_.state())) stood = ex_.mark();
+      if (at_rest(ex_.state(), 1e-6)) stood = ex_.mark();
       // (Lanes and turns counted as runs of segments of that role.)
       if (segments[j].role != previous && segments[j].role == SegmentRole::kLane) ++d.lanes;
       if (segments[j].role != previous && segments[j].role == SegmentRole::kTurn) ++d.turns;

@@ -43,18 +43,6 @@ testing::PlanForLog ForLog(const Plan& plan) {
   return out;
 }
 
-// The state each segment starts in: the plan's sample at its start.
-std::vector<dynamics::State> StartsOf(const Plan& plan) {
-  std::vector<dynamics::State> starts;
-  size_t k = 0;
-  for (const PlanSegment& seg : plan.segments) {
-    while (k < plan.trajectory.size() && plan.trajectory[k].t_s < seg.start_s - 1e-9) ++k;
-    if (k == plan.trajectory.size()) return {};
-    starts.push_back(plan.trajectory[k].state);
-  }
-  return starts;
-}
-
 class Rest : public ::testing::TestWithParam<SiteCase> {};
 
 TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
@@ -69,7 +57,8 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
   const Plan plan = PlanSite(*site, machine, options);
   ASSERT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
   const double end_s = plan.metrics.duration_s;
-  const InterruptedPlan interrupted{options.passes, plan.segments, end_s, StartsOf(plan),
+  const InterruptedPlan interrupted{options.passes, plan.segments, end_s,
+                                    SegmentStartStates(plan.segments, plan.trajectory),
                                     plan.trajectory};
 
   struct Interruption {

@@ -30,13 +30,6 @@ testing::PlanForLog ForLog(const json& plan) {
   return out;
 }
 
-void Write(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  ASSERT_NE(f, nullptr) << path;
-  std::fwrite(text.data(), 1, text.size(), f);
-  std::fclose(f);
-}
-
 class ResumeCli : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -53,7 +46,7 @@ class ResumeCli : public ::testing::Test {
     o.stop_at_s = fraction * plan_["metrics"]["duration_s"].get<double>();
     o.with_pass_column = pass_column;
     const std::string text = testing::MakeRunLog(ForLog(plan_), o);
-    Write(in_.File(name), text);
+    in_.Write(name, text);
     return text;
   }
   TempDir in_;
@@ -92,28 +85,25 @@ TEST_F(ResumeCli, TheRestFinishesEveryPassAndPassesTheCheck) {
   json alone = rest;
   alone.erase("resumed");
   alone["metrics"].erase("pass_coverage");
-  Write(out.File("alone.json"), alone.dump());
-  const auto alone_check = RunTrowel({"check", site_, out.File("alone.json")});
+  const auto alone_check = RunTrowel({"check", site_, out.Write("alone.json", alone.dump())});
   EXPECT_NE(alone_check.exit_code, 0) << alone_check.out;
   // A header that does not say what the logged poses and the first sample say is found.
   json moved = rest;
   moved["resumed"]["start"]["x_m"] = rest["resumed"]["start"]["x_m"].get<double>() + 0.02;
-  Write(out.File("moved.json"), moved.dump());
-  const auto moved_check = RunTrowel({"check", site_, out.File("moved.json")});
+  const auto moved_check = RunTrowel({"check", site_, out.Write("moved.json", moved.dump())});
   EXPECT_NE(moved_check.exit_code, 0);
   EXPECT_NE(moved_check.out.find("resumed.start"), std::string::npos) << moved_check.out;
   json later = rest;
   later["resumed"]["first_pass"] = 1;
-  Write(out.File("later.json"), later.dump());
-  const auto later_check = RunTrowel({"check", site_, out.File("later.json")});
+  const auto later_check = RunTrowel({"check", site_, out.Write("later.json", later.dump())});
   EXPECT_NE(later_check.exit_code, 0);
   EXPECT_NE(later_check.out.find("first_pass"), std::string::npos) << later_check.out;
   // A stated part the check measures otherwise is found.
   json tampered = rest;
   tampered["metrics"]["pass_coverage"][0]["covered_before_m2"] =
       passes[0]["covered_before_m2"].get<double>() + 1.0;
-  Write(out.File("tampered.json"), tampered.dump());
-  const auto tampered_check = RunTrowel({"check", site_, out.File("tampered.json")});
+  const auto tampered_check =
+      RunTrowel({"check", site_, out.Write("tampered.json", tampered.dump())});
   EXPECT_NE(tampered_check.exit_code, 0);
   EXPECT_NE(tampered_check.out.find("covered_before_m2"), std::string::npos) << tampered_check.out;
 }
@@ -137,10 +127,6 @@ TEST_F(ResumeCli, ARunThatFinishedLeavesAnEmptyCompletePlan) {
 
 TEST_F(ResumeCli, BadLogsAreRefusedNamingTheLine) {
   const std::string good = Log(0.3, "good.csv", true);
-  auto edited = [&](const std::string& name, const std::string& text) {
-    Write(in_.File(name), text);
-    return in_.File(name);
-  };
   // Line 5 replaced.
   auto row5 = [&](const std::string& row) {
     std::string text = good;
@@ -158,15 +144,15 @@ TEST_F(ResumeCli, BadLogsAreRefusedNamingTheLine) {
   struct Case {
     std::string log, message;
   };
-  const std::string off_path = edited("off.csv", off);
+  const std::string off_path = in_.Write("off.csv", off);
   const Case cases[] = {
       {off_path, off_path + " line "},
-      {edited("late.csv", good + "1e9,1,1,0,0,0,10,-10,0\n"), "is beyond the plan's end"},
-      {edited("pass.csv", row5("0.3,1,1,0,0,0,10,-10,9")),
+      {in_.Write("late.csv", good + "1e9,1,1,0,0,0,10,-10,0\n"), "is beyond the plan's end"},
+      {in_.Write("pass.csv", row5("0.3,1,1,0,0,0,10,-10,9")),
        "line 5: pass 9 is not one of the plan's passes"},
-      {edited("word.csv", row5("0.3,1,abc,0,0,0,10,-10,0")),
+      {in_.Write("word.csv", row5("0.3,1,abc,0,0,0,10,-10,0")),
        "line 5, column y_m: 'abc' is not a number"},
-      {edited("back.csv", row5("0,1,1,0,0,0,10,-10,0")), "line 5: t_s = 0 goes back in time"},
+      {in_.Write("back.csv", row5("0,1,1,0,0,0,10,-10,0")), "line 5: t_s = 0 goes back in time"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.log);

@@ -432,12 +432,7 @@ TEST_F(Service, ResumeStreamsProgressThenTheCliRest) {
                   q["y_m"].get<double>(), q["heading_rad"].get<double>());
     csv += row;
   }
-  {
-    std::FILE* f = std::fopen(dir.File("run.csv").c_str(), "wb");
-    ASSERT_NE(f, nullptr);
-    std::fwrite(csv.data(), 1, csv.size(), f);
-    std::fclose(f);
-  }
+  dir.Write("run.csv", csv);
   const auto cli = RunTrowel(
       {"resume", site, dir.File("plan.json"), dir.File("run.csv"), "-o", dir.File("rest.json")});
   ASSERT_EQ(cli.exit_code, 0) << cli.out << cli.err;
