@@ -462,7 +462,26 @@ void DrivePieces(const SiteSetting& s, const coverage::CoverageOptions& co,
     bool any_left = !resume;
     for (int k = 0; resume && k < s.pass_count; ++k) {
       if (k < resume->first_pass) continue;
-      left[k] = internal::LeftOf(s, resume->before, piece_reachable, k);
+      // A pass the interrupted plan had done with, short of the target, is done with where the
+      // log holds about what the plan said (its raster reads up to 0.2 % below the exact
+      // measure: 0.3 % is allowed).
+      double enough = internal::kMopUpTargetRatio;
+      const bool plan_done_with_it =
+          std::none_of(resume->continuation.begin(), resume->continuation.end(),
+                       [k](const PlanSegment& g) { return g.pass == k; });
+      if (pieces.size() == 1 && plan_done_with_it &&
+          k < static_cast<int>(resume->plan_pass_ratios.size()) &&
+          resume->plan_pass_ratios[k] < s.options.min_coverage)
+        enough = resume->plan_pass_ratios[k] - 0.003;
+      left[k] = internal::LeftOf(s, resume->before, piece_reachable, k, enough);
+      if (left[k]->finished && enough < internal::kMopUpTargetRatio && shortfalls->why[k].empty()) {
+        char why[200];
+        std::snprintf(why, sizeof why,
+                      "the interrupted plan itself left the pass there (it says %.2f %%), and the "
+                      "log holds as much of it: the rest drives no more of it",
+                      100.0 * resume->plan_pass_ratios[k]);
+        shortfalls->why[k] = why;
+      }
       any_left |= !left[k]->finished;
     }
     if (!any_left) continue;

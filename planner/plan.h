@@ -133,11 +133,16 @@ struct Resumption {
   int first_pass = 0;         // the pass it was on; earlier passes are not driven again
   double resumed_at_s = 0.0;  // the interrupted plan's clock at the log's last pose
   CoveredBefore before;       // what its discs swept, and what was finished by other means
-  // The interrupted plan from the last pose on: its segments that start then or later, each
+  // The interrupted plan from the last pose on (from the last where the machine still followed
+  // it, within 10 cm, if it was pushed aside after): its segments that start then or later, each
   // with the state it starts in (the plan's sample there). Where one of them starts at rest in
   // the interrupted pass, the rest may go there and play the plan on (PlanRest); empty: not.
   std::vector<PlanSegment> continuation;
   std::vector<dynamics::State> continuation_starts;
+  // What the interrupted plan says each pass covers; empty: not known. A pass it had done with
+  // (no segment of it in `continuation`) short of the target (a corridor's ends without turns in
+  // place) is not driven again where the log holds about as much of it.
+  std::vector<double> plan_pass_ratios;
 };
 
 // A part of the site the plan leaves out, and why.

@@ -468,15 +468,22 @@ Moved Executor::Cruise(double distance_m, double along_heading_rad, double speed
                        SegmentRole role, int pass) {
   if (!std::isfinite(distance_m) || distance_m < 0.0)
     throw std::invalid_argument("Cruise: distance_m must be a non-negative number");
-  if (!(speed_mps > 0.0) || speed_mps > v_max_mps_ * (1.0 + 1e-12))
-    throw std::invalid_argument("Cruise: speed_mps must be in (0, v_max]");
+  if (!(std::fabs(speed_mps) > 0.0) || std::fabs(speed_mps) > v_max_mps_ * (1.0 + 1e-12))
+    throw std::invalid_argument("Cruise: |speed_mps| must be in (0, v_max]");
   if (distance_m < 1e-9) return {};
   const DiscCommand hold = MustAllocate(machine_, speed_mps, 0.0);
-  double t = CruiseTime(distance_m, speed_mps, state_.u_mps, surge_tau_s_);
-  const double c = std::cos(along_heading_rad), s = std::sin(along_heading_rad);
-  const State trial = dynamics::Propagate(machine_, state_, hold, t, step_s_);
-  const double covered = (trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * s;
-  t = std::max(0.0, t + (distance_m - covered) / std::max(trial.u_mps, 1e-3));
+  // Backwards the same, mirrored: speeds and distance along the way of travel.
+  const double way = speed_mps > 0.0 ? 1.0 : -1.0;
+  double t = CruiseTime(distance_m, way * speed_mps, way * state_.u_mps, surge_tau_s_);
+  const double c = way * std::cos(along_heading_rad), s = way * std::sin(along_heading_rad);
+  // One correction on the simulator; backwards, where the reverse command's lag is not the
+  // forward τ the closed form takes (one correction left 1.2 cm over 16 m), up to three.
+  for (int i = 0; i < (way > 0.0 ? 1 : 3); ++i) {
+    const State trial = dynamics::Propagate(machine_, state_, hold, t, step_s_);
+    const double covered = (trial.x_m - state_.x_m) * c + (trial.y_m - state_.y_m) * s;
+    if (i > 0 && std::fabs(distance_m - covered) < 1e-4) break;
+    t = std::max(0.0, t + (distance_m - covered) / std::max(way * trial.u_mps, 1e-3));
+  }
   return Hold(hold, t, Primitive::kLine, role, pass);
 }
 

@@ -134,8 +134,9 @@ class Executor {
   // Drives straight on by distance_m (≥ 0, measured along along_heading_rad: the lane's, which
   // out of a U-turn the machine is still settling onto) from whatever speed the machine has,
   // holding the line command at speed_mps, and arrives still moving: a lane that ends in a
-  // U-turn. The hold time comes from the surge lag in closed form and one correction on the
-  // simulator.
+  // U-turn. A negative speed_mps drives backwards, distance_m then measured against
+  // along_heading_rad (a shuttle's lane run in reverse). The hold time comes from the surge lag
+  // in closed form and one correction on the simulator.
   Moved Cruise(double distance_m, double along_heading_rad, double speed_mps, SegmentRole role,
                int pass);
 

@@ -216,6 +216,11 @@ Resumption ResumptionFromLog(const ResumeLog& log, const InterruptedPlan& plan,
   if (resume.before.logged.empty())
     throw std::invalid_argument(source +
                                 ": every row is a tracking glitch: no pose to resume from");
+  const LoggedPose& last = resume.before.logged.back();
+  // The plan is continued from the last pose where the machine still followed it (within 10 cm
+  // of the plan's pose at that time): a machine pushed aside did not drive the plan while it
+  // was being pushed. Not over more than a minute: a log that long off the plan is of another.
+  double followed_until_s = last.t_s;
   if (!plan.samples.empty()) {
     std::vector<double> off;
     for (const LoggedPose& q : resume.before.logged) {
@@ -225,19 +230,27 @@ Resumption ResumptionFromLog(const ResumeLog& log, const InterruptedPlan& plan,
       const dynamics::Sample& p = at == plan.samples.end() ? plan.samples.back() : *at;
       off.push_back(std::hypot(q.x_m - p.state.x_m, q.y_m - p.state.y_m));
     }
+    for (size_t i = off.size(); i-- > 0;) {
+      const double t = resume.before.logged[i].t_s;
+      if (last.t_s - t > 60.0) break;
+      if (off[i] <= 0.1) {
+        followed_until_s = t;
+        break;
+      }
+    }
     std::nth_element(off.begin(), off.begin() + static_cast<long>(off.size() / 2), off.end());
     r.median_off_plan_m = off[off.size() / 2];
   }
-  const LoggedPose& last = resume.before.logged.back();
   resume.start.x_m = last.x_m;
   resume.start.y_m = last.y_m;
   resume.start.heading_rad = last.heading_rad;
   resume.first_pass = last.pass;
   resume.resumed_at_s = last.t_s;
   resume.before.done = std::move(done);
+  resume.plan_pass_ratios = plan.pass_ratios;
   if (plan.segment_starts.size() == plan.segments.size())
     for (size_t j = 0; j < plan.segments.size(); ++j)
-      if (plan.segments[j].start_s >= last.t_s) {
+      if (plan.segments[j].start_s >= followed_until_s) {
         resume.continuation.push_back(plan.segments[j]);
         resume.continuation_starts.push_back(plan.segment_starts[j]);
       }

@@ -56,6 +56,8 @@ struct InterruptedPlan {
   // Its samples, to say how far the log strays from them (LogReading::median_off_plan_m);
   // empty: not known.
   std::vector<dynamics::Sample> samples;
+  // The coverage ratio it states for each pass (Resumption::plan_pass_ratios); empty: not known.
+  std::vector<double> pass_ratios;
 };
 
 // The state each segment starts in: the plan's sample at its start (a plan has one at every

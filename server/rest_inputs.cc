@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "coverage/geometry.h"
+#include "coverage/region.h"
 #include "server/messages.h"
 #include "server/output.h"
 #include "server/plan_io.h"
@@ -33,22 +34,23 @@ InterruptedRun ReadInterruptedPlan(const std::string& json, const std::string& s
   run.plan.samples = record.trajectory;
   // (Not known where a boundary has no sample: the rest is then planned afresh.)
   run.plan.segment_starts = planner::SegmentStartStates(record.segments, record.trajectory);
-  run.plan.samples = record.trajectory;
-  // The state at each segment's start: the plan's sample there (one at every boundary).
-  size_t k = 0;
-  for (const planner::PlanSegment& seg : record.segments) {
-    while (k < record.trajectory.size() && record.trajectory[k].t_s < seg.start_s - 1e-9) ++k;
-    if (k == record.trajectory.size() || record.trajectory[k].t_s > seg.start_s + 1e-9) {
-      run.plan.segment_starts.clear();  // not known: the rest is planned afresh
-      break;
+  // (What the plan says of its passes, in pass order; not known where it says nothing of one.)
+  if (record.claims && record.claims->passes &&
+      record.claims->passes->size() == static_cast<size_t>(record.passes))
+    for (size_t k = 0; k < record.claims->passes->size(); ++k) {
+      const planner::PlanClaims::Pass& p = (*record.claims->passes)[k];
+      if (p.pass != static_cast<int>(k)) {
+        run.plan.pass_ratios.clear();
+        break;
+      }
+      run.plan.pass_ratios.push_back(p.coverage_ratio);
     }
-    run.plan.segment_starts.push_back(record.trajectory[k].state);
-  }
   return run;
 }
 
 std::vector<coverage::PolygonWithHoles> ReadDonePolygons(const std::string& geojson,
-                                                         const std::string& source) {
+                                                         const std::string& source,
+                                                         const coverage::Site& site) {
   using nlohmann::json;
   json doc;
   try {
@@ -99,17 +101,22 @@ std::vector<coverage::PolygonWithHoles> ReadDonePolygons(const std::string& geoj
           throw CommandError(where + ": ring " + std::to_string(r) +
                              " is not closed (its last position must repeat its first)");
         ring.points.pop_back();
-        if (ring.points.size() < 3 || std::fabs(coverage::SignedArea(ring)) <= 0.0)
-          throw CommandError(where + ": ring " + std::to_string(r) +
-                             " needs at least 3 distinct points and an area");
+        // (Crossing first: a bowtie's halves can cancel to no area. A repeated point is no
+        // crossing: the area's message names it.)
         const auto& p = ring.points;
-        for (size_t a = 0; a < p.size(); ++a)
+        bool distinct = p.size() >= 3;
+        for (size_t a = 0; distinct && a < p.size(); ++a)
+          distinct = p[a].x_m != p[(a + 1) % p.size()].x_m || p[a].y_m != p[(a + 1) % p.size()].y_m;
+        for (size_t a = 0; distinct && a < p.size(); ++a)
           for (size_t b = a + 2; b < p.size(); ++b) {
             if (a == 0 && b + 1 == p.size()) continue;  // (neighbours across the closing edge)
             if (coverage::DistanceBetweenSegments(p[a], p[(a + 1) % p.size()], p[b],
                                                   p[(b + 1) % p.size()]) <= 0.0)
               throw CommandError(where + ": ring " + std::to_string(r) + " crosses itself");
           }
+        if (ring.points.size() < 3 || std::fabs(coverage::SignedArea(ring)) <= 0.0)
+          throw CommandError(where + ": ring " + std::to_string(r) +
+                             " needs at least 3 distinct points and an area");
         if (std::fabs(ring.points.front().x_m) > 1e6 || std::fabs(ring.points.front().y_m) > 1e6)
           throw CommandError(where +
                              ": coordinates beyond 1000 km: the file must be in the "
@@ -117,6 +124,11 @@ std::vector<coverage::PolygonWithHoles> ReadDonePolygons(const std::string& geoj
         (r == 0 ? polygon.outer : polygon.holes.emplace_back()) = std::move(ring);
       }
       coverage::Orient(&polygon);
+      const double off_m2 = coverage::Area(coverage::Without({polygon}, {site.pour}));
+      if (off_m2 >= coverage::Area(polygon) * (1.0 - 1e-9))
+        throw CommandError(where +
+                           ": the polygon lies wholly off the slab: the file must be in the "
+                           "site's frame");
       out.push_back(std::move(polygon));
     }
   }

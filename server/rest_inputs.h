@@ -29,10 +29,13 @@ struct InterruptedRun {
 InterruptedRun ReadInterruptedPlan(const std::string& json, const std::string& source);
 
 // A GeoJSON FeatureCollection of Polygon or MultiPolygon features in the site frame (metres):
-// areas finished by other means (by hand, by an edger).
+// areas finished by other means (by hand, by an edger). A polygon may reach past the slab's
+// edge (drawn loosely round a finished corner); one wholly off the slab is refused (a file in
+// another frame).
 // @throws CommandError naming `source` and the feature.
 std::vector<coverage::PolygonWithHoles> ReadDonePolygons(const std::string& geojson,
-                                                         const std::string& source);
+                                                         const std::string& source,
+                                                         const coverage::Site& site);
 
 // The resumption from a log: what the run swept (with the earlier part of a run interrupted
 // twice), the polygons done, where the machine stands.

@@ -40,7 +40,7 @@ int RunResume(const ResumeArgs& a) {
       a.machine_path.empty() ? run.machine : LoadMachine(a.machine_path);
   CheckLaneSpeed(options, machine, Naming::kFlag);
   std::vector<coverage::PolygonWithHoles> done;
-  if (!a.done_path.empty()) done = ReadDonePolygons(ReadTextFile(a.done_path), a.done_path);
+  if (!a.done_path.empty()) done = ReadDonePolygons(ReadTextFile(a.done_path), a.done_path, site);
   planner::LogReading reading;
   const planner::Resumption resume =
       ReadResumption(ReadTextFile(a.log_path), a.log_path, run, site, std::move(done), &reading);

@@ -251,7 +251,7 @@ grpc::Status PlanningService::Resume(grpc::ServerContext* context, const v1::Res
     cli::CheckLaneSpeed(options, machine, cli::Naming::kField);
     std::vector<coverage::PolygonWithHoles> done;
     if (!request->done_geojson().empty())
-      done = cli::ReadDonePolygons(request->done_geojson(), "done_geojson");
+      done = cli::ReadDonePolygons(request->done_geojson(), "done_geojson", site);
     planner::LogReading reading;
     const planner::Resumption resume =
         cli::ReadResumption(request->log_csv(), "log_csv", run, site, std::move(done), &reading);

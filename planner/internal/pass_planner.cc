@@ -82,9 +82,21 @@ PassOutcome PassPlanner::Plan() {
       scope_.flow ? Headland(*scope_.flow, true, nullptr) : std::nullopt;
   losing_after_s_ = kInf;
   if (flow && (!kept || Better(*flow, *kept))) kept = std::move(flow);
+  // The continued layout is the plan the site already took: where the interrupted plan itself
+  // left the pass short (a corridor's ends without turns in place), the continued layout
+  // finishes the pass when it covers what that plan said (to 0.3 %: the raster reads up to 0.2 %
+  // below the exact measure), and is kept where it is the faster (on the narrow strip another
+  // layout covered 0.4 % more in 500 s more).
   if (std::optional<PassCandidate> continued = scope_.continuing ? Continued() : std::nullopt;
-      continued && (!kept || Better(*continued, *kept)))
-    kept = std::move(continued);
+      continued) {
+    const std::vector<double>& said = scope_.continuing->plan_pass_ratios;
+    const bool as_planned = k_ < static_cast<int>(said.size()) &&
+                            said[k_] < s_.options.min_coverage &&
+                            continued->ratio >= said[k_] - 0.003;
+    if (!kept || Better(*continued, *kept) || (as_planned && kept->ratio < kMopUpTargetRatio) ||
+        (as_planned && continued->end.time_s() < kept->end.time_s()))
+      kept = std::move(continued);
+  }
 
   // Without turns in place and with no lane driven, a corridor can still be shuttled. What the
   // headland layout did drive (an edging run that got part of the way round) is kept if the

@@ -92,11 +92,12 @@ struct PassLeft {
   coverage::TrajectoryCoverage raster;
   // Its patches left, at least kMopUpNoise_m2 each.
   std::vector<coverage::PolygonWithHoles> patches;
-  // Nothing worth a trip is left (the raster's ratio at least kMopUpTargetRatio).
+  // Nothing worth a trip is left (the raster's ratio at least `enough`, kMopUpTargetRatio or
+  // less).
   bool finished = false;
 };
 PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
-                const coverage::Region& piece_reachable, int k);
+                const coverage::Region& piece_reachable, int k, double enough);
 
 // The parts of a pass's lanes that something left lies beside: a stretch of a lane is kept where
 // a patch reaches within half the lane spacing of its line (the band of the slab that lane, of

@@ -25,7 +25,7 @@ constexpr double kThinPatch_m = 0.06;
 }  // namespace
 
 PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
-                const coverage::Region& piece_reachable, int k) {
+                const coverage::Region& piece_reachable, int k, double enough) {
   coverage::Region to_do = coverage::Without(piece_reachable, before.done);
   PassLeft left{coverage::TrajectoryCoverage(to_do, s.footprint), {}, false};
   if (to_do.empty()) {
@@ -87,7 +87,7 @@ PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
     left.raster.Extend(swept);
     ratio = left.raster.Report().coverage_ratio;
   }
-  left.finished = ratio >= kMopUpTargetRatio || left.patches.empty();
+  left.finished = ratio >= std::min(enough, kMopUpTargetRatio) || left.patches.empty();
   return left;
 }
 
@@ -201,47 +201,75 @@ std::optional<PassCandidate> PassPlanner::Continued() {
     return j < segments.size() && segments[j].pass == k_ && segments[j].role != SegmentRole::kLift;
   };
   constexpr double kRunUpMin_m = 2.0;
-  // At rest to `tolerance` in every speed: the plan's stops are at rest to rounding (1e-9), the
-  // executor's stops (after CruiseToStop) to 1e-6.
+  // Run-ups from rest to the lane speed: on the reference machine at 1.13 m/s, 3.3 m leaves it
+  // 1.1 cm/s short, 4 m 5 mm/s, 6 m under 1 mm/s. The shorter is tried first; the along-track lag
+  // a join leaves carries on through the plan's U-turns.
+  constexpr double kRunUpShort_m = 4.0, kRunUpSure_m = 6.0;
+  // At rest to `tolerance` in every speed: the plan's stops at rest are so to rounding (1e-9),
+  // but a shuttle's reversals only to about 1e-4 (a machine routed there arrives at rest: the
+  // difference is far below what the check allows at a stop, 1e-3); the executor's stops (after
+  // CruiseToStop) to 1e-6.
   auto at_rest = [](const dynamics::State& q, double tolerance) {
     return std::fabs(q.u_mps) < tolerance && std::fabs(q.w_mps) < tolerance &&
            std::fabs(q.omega_radps) < tolerance;
   };
   // Takes the plan up at segment j, if the machine can be brought to where and how the plan is
-  // there: a segment that starts at rest (routed to), or one that starts cruising straight
-  // (|w|, |Ω| below 0.01) with a run-up behind it along a lane, the machine's own where it
-  // stands on that line, else the plan's lane into it (routed to the run-up's start at rest and
-  // cruised up: Executor::Cruise arrives moving). Lays nothing where it cannot.
+  // there: a segment that starts at rest (routed to), or one that starts cruising straight,
+  // forwards or backwards (|w|, |Ω| below 0.01), with a run-up behind it along its line (routed
+  // to the run-up's start at rest and cruised up: Executor::Cruise arrives moving). Lays nothing
+  // where it cannot.
   auto take_up = [&](size_t j) {
     const dynamics::State& q = starts[j];
     const Executor::Mark before = ex_.mark();
     bool taken = false;
-    if (at_rest(q, 1e-9)) {
+    if (at_rest(q, 5e-4)) {
       const Route to = RouteFrom(ex_, s_, {q.x_m, q.y_m, q.heading_rad}, true);
       taken = to.found && Follow(ex_, s_, to, SegmentRole::kTransit, k_, s_.v_max) &&
               ex_.RotateTo(q.heading_rad, SegmentRole::kTransit, k_);
-    } else if (std::fabs(q.w_mps) < 0.01 && std::fabs(q.omega_radps) < 0.01 && q.u_mps > 0.1) {
-      const double c = std::cos(q.heading_rad), sn = std::sin(q.heading_rad);
+    } else if (std::fabs(q.w_mps) < 0.01 && std::fabs(q.omega_radps) < 0.01 &&
+               std::fabs(q.u_mps) > 0.1) {
+      // (Along the way of travel: a shuttle's lanes run backwards too.)
+      const double way = q.u_mps > 0.0 ? 1.0 : -1.0;
+      const double c = way * std::cos(q.heading_rad), sn = way * std::sin(q.heading_rad);
       const dynamics::State& here = ex_.state();
       const double along = (q.x_m - here.x_m) * c + (q.y_m - here.y_m) * sn;
       const double across = std::fabs(-(q.x_m - here.x_m) * sn + (q.y_m - here.y_m) * c);
-      double run_up = 0.0;
-      if (across < 0.05 && along - 0.3 >= kRunUpMin_m)
-        run_up = along - 0.3;
-      else if (j > 0 && segments[j - 1].role == SegmentRole::kLane &&
-               segments[j - 1].primitive == dynamics::Primitive::kLine)
-        run_up = std::hypot(q.x_m - starts[j - 1].x_m, q.y_m - starts[j - 1].y_m);
-      if (run_up >= kRunUpMin_m) {
-        const coverage::Pose2 from{q.x_m - run_up * c, q.y_m - run_up * sn, q.heading_rad};
-        const Route to = RouteFrom(ex_, s_, from, true);
-        taken = to.found && Follow(ex_, s_, to, SegmentRole::kTransit, k_, s_.v_max) &&
+      // Run-ups tried in turn: from where the machine stands, on the line to 1 cm (a lane cut
+      // short: squared up to its heading, not routed); from just ahead of it, within 1 m of the
+      // line (a machine pushed aside); from far enough behind the join for the surge lag to die
+      // out; and along the plan's own lane into the run.
+      struct RunUp {
+        double length_m;
+        bool routed;
+      };
+      std::vector<RunUp> run_ups;
+      if (across < 0.01) run_ups.push_back({along, false});
+      if (across < 1.0) run_ups.push_back({along - 0.3, true});
+      for (const double sure_m : {kRunUpShort_m, kRunUpSure_m})
+        if (across < 1.0 && along - 0.3 < sure_m && along > 0.0) run_ups.push_back({sure_m, true});
+      if (j > 0 && segments[j - 1].role == SegmentRole::kLane &&
+          segments[j - 1].primitive == dynamics::Primitive::kLine)
+        run_ups.push_back({std::hypot(q.x_m - starts[j - 1].x_m, q.y_m - starts[j - 1].y_m), true});
+      for (const RunUp& run_up : run_ups) {
+        if (run_up.length_m < kRunUpMin_m) continue;
+        const coverage::Pose2 from{q.x_m - run_up.length_m * c, q.y_m - run_up.length_m * sn,
+                                   q.heading_rad};
+        const Route to = run_up.routed ? RouteFrom(ex_, s_, from, true) : Route{};
+        // (Cruised from where the machine then stands: squaring up to the heading without a
+        // turn in place moves it a little.)
+        taken = (!run_up.routed ||
+                 (to.found && Follow(ex_, s_, to, SegmentRole::kTransit, k_, s_.v_max))) &&
                 ex_.RotateTo(q.heading_rad, SegmentRole::kTransit, k_) &&
-                ex_.Cruise(run_up, q.heading_rad, q.u_mps, SegmentRole::kLane, k_);
+                ex_.Cruise(
+                    std::max(0.0, (q.x_m - ex_.state().x_m) * c + (q.y_m - ex_.state().y_m) * sn),
+                    q.heading_rad, q.u_mps, SegmentRole::kLane, k_);
         // Taken up only where the machine is where the plan was, and about as fast.
         const dynamics::State& at = ex_.state();
         taken = taken && std::hypot(at.x_m - q.x_m, at.y_m - q.y_m) < 0.005 &&
                 std::fabs(at.u_mps - q.u_mps) < 0.01 &&
                 std::fabs(coverage::WrapAngle(at.heading_rad - q.heading_rad)) < 0.002;
+        if (taken) break;
+        ex_.Rollback(before);
       }
     }
     if (!taken) ex_.Rollback(before);
@@ -252,6 +280,9 @@ std::optional<PassCandidate> PassPlanner::Continued() {
   bool any = false;
   size_t j = 0;
   while (in_pass(j) && ex_.time_s() < losing_after_s_) {
+    // (Where the machine stands, at rest, before the take-up, and the lanes and turns by then.)
+    Executor::Mark stood = ex_.mark();
+    int lanes_by_stood = d.lanes, turns_by_stood = d.turns;
     while (in_pass(j) && !take_up(j)) ++j;
     if (!in_pass(j)) break;
     any = true;
@@ -261,7 +292,6 @@ std::optional<PassCandidate> PassPlanner::Continued() {
     // The machine must be at rest to be taken up again: where the segment that strayed began
     // with it moving, it is stopped there along its heading, or, failing that, the play goes
     // back to where it last stood.
-    Executor::Mark stood = ex_.mark();
     SegmentRole previous = SegmentRole::kTransit;
     for (; in_pass(j) && ex_.time_s() < losing_after_s_; ++j) {
       s_.progress.Poll();
@@ -275,12 +305,20 @@ std::optional<PassCandidate> PassPlanner::Continued() {
               ex_.CruiseToStop(0.0, q.heading_rad, std::clamp(q.u_mps, 1e-3, s_.v_max),
                                SegmentRole::kTransit, k_) &&
               std::fabs(ex_.state().omega_radps) < 1e-3;
-          if (!stopped) ex_.Rollback(stood);
+          if (!stopped) {
+            ex_.Rollback(stood);
+            d.lanes = lanes_by_stood;
+            d.turns = turns_by_stood;
+          }
         }
         ++j;
         break;
       }
-      if (at_rest(ex_.state(), 1e-6)) stood = ex_.mark();
+      if (at_rest(ex_.state(), 1e-6)) {
+        stood = ex_.mark();
+        lanes_by_stood = d.lanes;
+        turns_by_stood = d.turns;
+      }
       // (Lanes and turns counted as runs of segments of that role.)
       if (segments[j].role != previous && segments[j].role == SegmentRole::kLane) ++d.lanes;
       if (segments[j].role != previous && segments[j].role == SegmentRole::kTurn) ++d.turns;

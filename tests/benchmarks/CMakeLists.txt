@@ -20,7 +20,9 @@ target_compile_definitions(trowel_coverage_benchmark PRIVATE TROWEL_SOURCE_DIR="
 trowel_target_warnings(trowel_coverage_benchmark)
 
 add_executable(trowel_planner_benchmark planner_benchmark.cc)
-target_link_libraries(trowel_planner_benchmark PRIVATE trowel_planner benchmark::benchmark)
+# (The test support's log maker: logs of a plan's run to resume from.)
+target_link_libraries(trowel_planner_benchmark PRIVATE trowel_planner trowel_test_support
+                      benchmark::benchmark)
 target_compile_definitions(trowel_planner_benchmark PRIVATE TROWEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 trowel_target_warnings(trowel_planner_benchmark)
 

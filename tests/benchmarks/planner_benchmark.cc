@@ -1,6 +1,7 @@
 // The whole planner on the 72 × 48 m warehouse bay with 15 columns (maps/warehouse_bay.geojson):
 // coverage, routes, cell order, lag-realised commands, simulation and verification; and the
-// independent check of its plan (`trowel check` less reading the file).
+// independent check of its plan (`trowel check` less reading the file); and the rest of its plan
+// after an interruption.
 #include <benchmark/benchmark.h>
 
 #include <stdexcept>
@@ -8,6 +9,8 @@
 #include "coverage/site.h"
 #include "planner/check.h"
 #include "planner/plan.h"
+#include "planner/resume.h"
+#include "tests/support/run_logs.h"
 
 namespace trowel::planner {
 namespace {
@@ -56,6 +59,44 @@ BENCHMARK(BM_CheckWarehouseBayTwoPasses)
     ->Arg(250)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// The rest of the bay's plan interrupted at the argument's per cent of its time (PlanRest, as
+// `trowel resume` runs it, less reading the files): the log read (glitches dropped), what each
+// pass has left measured, and the rest planned, the interrupted pass taken up again.
+void BM_PlanRestWarehouseBay(benchmark::State& state) {
+  const coverage::Site site = Bay();
+  const dynamics::Machine machine;
+  const PlanOptions options;
+  const Plan plan = PlanSite(site, machine, options);
+  testing::PlanForLog for_log;
+  for (const PlanSegment& s : plan.segments)
+    for_log.segments.push_back({s.start_s, s.pass, s.command.theta1_rad, s.command.theta2_rad,
+                                s.command.omega1_radps, s.command.omega2_radps});
+  for (const dynamics::Sample& q : plan.trajectory)
+    for_log.samples.push_back({q.t_s, q.state.x_m, q.state.y_m, q.state.heading_rad});
+  testing::RunLogOptions lo;
+  lo.stop_at_s = 0.01 * static_cast<double>(state.range(0)) * plan.metrics.duration_s;
+  const std::string text = testing::MakeRunLog(for_log, lo);
+  std::vector<double> pass_ratios;
+  for (const PassMetrics& p : plan.metrics.passes) pass_ratios.push_back(p.coverage_ratio);
+  const InterruptedPlan interrupted{
+      options.passes,          plan.segments,
+      plan.metrics.duration_s, SegmentStartStates(plan.segments, plan.trajectory),
+      plan.trajectory,         pass_ratios};
+  double over_left = 0.0;
+  for (auto _ : state) {
+    std::string error;
+    const std::optional<ResumeLog> log = ParseResumeLog(text, "run.csv", &error);
+    if (!log) throw std::runtime_error(error);
+    const Resumption resume = ResumptionFromLog(*log, interrupted, site, machine, {}, nullptr);
+    const Plan rest = PlanRest(site, machine, options, resume);
+    if (rest.status != PlanStatus::kComplete) throw std::runtime_error(rest.status_message);
+    over_left = rest.metrics.duration_s / (plan.metrics.duration_s - resume.resumed_at_s);
+    benchmark::DoNotOptimize(rest.segments.data());
+  }
+  state.counters["rest_over_time_left"] = over_left;
+}
+BENCHMARK(BM_PlanRestWarehouseBay)->Arg(50)->Arg(90)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace trowel::planner

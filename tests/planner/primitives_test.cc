@@ -254,6 +254,15 @@ TEST(Executor, CruisesCoverTheirDistanceFromAnySpeed) {
       ex.CruiseToStop(6.0, 0.0, 0.5, SegmentRole::kLane, 0));  // down to 0.5 m/s, then brake
   EXPECT_NEAR(ex.state().x_m, 18.0, 1e-3);
   EXPECT_NEAR(ex.state().u_mps, 0.0, 1e-4);
+  {
+    // Backwards from rest, then on backwards at full speed.
+    Executor back = ex;
+    ASSERT_TRUE(back.Cruise(6.0, 0.0, -0.8, SegmentRole::kLane, 0));
+    EXPECT_NEAR(back.state().x_m, 12.0, 1e-4);
+    EXPECT_LT(back.state().u_mps, -0.5);
+    ASSERT_TRUE(back.Cruise(4.0, 0.0, -v, SegmentRole::kLane, 0));
+    EXPECT_NEAR(back.state().x_m, 8.0, 1e-4);
+  }
   const Executor::Mark stopped = ex.mark();
   ASSERT_TRUE(ex.RotateBy(1.0, SegmentRole::kTurn, 0));
   ex.Rollback(stopped);

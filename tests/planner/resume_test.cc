@@ -1,14 +1,15 @@
 // The rest of an interrupted plan (PlanRest, planner/resume.h) on every bundled map and two
-// corpus sites, in both modes (but the narrow strip without turns in place, whose plan itself
-// is incomplete: a corridor's ends): logs
-// made from the plan itself (tracking noise and glitches), interrupted at 20 %, 50 % and 90 % of
-// its time, and once pushed 0.5 m aside and turned 20° at the interruption. Each rest is judged by
-// the check on what was logged and what it drives together, and against the time the interrupted
-// plan had left.
+// corpus sites, in both modes: logs made from the plan itself (tracking noise and glitches),
+// interrupted at 20 %, 50 % and 90 % of its time, and once pushed 0.5 m aside and turned 20° at
+// the interruption. Each rest is judged by the check on what was logged and what it drives
+// together, and against the time the interrupted plan had left. (The narrow strip without turns
+// in place has an incomplete plan, a corridor's ends left: its rest is held to what the plan
+// itself covers.)
 #include "planner/resume.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -29,6 +30,7 @@ struct SiteCase {
   std::string name;  // the test's name
   std::string path;  // under the source tree
   bool rotation_in_place = true;
+  bool plan_complete = true;  // false: the interrupted plan itself falls short
 };
 
 std::string PrintName(const ::testing::TestParamInfo<SiteCase>& info) { return info.param.name; }
@@ -55,11 +57,20 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
   PlanOptions options;
   options.rotation_in_place = c.rotation_in_place;
   const Plan plan = PlanSite(*site, machine, options);
-  ASSERT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
+  ASSERT_EQ(plan.status, c.plan_complete ? PlanStatus::kComplete : PlanStatus::kIncomplete)
+      << plan.status_message;
+  // What each pass of the rest must cover with what was logged: 99.5 %, or (a plan that falls
+  // short) what the plan itself covers, less 0.1 %.
+  std::vector<double> at_least;
+  for (const PassMetrics& p : plan.metrics.passes)
+    at_least.push_back(c.plan_complete ? 0.995 : p.coverage_ratio - 0.001);
+  const double lowest = *std::min_element(at_least.begin(), at_least.end());
   const double end_s = plan.metrics.duration_s;
-  const InterruptedPlan interrupted{options.passes, plan.segments, end_s,
-                                    SegmentStartStates(plan.segments, plan.trajectory),
-                                    plan.trajectory};
+  std::vector<double> pass_ratios;
+  for (const PassMetrics& p : plan.metrics.passes) pass_ratios.push_back(p.coverage_ratio);
+  const InterruptedPlan interrupted{
+      options.passes,  plan.segments, end_s, SegmentStartStates(plan.segments, plan.trajectory),
+      plan.trajectory, pass_ratios};
 
   struct Interruption {
     double fraction;
@@ -88,11 +99,15 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
     }
     const Plan rest = PlanRest(*site, machine, options, *resume);
     CheckOptions check_options;
+    check_options.min_coverage_ratio = std::min(0.995, lowest);
     const CheckReport report = CheckPlan(*site, RecordOf(rest), check_options);
     EXPECT_TRUE(report.ok()) << report.first_violation;
-    EXPECT_EQ(rest.status, PlanStatus::kComplete) << rest.status_message;
+    if (c.plan_complete) {
+      EXPECT_EQ(rest.status, PlanStatus::kComplete) << rest.status_message;
+    }
+    ASSERT_EQ(report.passes.size(), at_least.size());
     for (size_t k = 0; k < report.passes.size(); ++k)
-      EXPECT_GE(report.passes[k].coverage_ratio, 0.995) << "pass " << k + 1;
+      EXPECT_GE(report.passes[k].coverage_ratio, at_least[k]) << "pass " << k + 1;
     EXPECT_TRUE(report.contact_ok) << report.first_violation;
     // It starts where the log's last row puts the machine.
     ASSERT_FALSE(rest.trajectory.empty());
@@ -102,12 +117,9 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
     double t = 0, x = 0, y = 0;
     ASSERT_EQ(std::sscanf(log_text.c_str() + last_line, "%lf,%lf,%lf", &t, &x, &y), 3);
     EXPECT_LE(std::hypot(first.x_m - x, first.y_m - y), 0.01);
-    // Within 1.15 times what the plan had left, a minute more after a push; at the 90 %
-    // interruption, where the fixed cost of joining the plan again weighs most, within 1.25
-    // times (the L-shaped slab turning in place measures 1.21: docs/resume.md).
+    // Within 1.15 times what the plan had left, a minute more after a push.
     const double left_s = end_s - resume->resumed_at_s;
-    const double bound_s =
-        at.fraction > 0.8 ? 1.25 * left_s : 1.15 * left_s + (at.push ? 60.0 : 0.0);
+    const double bound_s = 1.15 * left_s + (at.push ? 60.0 : 0.0);
     EXPECT_LE(rest.metrics.duration_s, bound_s) << "left " << left_s << " s";
     std::printf("[ resume ] %s %.0f%%%s: left %.1f s, rest %.1f s (%.3f), passes", c.name.c_str(),
                 100 * at.fraction, at.push ? " pushed" : "", left_s, rest.metrics.duration_s,
@@ -127,6 +139,7 @@ INSTANTIATE_TEST_SUITE_P(
         SiteCase{"curved_edge_turning", "maps/curved_edge.geojson", true},
         SiteCase{"curved_edge_no_rotation", "maps/curved_edge.geojson", false},
         SiteCase{"narrow_strip_turning", "maps/narrow_strip.geojson", true},
+        SiteCase{"narrow_strip_no_rotation", "maps/narrow_strip.geojson", false, false},
         SiteCase{"deck_with_holes_turning", "maps/deck_with_holes.geojson", true},
         SiteCase{"deck_with_holes_no_rotation", "maps/deck_with_holes.geojson", false},
         SiteCase{"warehouse_bay_turning", "maps/warehouse_bay.geojson", true},
@@ -147,7 +160,7 @@ TEST(RestLog, BadRowsAreRefusedNamingTheLine) {
   ASSERT_TRUE(site) << error;
   const dynamics::Machine machine = dynamics::Machine{};
   const Plan plan = PlanSite(*site, machine, PlanOptions{});
-  const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s, {}, {}};
+  const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s, {}, {}, {}};
   testing::RunLogOptions lo;
   lo.stop_at_s = 0.3 * plan.metrics.duration_s;
   lo.with_pass_column = true;

@@ -108,6 +108,36 @@ TEST_F(ResumeCli, TheRestFinishesEveryPassAndPassesTheCheck) {
   EXPECT_NE(tampered_check.out.find("covered_before_m2"), std::string::npos) << tampered_check.out;
 }
 
+// Late in the plan, the rest takes the plan up again where it was left and plays it on: planned
+// afresh, this rest of the L-shaped slab took 1.21 x the time the plan had left.
+TEST_F(ResumeCli, TheRestTakesThePlanUpAgain) {
+  Log(0.9, "late.csv");
+  TempDir out;
+  const auto r = RunTrowel(
+      {"resume", site_, in_.File("plan.json"), in_.File("late.csv"), "-o", out.File("rest.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json rest = json::parse(ReadFile(out.File("rest.json")));
+  EXPECT_EQ(rest["resumed"]["first_pass"], 1);
+  const double left_s =
+      plan_["metrics"]["duration_s"].get<double>() - rest["resumed"]["resumed_at_s"].get<double>();
+  EXPECT_LE(rest["metrics"]["duration_s"].get<double>(), 1.15 * left_s);
+  // Its U-turns at speed are the plan's own commands, held for the plan's durations.
+  size_t played = 0;
+  for (const json& s : rest["segments"]) {
+    if (s["role"] != "turn" || s["primitive"] != "arc") continue;
+    for (const json& p : plan_["segments"])
+      if (p["start_s"].get<double>() >= rest["resumed"]["resumed_at_s"].get<double>() &&
+          p["primitive"] == "arc" && p["theta1_rad"] == s["theta1_rad"] &&
+          p["theta2_rad"] == s["theta2_rad"] && p["duration_s"] == s["duration_s"]) {
+        ++played;
+        break;
+      }
+  }
+  EXPECT_GE(played, 3u);
+  const auto check = RunTrowel({"check", site_, out.File("rest.json")});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+}
+
 TEST_F(ResumeCli, ARunThatFinishedLeavesAnEmptyCompletePlan) {
   // (Light noise: the plan ends on the edge of the admissible centres, and noise beyond 1 cm
   // there puts the machine over it.)
@@ -123,6 +153,58 @@ TEST_F(ResumeCli, ARunThatFinishedLeavesAnEmptyCompletePlan) {
   EXPECT_EQ(rest["trajectory"].size(), 1u);
   const auto check = RunTrowel({"check", site_, out.File("rest.json")});
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+}
+
+std::string DoneFile(const std::string& ring) {
+  return R"({"type":"FeatureCollection","features":[{"type":"Feature","properties":{},)"
+         R"("geometry":{"type":"Polygon","coordinates":[)" +
+         ring + "]}}]}";
+}
+
+// A corner finished by hand counts as done in every pass; done files that cannot be meant as
+// drawn are refused, naming the feature.
+TEST_F(ResumeCli, PolygonsDoneByHandCountInEveryPass) {
+  Log(0.4, "run.csv");
+  TempDir out;
+  const auto plain = RunTrowel(
+      {"resume", site_, in_.File("plan.json"), in_.File("run.csv"), "-o", out.File("plain.json")});
+  ASSERT_EQ(plain.exit_code, 0) << plain.out << plain.err;
+  // A 4 x 5 m patch near the top corner of the L's upright, drawn 1 m past the slab's edge.
+  const std::string done =
+      in_.Write("done.geojson", DoneFile("[[1,25],[5,25],[5,31],[1,31],[1,25]]"));
+  const auto r = RunTrowel({"resume", site_, in_.File("plan.json"), in_.File("run.csv"), "--done",
+                            done, "-o", out.File("rest.json")});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  const json with = json::parse(ReadFile(out.File("rest.json")));
+  const json without = json::parse(ReadFile(out.File("plain.json")));
+  // Pass 2 had not begun: what it has before is the patch's 20 m2 on the slab, less the edge
+  // band along the top.
+  const double before_2 = with["metrics"]["pass_coverage"][1]["covered_before_m2"].get<double>();
+  EXPECT_GT(before_2, 15.0);
+  EXPECT_LT(before_2, 20.0 + 1e-6);
+  EXPECT_LT(with["metrics"]["duration_s"].get<double>(),
+            without["metrics"]["duration_s"].get<double>());
+  const auto check = RunTrowel({"check", site_, out.File("rest.json")});
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+
+  struct Case {
+    std::string ring, message;
+  };
+  const Case cases[] = {
+      {"[[1,25],[5,25],[5,29],[1,29]]", "feature 0: ring 0 is not closed"},
+      {"[[1,25],[5,29],[5,25],[1,29],[1,25]]", "feature 0: ring 0 crosses itself"},
+      {"[[100,100],[104,100],[104,104],[100,104],[100,100]]",
+       "feature 0: the polygon lies wholly off the slab"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.ring);
+    TempDir bad;
+    testing::ExpectRefused(
+        bad,
+        {"resume", site_, in_.File("plan.json"), in_.File("run.csv"), "--done",
+         in_.Write("bad.geojson", DoneFile(c.ring)), "-o", bad.File("rest.json")},
+        c.message, 30.0);
+  }
 }
 
 TEST_F(ResumeCli, BadLogsAreRefusedNamingTheLine) {
