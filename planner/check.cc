@@ -156,7 +156,8 @@ void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) 
 // it (moved onto the admissible centres, PlanRest), and the plan's first sample is there; the
 // time and pass are those of the last logged pose; no segment drives a pass before it. A
 // mismatch fails the figures.
-void JudgeResumedHeader(const PlanRecord& plan, CheckReport* r, std::string* problem) {
+void JudgeResumedHeader(const PlanRecord& plan, const geo::SiteOutline& outline, CheckReport* r,
+                        std::string* problem) {
   if (!plan.resumed) return;
   const PlanRecord::Resumed& h = *plan.resumed;
   auto fail = [&](const std::string& what) {
@@ -173,6 +174,27 @@ void JudgeResumedHeader(const PlanRecord& plan, CheckReport* r, std::string* pro
                   plan.segments[i].pass + 1, h.first_pass + 1));
       break;
     }
+  // Every logged pose has the machine's centre on the slab, clear of blockouts and obstacles
+  // (where a disc would have been over an edge at best): a log that says otherwise claims a
+  // sweep the machine could not have made.
+  for (size_t i = 0; plan.before && i < plan.before->logged.size(); ++i) {
+    const LoggedPose& q = plan.before->logged[i];
+    const geo::Point2 p{q.x_m, q.y_m};
+    bool on = std::isfinite(q.x_m) && std::isfinite(q.y_m);
+    int inside_rings = 0;
+    for (const auto& ring : outline.pour_rings()) inside_rings += geo::RingContains(ring, p);
+    on = on && inside_rings % 2 == 1;
+    for (const auto& ring : outline.obstacle_rings()) on = on && !geo::RingContains(ring, p);
+    for (const auto& c : outline.circles())
+      on = on && std::hypot(p.x_m - c.centre.x_m, p.y_m - c.centre.y_m) >= c.bare_radius_m;
+    if (!on) {
+      fail(
+          Format("resumed.logged[%zu] (t = %.3f s) at (%.3f, %.3f) is not on the slab clear of "
+                 "its blockouts and obstacles",
+                 i, q.t_s, q.x_m, q.y_m));
+      break;
+    }
+  }
   if (plan.before && !plan.before->logged.empty()) {
     const LoggedPose& last = plan.before->logged.back();
     if (std::fabs(last.t_s - h.resumed_at_s) > 1e-9)
@@ -592,15 +614,21 @@ void Replay::CheckSampling(int missing_boundaries, bool diverged) {
 // taken to move linearly in position and heading, so each disc's centre follows that path (laid
 // in steps of at most kLoggedTurnStep_rad of heading: a log 0.1 s apart joined by straight chords
 // would cut the rim of every turn in place short by a lens a few millimetres deep); nothing is
-// swept across a gap.
+// swept across a gap: one the record marks, more than 1 s without a pose, or a step the machine
+// could not have driven in the time (twice v_max, and 0.1 m), whatever the record says.
 void SweepOfLoggedPoses(const dynamics::Machine& m, const std::vector<LoggedPose>& logged,
                         double merge_deviation_m, std::vector<geo::Capsule>* out) {
-  constexpr double kLoggedTurnStep_rad = 0.02;
+  constexpr double kLoggedTurnStep_rad = 0.02, kLoggedGap_s = 1.0;
+  const double v_max = dynamics::MaxSpeed(m);
   geo::CapsuleChain left(m.ring_outer_radius_m, merge_deviation_m, out),
       right(m.ring_outer_radius_m, merge_deviation_m, out);
   for (size_t i = 0; i < logged.size(); ++i) {
     const LoggedPose& q = logged[i];
-    if (i == 0 || q.after_gap) {
+    const bool gap = i == 0 || q.after_gap || !(q.t_s - logged[i - 1].t_s > 0.0) ||
+                     q.t_s - logged[i - 1].t_s > kLoggedGap_s ||
+                     std::hypot(q.x_m - logged[i - 1].x_m, q.y_m - logged[i - 1].y_m) >
+                         2.0 * v_max * (q.t_s - logged[i - 1].t_s) + 0.1;
+    if (gap) {
       const auto discs = dynamics::DiscCentresAt(m, q.x_m, q.y_m, q.heading_rad);
       left.Restart({discs.left_x_m, discs.left_y_m}, q.pass);
       right.Restart({discs.right_x_m, discs.right_y_m}, q.pass);
@@ -727,7 +755,7 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
   std::string labels_problem, figures_problem;
   JudgeLabels(plan, m, &r, &labels_problem);
   JudgeFigures(plan, &r, &figures_problem);
-  JudgeResumedHeader(plan, &r, &figures_problem);
+  JudgeResumedHeader(plan, replay.outline(), &r, &figures_problem);
 
   for (const std::string& problem :
        {replay.replay_problem(), replay.sampling_problem(), replay.contact_problem(),

@@ -522,8 +522,14 @@ void DrivePieces(const SiteSetting& s, const coverage::CoverageOptions& co,
           flow_left->passes[k] = internal::LanesLeft(flow->passes[k], l.patches, s.lane_spacing);
           CutLanesShortOfHoles(piece, &*flow_left);
         }
+        // The interrupted plan is a layout of each pass it still holds segments of: taken up in
+        // the interrupted pass, and played from its start in a later one (routed to), where the
+        // layouts planned afresh can lose (a later pass planned from elsewhere without turns in
+        // place fell short on a seeded random site).
         const bool continuing =
-            piece_index == 0 && k == resume->first_pass && !resume->continuation.empty();
+            piece_index == 0 && (k == resume->first_pass || pieces.size() == 1) &&
+            std::any_of(resume->continuation.begin(), resume->continuation.end(),
+                        [k](const PlanSegment& g) { return g.pass == k; });
         scope.emplace(internal::PassScope{piece_index, k, piece, inner_left, l.raster, flow_left,
                                           small_holes, *lanes_left, &l.patches,
                                           continuing ? resume : nullptr});

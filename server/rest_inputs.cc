@@ -1,6 +1,8 @@
 #include "server/rest_inputs.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -21,6 +23,8 @@ InterruptedRun ReadInterruptedPlan(const std::string& json, const std::string& s
     throw CommandError(source + ": not a plan: " + error);
   InterruptedRun run;
   run.site_name = message.site();
+  if (message.has_metrics() && message.metrics().pour_area_m2() > 0.0)
+    run.pour_area_m2 = message.metrics().pour_area_m2();
   run.options = server::PlanOptionsFromMessage(message.options());
   run.machine = record.machine;
   run.plan.passes = record.passes;
@@ -144,6 +148,31 @@ planner::Resumption ReadResumption(const std::string& csv, const std::string& lo
   if (!run.site_name.empty() && !site.name.empty() && run.site_name != site.name)
     throw CommandError("the plan is of the site \"" + run.site_name + "\", not of \"" + site.name +
                        "\": resume a plan on the site it was made for");
+  // Nor where the slab is not the plan's (its pour area, which no option changes, differs), or
+  // the plan drives off it: a plan of another site, where neither names its site (up to 2,000
+  // of its samples looked at, evenly spread).
+  const double pour_m2 = coverage::Area(site.pour);
+  if (run.pour_area_m2 && std::fabs(*run.pour_area_m2 - pour_m2) > 1e-6 * std::max(1.0, pour_m2)) {
+    char what[200];
+    std::snprintf(what, sizeof what,
+                  "the plan is of a slab of %.2f m2, and this site's is %.2f m2: resume a plan on "
+                  "the site it was made for",
+                  *run.pour_area_m2, pour_m2);
+    throw CommandError(what);
+  }
+  const std::vector<dynamics::Sample>& samples = run.plan.samples;
+  const size_t stride = std::max<size_t>(1, samples.size() / 2000);
+  for (size_t i = 0; i < samples.size(); i += stride) {
+    const dynamics::State& q = samples[i].state;
+    if (!coverage::Contains(site.pour, coverage::Point2{q.x_m, q.y_m})) {
+      char where[200];
+      std::snprintf(where, sizeof where,
+                    "the plan drives off this site's slab (at (%.2f, %.2f), t = %.1f s): resume "
+                    "a plan on the site it was made for",
+                    q.x_m, q.y_m, samples[i].t_s);
+      throw CommandError(where);
+    }
+  }
   std::string error;
   const std::optional<planner::ResumeLog> log = planner::ParseResumeLog(csv, log_source, &error);
   if (!log) throw CommandError(error);

@@ -16,7 +16,8 @@ namespace trowel::cli {
 // What an interrupted plan file gives the rest: its options and machine, and what the reading
 // of the log needs of it.
 struct InterruptedRun {
-  std::string site_name;  // the plan's `site`
+  std::string site_name;               // the plan's `site`
+  std::optional<double> pour_area_m2;  // its metrics' (not stated: not known)
   planner::PlanOptions options;
   dynamics::Machine machine;
   planner::InterruptedPlan plan;

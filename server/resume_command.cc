@@ -1,4 +1,5 @@
 // `trowel resume`: the rest of an interrupted plan, from what the machine actually did.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -79,7 +80,8 @@ int RunResume(const ResumeArgs& a) {
       "rest of %s: %d lanes, %d turns, %zu segments; duration %.1f s (the plan had %.1f s "
       "left)\n",
       site.name.empty() ? a.site_path.c_str() : site.name.c_str(), m.lane_count, m.turn_count,
-      plan.segments.size(), m.duration_s, run.plan.end_s - resume.resumed_at_s);
+      plan.segments.size(), m.duration_s,
+      std::max(0.0, run.plan.end_s - resume.resumed_at_s) + 0.0);
   for (const auto& p : m.passes)
     std::printf(
         "pass %d: covered before %.1f m2, by the rest %.1f m2, together %.1f of %.1f m2 "

@@ -145,7 +145,7 @@ SiteOutline::SiteOutline(const coverage::Site& site) {
     const double clearance = std::max(0.0, o.clearance_m);
     if (o.is_circle()) {
       kinds_.push_back(Kind::kCircleObstacle);
-      circles_.push_back({o.centre, o.radius_m + clearance, feature});
+      circles_.push_back({o.centre, o.radius_m + clearance, feature, o.radius_m});
       grow(o.centre, o.radius_m + clearance);
     } else {
       kinds_.push_back(Kind::kPolygonObstacle);

@@ -54,6 +54,7 @@ class SiteOutline {
     Point2 centre;
     double radius_m = 0.0;  // the obstacle's radius plus its clearance
     int feature = 0;
+    double bare_radius_m = 0.0;  // the obstacle's own radius
   };
   enum class Kind { kPour, kBlockout, kPolygonObstacle, kCircleObstacle };
 

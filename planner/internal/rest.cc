@@ -205,6 +205,13 @@ std::optional<PassCandidate> PassPlanner::Continued() {
   // 1.1 cm/s short, 4 m 5 mm/s, 6 m under 1 mm/s. The shorter is tried first; the along-track lag
   // a join leaves carries on through the plan's U-turns.
   constexpr double kRunUpShort_m = 4.0, kRunUpSure_m = 6.0;
+  // A lane's end is taken up where its slip and yaw rate are below this (m/s, rad/s): without
+  // turns in place the plan's lanes end still settling from the arcs before them (|w| about
+  // 0.04 m/s); the run-up's own, near none, carries a few centimetres' difference on.
+  constexpr double kSettling = 0.05;
+  // How near the plan's pose a run-up must bring the machine: routed without turns in place, it
+  // squares up by pivots that leave it a few millimetres off the line (5.1 mm measured).
+  constexpr double kJoin_m = 0.01;
   // At rest to `tolerance` in every speed: the plan's stops at rest are so to rounding (1e-9),
   // but a shuttle's reversals only to about 1e-4 (a machine routed there arrives at rest: the
   // difference is far below what the check allows at a stop, 1e-3); the executor's stops (after
@@ -215,9 +222,9 @@ std::optional<PassCandidate> PassPlanner::Continued() {
   };
   // Takes the plan up at segment j, if the machine can be brought to where and how the plan is
   // there: a segment that starts at rest (routed to), or one that starts cruising straight,
-  // forwards or backwards (|w|, |Ω| below 0.01), with a run-up behind it along its line (routed
-  // to the run-up's start at rest and cruised up: Executor::Cruise arrives moving). Lays nothing
-  // where it cannot.
+  // forwards or backwards (|w|, |Ω| below kSettling), with a run-up behind it along its line
+  // (routed to the run-up's start at rest and cruised up: Executor::Cruise arrives moving). Lays
+  // nothing where it cannot.
   auto take_up = [&](size_t j) {
     const dynamics::State& q = starts[j];
     const Executor::Mark before = ex_.mark();
@@ -226,7 +233,7 @@ std::optional<PassCandidate> PassPlanner::Continued() {
       const Route to = RouteFrom(ex_, s_, {q.x_m, q.y_m, q.heading_rad}, true);
       taken = to.found && Follow(ex_, s_, to, SegmentRole::kTransit, k_, s_.v_max) &&
               ex_.RotateTo(q.heading_rad, SegmentRole::kTransit, k_);
-    } else if (std::fabs(q.w_mps) < 0.01 && std::fabs(q.omega_radps) < 0.01 &&
+    } else if (std::fabs(q.w_mps) < kSettling && std::fabs(q.omega_radps) < kSettling &&
                std::fabs(q.u_mps) > 0.1) {
       // (Along the way of travel: a shuttle's lanes run backwards too.)
       const double way = q.u_mps > 0.0 ? 1.0 : -1.0;
@@ -246,7 +253,7 @@ std::optional<PassCandidate> PassPlanner::Continued() {
       if (across < 0.01) run_ups.push_back({along, false});
       if (across < 1.0) run_ups.push_back({along - 0.3, true});
       for (const double sure_m : {kRunUpShort_m, kRunUpSure_m})
-        if (across < 1.0 && along - 0.3 < sure_m && along > 0.0) run_ups.push_back({sure_m, true});
+        if (across < 1.0) run_ups.push_back({sure_m, true});
       if (j > 0 && segments[j - 1].role == SegmentRole::kLane &&
           segments[j - 1].primitive == dynamics::Primitive::kLine)
         run_ups.push_back({std::hypot(q.x_m - starts[j - 1].x_m, q.y_m - starts[j - 1].y_m), true});
@@ -265,7 +272,7 @@ std::optional<PassCandidate> PassPlanner::Continued() {
                     q.heading_rad, q.u_mps, SegmentRole::kLane, k_);
         // Taken up only where the machine is where the plan was, and about as fast.
         const dynamics::State& at = ex_.state();
-        taken = taken && std::hypot(at.x_m - q.x_m, at.y_m - q.y_m) < 0.005 &&
+        taken = taken && std::hypot(at.x_m - q.x_m, at.y_m - q.y_m) < kJoin_m &&
                 std::fabs(at.u_mps - q.u_mps) < 0.01 &&
                 std::fabs(coverage::WrapAngle(at.heading_rad - q.heading_rad)) < 0.002;
         if (taken) break;
@@ -278,7 +285,9 @@ std::optional<PassCandidate> PassPlanner::Continued() {
   StartOver();
   Drive d;
   bool any = false;
+  // (From the pass's first segment in what the plan still holds: a later pass's start.)
   size_t j = 0;
+  while (j < segments.size() && segments[j].pass != k_) ++j;
   while (in_pass(j) && ex_.time_s() < losing_after_s_) {
     // (Where the machine stands, at rest, before the take-up, and the lanes and turns by then.)
     Executor::Mark stood = ex_.mark();

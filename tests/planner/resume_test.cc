@@ -205,5 +205,44 @@ TEST(RestLog, BadRowsAreRefusedNamingTheLine) {
   EXPECT_NE(refused(off).find("is off the slab"), std::string::npos) << refused(off);
 }
 
+// The check reads a rest's logged poses with rules of its own: nothing is swept across a step
+// the machine could not have driven in the time, or across more than 1 s, whatever the record
+// marks; a logged pose off the slab fails it.
+TEST(RestLog, TheCheckSweepsNoJumpAndNoPoseOffTheSlab) {
+  std::string error;
+  const std::optional<coverage::Site> site =
+      coverage::ReadSiteFile(trowel::testing::SourcePath("maps/rectangle.geojson"), &error);
+  ASSERT_TRUE(site) << error;
+  const dynamics::Machine machine = dynamics::Machine{};
+  const Plan plan = PlanSite(*site, machine, PlanOptions{});
+  const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s, {}, {}, {}};
+  testing::RunLogOptions lo;
+  lo.stop_at_s = 0.3 * plan.metrics.duration_s;
+  const std::optional<ResumeLog> log =
+      ParseResumeLog(testing::MakeRunLog(ForLog(plan), lo), "run.csv", &error);
+  ASSERT_TRUE(log) << error;
+  const Resumption resume = ResumptionFromLog(*log, interrupted, *site, machine, {}, nullptr);
+  const PlanRecord rest = RecordOf(PlanRest(*site, machine, PlanOptions{}, resume));
+  ASSERT_TRUE(CheckPlan(*site, rest).ok());
+
+  // Two poses of pass 2 (not begun) 20 m apart, a row apart: two footprints at most, not a
+  // 20 m swath.
+  PlanRecord jumped = rest;
+  std::vector<LoggedPose>& logged = jumped.before->logged;
+  const size_t i = logged.size() / 3;
+  logged[i] = {logged[i].t_s, 5.0, 10.0, 0.0, 1, false};
+  logged[i + 1] = {logged[i + 1].t_s, 25.0, 10.0, 0.0, 1, false};
+  ASSERT_LT(logged[i + 1].t_s - logged[i].t_s, 0.5);
+  const CheckReport jump = CheckPlan(*site, jumped);
+  ASSERT_EQ(jump.passes_before.size(), 2u);
+  EXPECT_LT(jump.passes_before[1].covered_area_m2, 2.0 * 2.6);
+  // A pose off the slab.
+  PlanRecord off = rest;
+  off.before->logged[off.before->logged.size() / 2].x_m = -40.0;
+  const CheckReport r = CheckPlan(*site, off);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(r.first_violation.find("resumed.logged["), std::string::npos) << r.first_violation;
+}
+
 }  // namespace
 }  // namespace trowel::planner

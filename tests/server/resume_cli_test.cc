@@ -258,6 +258,14 @@ TEST_F(ResumeCli, BadLogsAreRefusedNamingTheLine) {
                            {"resume", site_, in_.File("plan.json"), in_.File("good.csv"), "-o",
                             out.File("rest.json"), "--svg", out.File("rest.json")},
                            "given for two outputs", 30.0);
+    // Where the site names itself not, its slab tells: the L's plan on an unnamed rectangle.
+    json unnamed = json::parse(ReadFile(SourcePath("maps/rectangle.geojson")));
+    unnamed.erase("name");
+    testing::ExpectRefused(
+        out,
+        {"resume", in_.Write("unnamed.geojson", unnamed.dump()), in_.File("plan.json"),
+         in_.File("good.csv"), "-o", out.File("rest.json")},
+        "the plan is of a slab of 768.00 m2, and this site's is 600.00 m2", 30.0);
   }
   // The off-slab rows are named as such.
   TempDir out;
