@@ -93,12 +93,14 @@ PassOutcome PassPlanner::Plan() {
     const bool as_planned = k_ < static_cast<int>(said.size()) &&
                             said[k_] < s_.options.min_coverage &&
                             continued->ratio >= said[k_] - 0.003;
-    // Nor, where neither finishes the pass, is it given up for 0.1 % more of it: on a seeded
-    // random site without turns in place the other layout covered 0.02 % more in 500 s more.
+    // Nor is it given up for 0.1 % more of the pass, or for finishing it where the continued
+    // layout comes within 0.1 % of finishing: on seeded random sites without turns in place the
+    // other layout covered 0.02 % more in 500 s more, and 0.04 % more (0.9971 against 0.9967)
+    // in 1,200 s more.
     const bool faster = kept && continued->end.time_s() < kept->end.time_s();
     if (!kept || Better(*continued, *kept) || (as_planned && kept->ratio < kMopUpTargetRatio) ||
         (as_planned && faster) ||
-        (faster && kept->ratio < kMopUpTargetRatio && continued->ratio >= kept->ratio - 0.001))
+        (faster && continued->ratio >= std::min(kept->ratio, kMopUpTargetRatio) - 0.001))
       kept = std::move(continued);
   }
 
