@@ -10,7 +10,7 @@
 #include "planner/check.h"
 #include "planner/plan.h"
 #include "planner/resume.h"
-#include "tests/support/run_logs.h"
+#include "tests/support/plan_logs.h"
 
 namespace trowel::planner {
 namespace {
@@ -68,21 +68,10 @@ void BM_PlanRestWarehouseBay(benchmark::State& state) {
   const dynamics::Machine machine;
   const PlanOptions options;
   const Plan plan = PlanSite(site, machine, options);
-  testing::PlanForLog for_log;
-  for (const PlanSegment& s : plan.segments)
-    for_log.segments.push_back({s.start_s, s.pass, s.command.theta1_rad, s.command.theta2_rad,
-                                s.command.omega1_radps, s.command.omega2_radps});
-  for (const dynamics::Sample& q : plan.trajectory)
-    for_log.samples.push_back({q.t_s, q.state.x_m, q.state.y_m, q.state.heading_rad});
   testing::RunLogOptions lo;
   lo.stop_at_s = 0.01 * static_cast<double>(state.range(0)) * plan.metrics.duration_s;
-  const std::string text = testing::MakeRunLog(for_log, lo);
-  std::vector<double> pass_ratios;
-  for (const PassMetrics& p : plan.metrics.passes) pass_ratios.push_back(p.coverage_ratio);
-  const InterruptedPlan interrupted{
-      options.passes,          plan.segments,
-      plan.metrics.duration_s, SegmentStartStates(plan.segments, plan.trajectory),
-      plan.trajectory,         pass_ratios};
+  const std::string text = testing::MakeRunLog(testing::ForLog(plan), lo);
+  const InterruptedPlan interrupted = testing::InterruptedOf(plan, options.passes);
   double over_left = 0.0;
   for (auto _ : state) {
     std::string error;

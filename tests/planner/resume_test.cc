@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,7 +21,7 @@
 #include "dynamics/machine.h"
 #include "planner/check.h"
 #include "planner/plan.h"
-#include "tests/support/run_logs.h"
+#include "tests/support/plan_logs.h"
 #include "tests/support/run_trowel.h"
 
 namespace trowel::planner {
@@ -34,16 +35,6 @@ struct SiteCase {
 };
 
 std::string PrintName(const ::testing::TestParamInfo<SiteCase>& info) { return info.param.name; }
-
-testing::PlanForLog ForLog(const Plan& plan) {
-  testing::PlanForLog out;
-  for (const PlanSegment& s : plan.segments)
-    out.segments.push_back({s.start_s, s.pass, s.command.theta1_rad, s.command.theta2_rad,
-                            s.command.omega1_radps, s.command.omega2_radps});
-  for (const dynamics::Sample& q : plan.trajectory)
-    out.samples.push_back({q.t_s, q.state.x_m, q.state.y_m, q.state.heading_rad});
-  return out;
-}
 
 class Rest : public ::testing::TestWithParam<SiteCase> {};
 
@@ -66,11 +57,7 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
     at_least.push_back(c.plan_complete ? 0.995 : p.coverage_ratio - 0.001);
   const double lowest = *std::min_element(at_least.begin(), at_least.end());
   const double end_s = plan.metrics.duration_s;
-  std::vector<double> pass_ratios;
-  for (const PassMetrics& p : plan.metrics.passes) pass_ratios.push_back(p.coverage_ratio);
-  const InterruptedPlan interrupted{
-      options.passes,  plan.segments, end_s, SegmentStartStates(plan.segments, plan.trajectory),
-      plan.trajectory, pass_ratios};
+  const InterruptedPlan interrupted = testing::InterruptedOf(plan, options.passes);
 
   struct Interruption {
     double fraction;
@@ -87,7 +74,7 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
       lo.stop_at_s = at.fraction * end_s;
       lo.push_left_m = 0.5 * side;
       lo.push_turn_rad = at.push ? 20.0 * dynamics::kPi / 180.0 : 0.0;
-      log_text = testing::MakeRunLog(ForLog(plan), lo);
+      log_text = testing::MakeRunLog(testing::ForLog(plan), lo);
       const std::optional<ResumeLog> log = ParseResumeLog(log_text, "run.csv", &error);
       ASSERT_TRUE(log) << error;
       LogReading reading;
@@ -152,19 +139,38 @@ INSTANTIATE_TEST_SUITE_P(
         SiteCase{"eth_non_convex_no_rotation", "tests/data/real/eth_non_convex.geojson", false}),
     PrintName);
 
+// Logs of the rectangle's plan (planned once for the suite, with the reference machine).
+class RestLog : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string error;
+    const std::optional<coverage::Site> site =
+        coverage::ReadSiteFile(trowel::testing::SourcePath("maps/rectangle.geojson"), &error);
+    if (!site) throw std::runtime_error(error);
+    site_ = new coverage::Site(*site);
+    plan_ = new Plan(PlanSite(*site_, dynamics::Machine{}, PlanOptions{}));
+  }
+  static void TearDownTestSuite() {
+    delete plan_;
+    delete site_;
+  }
+  static const coverage::Site* site_;
+  static const Plan* plan_;
+};
+const coverage::Site* RestLog::site_ = nullptr;
+const Plan* RestLog::plan_ = nullptr;
+
 // Bad logs: refused naming the line, before anything is planned.
-TEST(RestLog, BadRowsAreRefusedNamingTheLine) {
+TEST_F(RestLog, BadRowsAreRefusedNamingTheLine) {
   std::string error;
-  const std::optional<coverage::Site> site =
-      coverage::ReadSiteFile(trowel::testing::SourcePath("maps/rectangle.geojson"), &error);
-  ASSERT_TRUE(site) << error;
+  const coverage::Site* site = site_;
+  const Plan& plan = *plan_;
   const dynamics::Machine machine = dynamics::Machine{};
-  const Plan plan = PlanSite(*site, machine, PlanOptions{});
   const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s, {}, {}, {}};
   testing::RunLogOptions lo;
   lo.stop_at_s = 0.3 * plan.metrics.duration_s;
   lo.with_pass_column = true;
-  const std::string good = testing::MakeRunLog(ForLog(plan), lo);
+  const std::string good = testing::MakeRunLog(testing::ForLog(plan), lo);
   auto refused = [&](const std::string& text) -> std::string {
     const std::optional<ResumeLog> log = ParseResumeLog(text, "run.csv", &error);
     if (!log) return error;
@@ -208,18 +214,16 @@ TEST(RestLog, BadRowsAreRefusedNamingTheLine) {
 // The check reads a rest's logged poses with rules of its own: nothing is swept across a step
 // the machine could not have driven in the time, or across more than 1 s, whatever the record
 // marks; a logged pose off the slab fails it.
-TEST(RestLog, TheCheckSweepsNoJumpAndNoPoseOffTheSlab) {
+TEST_F(RestLog, TheCheckSweepsNoJumpAndNoPoseOffTheSlab) {
   std::string error;
-  const std::optional<coverage::Site> site =
-      coverage::ReadSiteFile(trowel::testing::SourcePath("maps/rectangle.geojson"), &error);
-  ASSERT_TRUE(site) << error;
+  const coverage::Site* site = site_;
+  const Plan& plan = *plan_;
   const dynamics::Machine machine = dynamics::Machine{};
-  const Plan plan = PlanSite(*site, machine, PlanOptions{});
   const InterruptedPlan interrupted{2, plan.segments, plan.metrics.duration_s, {}, {}, {}};
   testing::RunLogOptions lo;
   lo.stop_at_s = 0.3 * plan.metrics.duration_s;
   const std::optional<ResumeLog> log =
-      ParseResumeLog(testing::MakeRunLog(ForLog(plan), lo), "run.csv", &error);
+      ParseResumeLog(testing::MakeRunLog(testing::ForLog(plan), lo), "run.csv", &error);
   ASSERT_TRUE(log) << error;
   const Resumption resume = ResumptionFromLog(*log, interrupted, *site, machine, {}, nullptr);
   const PlanRecord rest = RecordOf(PlanRest(*site, machine, PlanOptions{}, resume));
