@@ -120,6 +120,19 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint, doubl
   return out;
 }
 
+Region DiscCentres(const Site& site, const Footprint& footprint, double margin_m) {
+  std::string error;
+  if (!footprint.IsValid(&error)) throw std::invalid_argument("DiscCentres: " + error);
+  if (!std::isfinite(margin_m) || margin_m < 0.0)
+    throw std::invalid_argument("DiscCentres: margin_m must be a non-negative number");
+  const double inset = footprint.disc_radius_m + margin_m;
+  Region keep_out;
+  for (const Obstacle& obstacle : site.obstacles)
+    for (const auto& p : Grown(obstacle, obstacle.clearance_m + inset)) keep_out.push_back(p);
+  const Region centres = CentreRegion(site.pour, inset);
+  return keep_out.empty() ? centres : internal::Difference(centres, internal::Union(keep_out));
+}
+
 Region ReachableFrom(const Region& centres, const Region& reachable, const Footprint& footprint) {
   std::string error;
   if (!footprint.IsValid(&error)) throw std::invalid_argument("ReachableFrom: " + error);

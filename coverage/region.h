@@ -73,6 +73,15 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint, doubl
 // @throws std::invalid_argument if the footprint is not valid.
 Region ReachableFrom(const Region& centres, const Region& reachable, const Footprint& footprint);
 
+// Where the centre of one disc of radius R2 may be with that disc margin_m clear of the slab's
+// edges, its blockouts and every obstacle grown by its clearance: the pour inset by R2 + margin_m,
+// less each clearance-grown obstacle grown again by R2 + margin_m (grown as ReachableRegion grows
+// them). A machine pose whose two disc centres both lie here keeps the planned clearance at that
+// heading, though its centre may be off the admissible centres, which keep it at every heading:
+// facing along a corridor, the machine drives nearer its end than it could turn there.
+// @throws std::invalid_argument as ReachableRegion.
+Region DiscCentres(const Site& site, const Footprint& footprint, double margin_m);
+
 // What of `region` lies outside `cut` (exact booleans): the part of a slab left to finish where
 // `cut` is finished already.
 Region Without(const Region& region, const Region& cut);

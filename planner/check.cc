@@ -112,6 +112,7 @@ void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) 
     if (!stated || std::fabs(*stated - measured) <= 1e-9 * std::max(1.0, std::fabs(measured)))
       return;
     ++r->figures_differing;
+    r->figures_differing_names.push_back("metrics." + name);
     if (problem->empty())
       *problem = Format("metrics.%s is %.10g, but the check measures %.10g", name.c_str(), *stated,
                         measured);
@@ -125,6 +126,7 @@ void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) 
   compare("lift_count", c.lift_count, r->lifts);
   if (c.passes && c.passes->size() != r->passes.size()) {
     ++r->figures_differing;
+    r->figures_differing_names.push_back("metrics.pass_coverage");
     if (problem->empty())
       *problem = Format("metrics.pass_coverage has %zu passes, but the plan has %zu",
                         c.passes->size(), r->passes.size());
@@ -141,6 +143,7 @@ void JudgeFigures(const PlanRecord& plan, CheckReport* r, std::string* problem) 
       if (!stated) return;
       if (k < measured.size()) return compare(name + key, stated, measured[k].covered_area_m2);
       ++r->figures_differing;
+      r->figures_differing_names.push_back("metrics." + name + key);
       if (problem->empty())
         *problem = Format("metrics.%s%s is stated, but the plan takes over from no run",
                           name.c_str(), key);
@@ -162,6 +165,7 @@ void JudgeResumedHeader(const PlanRecord& plan, const geo::SiteOutline& outline,
   const PlanRecord::Resumed& h = *plan.resumed;
   auto fail = [&](const std::string& what) {
     ++r->figures_differing;
+    r->figures_differing_names.push_back("resumed");
     r->figures_ok = false;
     if (problem->empty()) *problem = what;
   };

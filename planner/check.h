@@ -180,7 +180,9 @@ struct CheckReport {
   bool figures_ok = false;
   bool figures_claimed = false;  // the plan stated its metrics
   int figures_differing = 0;     // stated figures the check measured otherwise
-  double path_length_m = 0.0;    // of the plan's samples
+  // Which: "metrics.duration_s", "metrics.pass_coverage[1].covered_area_m2", "resumed".
+  std::vector<std::string> figures_differing_names;
+  double path_length_m = 0.0;  // of the plan's samples
   // One line per failing part (replay, sampling, contact, turning, coverage, labels, figures), in
   // that order; first_violation is the first of them.
   std::vector<std::string> problems;

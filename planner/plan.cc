@@ -260,14 +260,17 @@ std::vector<size_t> PieceOrder(const std::optional<coverage::Point2>& start,
   std::vector<size_t> pieces;
   std::vector<char> done(admissible.size(), 0);
   size_t first = 0;
-  double largest = -1.0;
+  double largest = -1.0, nearest_start = kInf;
+  // A start on no piece (a resumed run standing where it fits only facing as it does, at a
+  // corridor's end: internal::FitsAtHeading) starts on the nearest.
   for (size_t i = 0; i < admissible.size(); ++i) {
-    const bool holds_entry = start && coverage::Contains(coverage::Region{admissible[i]}, *start);
+    const double away = start ? internal::DistanceTo(admissible[i], *start) : kInf;
     const double area = coverage::Area(admissible[i]);
-    if (holds_entry || (!start && area > largest)) {
+    if (away < nearest_start || (!start && area > largest)) {
       first = i;
       largest = area;
-      if (holds_entry) break;
+      nearest_start = away;
+      if (away == 0.0) break;
     }
   }
   auto centre_of = [&](size_t i) {
@@ -740,10 +743,7 @@ Executor ExecutorAt(const SiteSetting& s, const dynamics::State& start) {
   // along a clear line but driven with a heading error, or a short move that ends before a
   // turn's slip has died out, is caught where it happens, and the caller tries another way or
   // leaves that part out (and says so). The planned clearance is then kept by construction.
-  const coverage::Region& admissible = s.admissible;
-  ex.Confine([&admissible](const dynamics::State& q) {
-    return internal::WithinRegion(admissible, {q.x_m, q.y_m}, internal::kStrayTolerance_m);
-  });
+  ex.Confine(s.confined);
   // The executor keeps the samples of what it lays: the mop-up verifies them, and they are the
   // plan's trajectory.
   ex.RecordSamples(s.options.sample_period_s);
@@ -778,14 +778,14 @@ void Finish(const SiteSetting& s, const Executor& ex, const Shortfalls& shortfal
 
 // A resumed run must stand where the machine fits, on a pass the plan has.
 // @throws std::invalid_argument saying where it stands.
-void CheckTheRestFits(const Resumption& resume, const coverage::Region& admissible,
+void CheckTheRestFits(const Resumption& resume,
+                      const std::function<bool(const dynamics::State&)>& fits,
                       const coverage::Footprint& footprint, int passes) {
   if (resume.first_pass < 0 || resume.first_pass >= passes)
     throw std::invalid_argument("the run was on pass " + std::to_string(resume.first_pass + 1) +
                                 ", but the plan has " + std::to_string(passes) + " passes");
   const dynamics::State& q = resume.start;
-  if (!std::isfinite(q.x_m) || !std::isfinite(q.y_m) || !std::isfinite(q.heading_rad) ||
-      !coverage::Contains(admissible, {q.x_m, q.y_m})) {
+  if (!std::isfinite(q.x_m) || !std::isfinite(q.y_m) || !std::isfinite(q.heading_rad) || !fits(q)) {
     char message[300];
     std::snprintf(message, sizeof message,
                   "the machine stands at (%.3f, %.3f), closer than its reach (L + R2 = %g m) to "
@@ -819,6 +819,8 @@ Plan PlanFrom(const coverage::Site& site, const dynamics::Machine& machine,
   // Tracking noise puts a machine standing on the edge of the admissible centres (at a lane's
   // end, say) a few millimetres either side of it: within kStartSnap_m outside, the rest starts
   // at the admissible centre nearest to the logged pose.
+  const std::function<bool(const dynamics::State&)> fits =
+      internal::FitsAtHeading(site, footprint, options.clearance_m, admissible);
   Resumption snapped;
   if (resume && !coverage::Contains(admissible, {resume->start.x_m, resume->start.y_m}) &&
       std::isfinite(resume->start.x_m) && std::isfinite(resume->start.y_m)) {
@@ -832,8 +834,10 @@ Plan PlanFrom(const coverage::Site& site, const dynamics::Machine& machine,
       plan.resumed = snapped;
     }
   }
+  // (Further out, a machine in a corridor's end, where it fits only facing as it does, is taken
+  // as it stands: a shuttle takes it on from there.)
   if (resume)
-    CheckTheRestFits(*resume, admissible, footprint, static_cast<int>(plan.coverage.passes.size()));
+    CheckTheRestFits(*resume, fits, footprint, static_cast<int>(plan.coverage.passes.size()));
   std::optional<coverage::Point2> start_at;
   if (resume)
     start_at = coverage::Point2{resume->start.x_m, resume->start.y_m};
@@ -869,7 +873,11 @@ Plan PlanFrom(const coverage::Site& site, const dynamics::Machine& machine,
       pieces.size(),
       [&admissible](const dynamics::State& q) {
         return coverage::Contains(admissible, {q.x_m, q.y_m});
-      }};
+      },
+      [&admissible](const dynamics::State& q) {
+        return internal::WithinRegion(admissible, {q.x_m, q.y_m}, internal::kStrayTolerance_m);
+      },
+      fits};
   plan.start = StartOf(s, admissible[pieces.front()], inner, resume);
   Executor ex = ExecutorAt(s, plan.start);
 

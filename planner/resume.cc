@@ -77,9 +77,13 @@ std::optional<ResumeLog> ParseResumeLog(const std::string& text, const std::stri
       return std::nullopt;
     }
     if (v != std::floor(v) || std::fabs(v) > 1e6) {
+      // (A number too large for a pass is one, but of no plan: ResumptionFromLog, which knows
+      // the plan's passes, names them.)
       if (error)
         *error = source + " line " + std::to_string(table->rows[i].line) + ", column pass: '" +
-                 table->rows[i].fields[static_cast<size_t>(column)] + "' is not a whole number";
+                 table->rows[i].fields[static_cast<size_t>(column)] +
+                 (v != std::floor(v) ? "' is not a whole number"
+                                     : "' is no pass of any plan (passes are 0-based)");
       return std::nullopt;
     }
     log.pass[i] = static_cast<int>(v);
@@ -240,6 +244,19 @@ Resumption ResumptionFromLog(const ResumeLog& log, const InterruptedPlan& plan,
     }
     std::nth_element(off.begin(), off.begin() + static_cast<long>(off.size() / 2), off.end());
     r.median_off_plan_m = off[off.size() / 2];
+  }
+  // Nor was the machine on the plan's pass of the time once it no longer followed the plan: a
+  // push across a pass's end leaves it on the pass it was on (a row's own pass column aside).
+  if (!log.pass.empty()) {
+    std::optional<int> on_pass;
+    for (size_t i = 0, kept = 0; i < n; ++i) {
+      if (glitch[i]) continue;
+      LoggedPose& q = resume.before.logged[kept++];
+      if (q.t_s <= followed_until_s)
+        on_pass = q.pass;
+      else if (on_pass && !log.pass[i])
+        q.pass = *on_pass;
+    }
   }
   resume.start.x_m = last.x_m;
   resume.start.y_m = last.y_m;

@@ -171,12 +171,18 @@ int RunCheck(const CheckArgs& a) {
       "%s labels: %d of %zu segments name a pass the plan lacks or a primitive their command "
       "does not drive\n",
       verdict(r.labels_ok), r.mislabelled_segments, plan.segments.size());
-  if (r.figures_claimed)
+  if (r.figures_claimed) {
+    // Each differing figure named, at most five of them.
+    std::string which;
+    for (size_t k = 0; k < r.figures_differing_names.size() && k < 5; ++k)
+      which += (k ? ", " : "") + r.figures_differing_names[k];
+    if (r.figures_differing_names.size() > 5) which += ", ...";
+    if (!which.empty()) which += "; ";
     std::printf(
-        "%s figures: %d of the plan's stated metrics differ from the check's own (path "
+        "%s figures: %d of the plan's stated metrics differ from the check's own (%spath "
         "%.3f m)\n",
-        verdict(r.figures_ok), r.figures_differing, r.path_length_m);
-  else
+        verdict(r.figures_ok), r.figures_differing, which.c_str(), r.path_length_m);
+  } else
     std::printf("ok   figures: the plan states no metrics\n");
   // Every problem once, the first (the report's first_violation) named so.
   for (size_t k = 0; k < r.problems.size(); ++k)

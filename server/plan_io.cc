@@ -362,14 +362,20 @@ std::string PlanSvg(const planner::Plan& plan, const coverage::Site& site) {
     canvas.Legend("lifts (dotted): carried between pieces of the slab no drive joins", "#d95f02");
   canvas.Legend("edge bands: left for the edger", "#f6c28b");
   canvas.Legend("obstacles", "#444");
-  char title[360];
+  // (A rest's ideal and lower bound are the whole job's: it says where it takes over instead.)
+  char timing[160];
+  if (plan.resumed)
+    std::snprintf(timing, sizeof timing, "taken over at t = %.0f s on pass %d",
+                  plan.resumed->resumed_at_s, plan.resumed->first_pass + 1);
+  else
+    std::snprintf(timing, sizeof timing, "ideal %.0f s, lower bound %.0f s",
+                  plan.metrics.ideal_duration_s, plan.metrics.lower_bound_duration_s);
+  char title[400];
   std::snprintf(title, sizeof title,
-                "trowel %s: %s, %d passes, %.0f s (ideal %.0f s, lower bound %.0f s), coverage%s "
-                "%.2f %%, %s",
+                "trowel %s: %s, %d passes, %.0f s (%s), coverage%s %.2f %%, %s",
                 plan.resumed ? "rest" : "plan",
                 plan.site_name.empty() ? "site" : plan.site_name.c_str(), plan.options.passes,
-                plan.metrics.duration_s, plan.metrics.ideal_duration_s,
-                plan.metrics.lower_bound_duration_s, plan.resumed ? " with what was done" : "",
+                plan.metrics.duration_s, timing, plan.resumed ? " with what was done" : "",
                 100.0 * plan.metrics.coverage_ratio, planner::PlanStatusName(plan.status));
   return canvas.Render(title);
 }

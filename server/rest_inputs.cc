@@ -68,22 +68,30 @@ std::vector<coverage::PolygonWithHoles> ReadDonePolygons(const std::string& geoj
   std::vector<coverage::PolygonWithHoles> out;
   const json& features = doc["features"];
   for (size_t i = 0; i < features.size(); ++i) {
-    const std::string where = source + ": feature " + std::to_string(i);
     const json& f = features[i];
+    // Named as the user would look for it: by its index and, where it has one, its name.
+    std::string feature = source + ": feature " + std::to_string(i);
+    if (f.is_object() && f.contains("properties") && f["properties"].is_object() &&
+        f["properties"].contains("name") && f["properties"]["name"].is_string())
+      feature += " (\"" + f["properties"]["name"].get<std::string>() + "\")";
     if (!f.is_object() || !f.contains("geometry") || !f["geometry"].is_object())
-      throw CommandError(where + ": a Feature with a geometry is needed");
+      throw CommandError(feature + ": a Feature with a geometry is needed");
     const json& g = f["geometry"];
     const std::string type = g.value("type", std::string());
     if ((type != "Polygon" && type != "MultiPolygon") || !g.contains("coordinates") ||
         !g["coordinates"].is_array())
-      throw CommandError(where + ": the geometry must be a Polygon or a MultiPolygon, got \"" +
+      throw CommandError(feature + ": the geometry must be a Polygon or a MultiPolygon, got \"" +
                          type + "\"");
     std::vector<json> polygons;
     if (type == "Polygon")
       polygons.push_back(g["coordinates"]);
     else
       for (const json& p : g["coordinates"]) polygons.push_back(p);
-    for (const json& rings : polygons) {
+    for (size_t j = 0; j < polygons.size(); ++j) {
+      const json& rings = polygons[j];
+      // (A MultiPolygon's polygons each named, their rings counted from 0 in each.)
+      const std::string where =
+          type == "MultiPolygon" ? feature + ", polygon " + std::to_string(j) : feature;
       if (!rings.is_array() || rings.empty())
         throw CommandError(where + ": a polygon needs an outer ring");
       coverage::PolygonWithHoles polygon;

@@ -83,10 +83,9 @@ PassOutcome PassPlanner::Plan() {
   losing_after_s_ = kInf;
   if (flow && (!kept || Better(*flow, *kept))) kept = std::move(flow);
   // The continued layout is the plan the site already took: where the interrupted plan itself
-  // left the pass short (a corridor's ends without turns in place), the continued layout
-  // finishes the pass when it covers what that plan said (to 0.3 %: the raster reads up to 0.2 %
-  // below the exact measure), and is kept where it is the faster (on the narrow strip another
-  // layout covered 0.4 % more in 500 s more).
+  // left the pass short (what no layout reaches), the continued layout finishes the pass when it
+  // covers what that plan said (to 0.3 %: the raster reads up to 0.2 % below the exact
+  // measure), and is kept where it is the faster.
   if (std::optional<PassCandidate> continued = scope_.continuing ? Continued() : std::nullopt;
       continued) {
     const std::vector<double>& said = scope_.continuing->plan_pass_ratios;
@@ -106,17 +105,22 @@ PassOutcome PassPlanner::Plan() {
 
   // Without turns in place and with no lane driven, a corridor can still be shuttled. What the
   // headland layout did drive (an edging run that got part of the way round) is kept if the
-  // shuttle does not apply: a pass is never dropped for what it could not do.
-  if (!s_.options.rotation_in_place && (!kept || kept->drive.lanes == 0)) {
-    if (std::optional<PassCandidate> shuttled = Shuttled()) {
-      // What a shuttled pass cannot finish (the corridor's ends, where finishing needs the
-      // machine square to the end); the shortfall itself is reported at the end.
+  // shuttle does not apply: a pass is never dropped for what it could not do. Resuming, the
+  // shuttle of what is left is kept where it is Better than the continued layout.
+  const bool no_lanes = !kept || kept->drive.lanes == 0;
+  if (!s_.options.rotation_in_place) {
+    std::optional<PassCandidate> shuttled = Shuttled();
+    const bool shuttles = shuttled.has_value();
+    if (shuttles && (no_lanes || Better(*shuttled, *kept))) {
+      // What a shuttled pass cannot finish (the scallops between the discs at the corridor's
+      // ends, which need the machine square to them); the shortfall itself is reported at the
+      // end.
       if (shuttled->ratio < s_.options.min_coverage)
         out.short_why =
-            "the rest (a corridor's ends, which need the machine square to them) cannot be "
+            "the rest (at a corridor's ends, which need the machine square to them) cannot be "
             "reached without turning in place, and is left for the edger";
       kept = std::move(shuttled);
-    } else {
+    } else if (!shuttles && no_lanes) {
       out.not_planned_issue = static_cast<int>(out.issues.size());
       out.issues.push_back({k_, -1,
                             "pass " + std::to_string(k_ + 1) + " has no lanes: " + no_headland +
@@ -168,9 +172,16 @@ PassCandidate PassPlanner::WithSpins(const Strips& strips,
 }
 
 std::optional<PassCandidate> PassPlanner::Shuttled() {
-  StartOver();
-  // (Not shuttled either where a move of the shuttle leaves the corridor.)
-  if (!Shuttle()) return std::nullopt;
+  // Driven into the ends first, the lines 1 mm and then 5 mm in from the sides; else as the
+  // corridor's lines run (not shuttled either where a move of the shuttle leaves the corridor).
+  bool shuttled = false;
+  for (const auto& [into_the_ends, side_inset_m] :
+       {std::pair{true, kShuttleSideInset_m}, std::pair{true, kEdgeInsetThreePoint_m},
+        std::pair{false, kEdgeInsetThreePoint_m}}) {
+    StartOver();
+    if ((shuttled = Shuttle(into_the_ends, side_inset_m))) break;
+  }
+  if (!shuttled) return std::nullopt;
   Drive d;
   d.lanes = 2;
   d.turns = 2;
@@ -483,16 +494,31 @@ double PassPlanner::MopUp(const std::vector<coverage::Point2>* known, double kno
 }
 
 // Shuttling along a corridor: where the admissible centres are too narrow for a three-point
-// turn (at most 1.5 m across its longest edge) and the machine faces along it, the pass drives
-// two lines kEdgeInsetThreePoint_m inside its long sides from end to end, forward one way and
-// backing the other, and steps sideways (Executor::Sidestep) from one line to the other.
-bool PassPlanner::Shuttle() {
+// turn (at most 1.5 m across its longest edge) and the machine faces along it (to 0.35 rad: it
+// squares up first), the pass drives two lines just inside its long sides, forward one way and
+// backing the other, and steps sideways (Executor::Sidestep) from one line to the other. Each
+// line is driven over the stretch where its half of the corridor has something left (a pass
+// from its start: end to end; a rest: what the log left), with kShuttlePad_m more at each end.
+// The admissible centres stop L + R2 (and the clearance) short of the slab's end, where the
+// machine could turn; facing along the corridor its discs need only R2 there, so each line runs
+// on into the end as far as both discs keep the clearance (less kShuttleEndRoom_m): on the narrow
+// strip that is 0.43 m further at each end, where stopping at the corridor's ends would leave
+// 1.0 m2 at each. The sidesteps stay where the corridor's own ends leave them room.
+bool PassPlanner::Shuttle(bool into_the_ends, double side_inset_m) {
   const std::optional<Corridor> corridor = CorridorOf(coverage::Region{scope_.piece});
   if (!corridor) return false;
   const Corridor& c = *corridor;
-  const double facing = coverage::WrapAngle(ex_.state().heading_rad - std::atan2(c.uy, c.ux));
-  if (!(std::fabs(facing) < 1e-3 || std::fabs(std::fabs(facing) - dynamics::kPi) < 1e-3))
-    return false;
+  const double heading = std::atan2(c.uy, c.ux);
+  double facing = coverage::WrapAngle(ex_.state().heading_rad - heading);
+  auto square = [](double f) { return std::min(std::fabs(f), dynamics::kPi - std::fabs(f)); };
+  if (square(facing) >= 1e-3) {
+    // (A rest starts where the log left the machine: a little askew, or turned by a push.)
+    const double along =
+        std::fabs(facing) < 0.5 * dynamics::kPi ? heading : heading + dynamics::kPi;
+    if (square(facing) > 0.35 || !ex_.RotateTo(along, SegmentRole::kTransit, k_)) return false;
+    facing = coverage::WrapAngle(ex_.state().heading_rad - heading);
+    if (square(facing) >= 1e-3) return false;
+  }
   const double dir = std::fabs(facing) < 0.5 * dynamics::kPi ? 1.0 : -1.0;
   auto s_of = [&](double x, double y) { return (x - c.o.x_m) * c.ux + (y - c.o.y_m) * c.uy; };
   auto t_of = [&](double x, double y) { return (x - c.o.x_m) * -c.uy + (y - c.o.y_m) * c.ux; };
@@ -501,27 +527,130 @@ bool PassPlanner::Shuttle() {
   const bool high_first = std::fabs(c.sides[1].t - t0) < std::fabs(c.sides[0].t - t0);
   const Corridor::Side& first = c.sides[high_first ? 1 : 0];
   const Corridor::Side& second = c.sides[high_first ? 0 : 1];
-  const double t_first = first.t, t_second = second.t;
-  const double lo1 = first.lo, hi1 = first.hi, lo2 = second.lo, hi2 = second.hi;
-  const double step_room = 1.6;  // a sidestep across the corridor runs about 1.4 m on
-  auto here_s = [&]() { return s_of(ex_.state().x_m, ex_.state().y_m); };
+  // The corridor's lines are kEdgeInsetThreePoint_m in from its sides: moved out to
+  // side_inset_m (sides[0] is the lower in t).
+  const double outwards = kEdgeInsetThreePoint_m - side_inset_m;
+  const double t_first = first.t + (high_first ? outwards : -outwards);
+  const double t_second = second.t + (high_first ? -outwards : outwards);
+  // How far on from s along the line at t (towards sign) the machine fits facing along it, in
+  // 1 cm steps up to its reach, less kShuttleEndRoom_m.
+  auto end_from = [&](double t, double s, double sign) {
+    if (!into_the_ends) return s;
+    dynamics::State q;
+    q.heading_rad = heading;
+    double on = 0.0;
+    for (double next = 0.01; next <= s_.footprint.reach_m(); next += 0.01) {
+      const double at = s + sign * next;
+      q.x_m = c.o.x_m + at * c.ux - t * c.uy;
+      q.y_m = c.o.y_m + at * c.uy + t * c.ux;
+      if (!s_.fits(q)) break;
+      on = next;
+    }
+    return s + sign * std::max(0.0, on - kShuttleEndRoom_m);
+  };
+  // In the way the machine faces (f = dir s): each line's ends, and the stretch of it to drive.
+  struct Line {
+    double t, lo, hi;                // its ends, in f
+    double in_lo, in_hi;             // where it is on the admissible centres, in f
+    double from = kInf, to = -kInf;  // what to drive, in f; none where from > to
+  };
+  auto line_of = [&](double t, const Corridor::Side& side) {
+    const double a = end_from(t, side.lo, -1.0), b = end_from(t, side.hi, 1.0);
+    return Line{t, std::min(dir * a, dir * b), std::max(dir * a, dir * b),
+                std::min(dir * side.lo, dir * side.hi), std::max(dir * side.lo, dir * side.hi)};
+  };
+  Line lines[2] = {line_of(t_first, first), line_of(t_second, second)};
+  // Each half of the corridor is finished by the line on its side: the stretch of it with
+  // patches left (their outlines' corners), padded and within the line's ends. A patch past a
+  // line's end counts only where its centre is under a disc there: the scallops between the
+  // discs, which no shuttle reaches, would call for the whole corridor to be driven again.
+  double ratio = 0.0;
+  std::vector<coverage::PolygonWithHoles> left;
+  PatchesLeft(&ratio, &left);
+  const double t_mid = 0.5 * (t_first + t_second);
+  const double l = s_.footprint.half_spacing_m, r2 = s_.footprint.disc_radius_m;
+  auto half_of = [&](double t) { return (t - t_mid) * (t_first - t_mid) > 0.0 ? 0 : 1; };
+  for (const coverage::PolygonWithHoles& patch : left) {
+    if (MeanWidth_m(patch) <= kThinPatch_m) continue;  // (a logged sweep's frayed edge)
+    coverage::Point2 centre{0.0, 0.0};
+    for (const coverage::Point2& q : patch.outer.points)
+      centre = {centre.x_m + q.x_m, centre.y_m + q.y_m};
+    const double n = static_cast<double>(patch.outer.points.size());
+    const double fc = dir * s_of(centre.x_m / n, centre.y_m / n);
+    const double tc = t_of(centre.x_m / n, centre.y_m / n);
+    Line& line = lines[half_of(tc)];
+    if (fc < line.lo || fc > line.hi) {
+      const double end = fc < line.lo ? line.lo : line.hi;
+      bool under = false;
+      for (const Line& any_line : lines)
+        for (const double side : {-1.0, 1.0})
+          under = under || std::hypot(fc - end, tc - (any_line.t + side * l)) < r2;
+      if (!under) continue;
+      line.from = std::min(line.from, end - kShuttlePad_m);
+      line.to = std::max(line.to, end + kShuttlePad_m);
+      continue;
+    }
+    for (const coverage::Point2& q : patch.outer.points) {
+      Line& on = lines[half_of(t_of(q.x_m, q.y_m))];
+      const double f = dir * s_of(q.x_m, q.y_m);
+      on.from = std::min(on.from, f - kShuttlePad_m);
+      on.to = std::max(on.to, f + kShuttlePad_m);
+    }
+  }
+  for (Line& line : lines) {
+    line.from = std::max(line.from, line.lo);
+    line.to = std::min(line.to, line.hi);
+  }
+  // A sidestep runs about 1.4 m on, turning: it starts at least this far short of the corridor's
+  // own end ahead (the line's end before it runs on).
+  const double step_room = 1.6;
+  const double step_by = dir > 0 ? std::min(first.hi, second.hi) - step_room
+                                 : -std::max(first.lo, second.lo) - step_room;
+  auto here_f = [&]() { return dir * s_of(ex_.state().x_m, ex_.state().y_m); };
   auto here_t = [&]() { return t_of(ex_.state().x_m, ex_.state().y_m); };
-  // Straight along the line to s (ahead: forward, behind: backing up).
-  auto drive_to = [&](double s_target, SegmentRole role) {
-    const double ahead = dir * (s_target - here_s());
+  // Straight along the line to f (ahead: forward, behind: backing up).
+  auto drive_to = [&](double f_target, SegmentRole role) {
+    const double ahead = f_target - here_f();
+    if (std::fabs(ahead) < 1e-6) return Moved{};
     return ahead > 0 ? ex_.Advance(ahead, s_.lane_speed, role, k_) : ex_.Back(-ahead, role, k_);
   };
-  const double ahead_end1 = dir > 0 ? hi1 : lo1, behind_end1 = dir > 0 ? lo1 : hi1;
-  const double ahead_end2 = dir > 0 ? hi2 : lo2, behind_end2 = dir > 0 ? lo2 : hi2;
-  // Onto the first line, with room ahead for the sidestep.
-  if (dir * (ahead_end1 - here_s()) < step_room &&
-      !drive_to(ahead_end1 - dir * step_room, SegmentRole::kTransit))
-    return false;
-  return ex_.Sidestep(dir * (t_first - here_t()), s_.inside, SegmentRole::kTransit, k_) &&
-         drive_to(behind_end1, SegmentRole::kLane) && drive_to(ahead_end1, SegmentRole::kLane) &&
-         drive_to(ahead_end1 - dir * step_room, SegmentRole::kTurn) &&
-         ex_.Sidestep(dir * (t_second - here_t()), s_.inside, SegmentRole::kTurn, k_) &&
-         drive_to(ahead_end2, SegmentRole::kLane) && drive_to(behind_end2, SegmentRole::kLane);
+  // Onto a line: with room ahead for the sidestep, which keeps to the admissible centres. A
+  // machine standing less than kShuttleAside_m inside the line already (a rest, where the log
+  // left it) drives on beside it: what that leaves along the side is a strip as narrow.
+  auto onto = [&](double t, SegmentRole role) {
+    const double inside_by = (here_t() - t) * (t_mid > t ? 1.0 : -1.0);
+    if (inside_by > -5e-4 && inside_by < kShuttleAside_m) return true;
+    if (here_f() > step_by && !drive_to(step_by, role)) return false;
+    return static_cast<bool>(ex_.Sidestep(dir * (t - here_t()), s_.inside, role, k_));
+  };
+  bool driven = true, any = false;
+  // On the lines, into the ends: confined to where the machine fits facing as it does, until it
+  // is back on the admissible centres.
+  if (into_the_ends) ex_.Confine(s_.fits);
+  for (int i = 0; i < 2 && driven; ++i) {
+    const Line& line = lines[i];
+    if (line.from > line.to) continue;
+    driven = onto(line.t, any ? SegmentRole::kTurn : SegmentRole::kTransit);
+    any = true;
+    // Through the stretch: from within it, to its nearer end first (a pass's first line from
+    // the end behind the machine, its second from the end by the sidestep).
+    const double here = here_f();
+    const bool near_end_first = here > line.from && here < line.to;
+    const double first_end = near_end_first
+                                 ? (here - line.from < line.to - here ? line.from : line.to)
+                                 : (here <= line.from ? line.from : line.to);
+    const double last_end = first_end == line.from ? line.to : line.from;
+    driven = driven && (!near_end_first || drive_to(first_end, SegmentRole::kLane)) &&
+             drive_to(last_end, SegmentRole::kLane);
+  }
+  // Back onto the admissible centres, where whatever comes next may turn.
+  const Line& last = lines[1].from <= lines[1].to ? lines[1] : lines[0];
+  if (driven && any && here_f() < last.in_lo)
+    driven = static_cast<bool>(drive_to(last.in_lo, SegmentRole::kTransit));
+  if (driven && any && here_f() > last.in_hi)
+    driven = static_cast<bool>(drive_to(last.in_hi, SegmentRole::kTransit));
+  ex_.Confine(s_.confined);
+  return driven && any;
 }
 
 }  // namespace trowel::planner::internal

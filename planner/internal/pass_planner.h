@@ -181,7 +181,10 @@ class PassPlanner {
   size_t RingStart(std::vector<coverage::Point2>* ring) const;
   void HoleRuns(const Strips& inner_strips);
 
-  bool Shuttle();
+  // into_the_ends: each line driven on into the corridor's ends as far as the machine, facing
+  // along it, keeps the clearance (SiteSetting::fits), and the lines side_inset_m inside the
+  // admissible centres' long sides; otherwise the Corridor's lines and ends.
+  bool Shuttle(bool into_the_ends, double side_inset_m);
 
   // A run of distance_m along `lane` from where the machine is (on the lane's line, or settling
   // onto it out of a U-turn), cruising at the lane speed and arriving moving (Cruise) or, with

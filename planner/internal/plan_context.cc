@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <optional>
 
 #include "dynamics/steady_state.h"
 
@@ -269,6 +271,34 @@ bool CanTurn(Executor& ex, int pass) {
     if (fits) return true;
   }
   return false;
+}
+
+double MeanWidth_m(const coverage::PolygonWithHoles& patch) {
+  double perimeter = 0.0;
+  auto add = [&](const coverage::Ring& ring) {
+    for (size_t i = 0; i < ring.points.size(); ++i) {
+      const coverage::Point2 a = ring.points[i], b = ring.points[(i + 1) % ring.points.size()];
+      perimeter += std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
+    }
+  };
+  add(patch.outer);
+  for (const coverage::Ring& hole : patch.holes) add(hole);
+  return perimeter > 0.0 ? 2.0 * coverage::Area(patch) / perimeter : 0.0;
+}
+
+std::function<bool(const dynamics::State&)> FitsAtHeading(const coverage::Site& site,
+                                                          const coverage::Footprint& footprint,
+                                                          double margin_m,
+                                                          const coverage::Region& admissible) {
+  auto discs = std::make_shared<std::optional<coverage::Region>>();
+  const double l = footprint.half_spacing_m;
+  return [&site, &admissible, footprint, margin_m, l, discs](const dynamics::State& q) {
+    if (WithinRegion(admissible, {q.x_m, q.y_m}, kStrayTolerance_m)) return true;
+    if (!discs->has_value()) *discs = coverage::DiscCentres(site, footprint, margin_m);
+    const double nx = -std::sin(q.heading_rad) * l, ny = std::cos(q.heading_rad) * l;
+    return WithinRegion(**discs, {q.x_m + nx, q.y_m + ny}, kStrayTolerance_m) &&
+           WithinRegion(**discs, {q.x_m - nx, q.y_m - ny}, kStrayTolerance_m);
+  };
 }
 
 bool WithinRegion(const coverage::Region& region, coverage::Point2 p, double tolerance_m) {

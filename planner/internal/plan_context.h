@@ -46,6 +46,20 @@ inline constexpr double kStrayTolerance_m = 5e-4;
 // found no room.
 inline constexpr double kEdgeInset_m = 0.003;
 inline constexpr double kEdgeInsetThreePoint_m = 0.005;
+// A shuttle's lines (PassPlanner::Shuttle) turn only in its sidesteps, whose slip dies out along
+// the straight line after them: they can run nearer the sides (at 5 mm they left 0.34 m2 of the
+// narrow strip's 93 m2 unfinished along them).
+inline constexpr double kShuttleSideInset_m = 0.001;
+// How far short of where the machine no longer fits a shuttle's line stops in a corridor's end:
+// room for the stop's overshoot, and for a rest that plays the line from a take-up a centimetre
+// off the plan (planner/internal/rest.cc).
+inline constexpr double kShuttleEndRoom_m = 0.02;
+// How far past the last patch left on its side a shuttle's line is driven (the planner's raster
+// is 5 cm; a disc finishes a point beside its centre's path only as the centre passes it).
+inline constexpr double kShuttlePad_m = 0.1;
+// A machine standing less than this inside a shuttle's line drives on beside it rather than
+// sidestepping onto it (a sidestep takes some 5 s and 1.4 m of corridor).
+inline constexpr double kShuttleAside_m = 0.02;
 
 // How many corners (or stabs) a run that is stuck goes back to find one where it can turn.
 inline constexpr size_t kStuckBacktrack = 6;
@@ -56,6 +70,12 @@ inline constexpr size_t kStuckBacktrack = 6;
 inline constexpr double kMopUpPatch_m2 = 0.25;
 inline constexpr double kMopUpNoise_m2 = 0.02;
 inline constexpr double kMopUpTargetRatio = 0.997;
+
+// Patches narrower than this on average (about a raster cell: what tracking noise frays along
+// the edge of a logged sweep) are not driven for (LeftOf, PassPlanner::Shuttle).
+inline constexpr double kThinPatch_m = 0.06;
+// A patch's mean width: its area over half its perimeter (holes' included).
+double MeanWidth_m(const coverage::PolygonWithHoles& patch);
 
 // Progress of a plan (plan.h, PlanProgress): each stage's start, and polls from the loops inside
 // them. Every poll asks the caller's callback, with no clock in between: the polls of a plan
@@ -95,6 +115,14 @@ struct SiteSetting {
   size_t piece_count = 0;
   // Whether a state's centre is on the admissible centres (the test of turns and U-turns).
   std::function<bool(const dynamics::State&)> inside;
+  // What every recorded sample is confined to (Executor::Confine): the admissible centres, to
+  // kStrayTolerance_m.
+  std::function<bool(const dynamics::State&)> confined;
+  // Wider: whether a state keeps the planned clearance at its heading (FitsAtHeading), what a
+  // shuttle's lines are confined to where they run on into a corridor's ends. Only there: a move
+  // that ended at rest off the admissible centres elsewhere would leave the next route nowhere to
+  // start from.
+  std::function<bool(const dynamics::State&)> fits;
 
   // Progress through the piece's pass k, `done` of the way.
   double PassProgress(size_t piece_index, int k, double done) const;
@@ -125,6 +153,16 @@ Route RouteFrom(const Executor& ex, const SiteSetting& s, const coverage::Pose2&
 
 // Whether the straight move from a to b keeps the centre admissible (coverage's link test).
 bool StraightIsClear(coverage::Point2 a, coverage::Point2 b, const coverage::Region& admissible);
+
+// Whether a machine state keeps the planned clearance margin_m at its heading: its centre on the
+// admissible centres, or else both disc centres (L either side of it, across the heading) on
+// coverage::DiscCentres, each to kStrayTolerance_m. The disc centres are computed the first time
+// a state is off the admissible centres (most plans never ask). The function holds references
+// to `site` and `admissible`, which must outlive it.
+std::function<bool(const dynamics::State&)> FitsAtHeading(const coverage::Site& site,
+                                                          const coverage::Footprint& footprint,
+                                                          double margin_m,
+                                                          const coverage::Region& admissible);
 
 // Whether p lies in the region or within tolerance_m of its boundary.
 bool WithinRegion(const coverage::Region& region, coverage::Point2 p, double tolerance_m);

@@ -19,8 +19,6 @@ constexpr double kRunOn_m = 0.3;
 constexpr double kBridge_m = 4.0;
 // A kept stretch is at least this long (a lane end's turn finishes the rest of a short patch).
 constexpr double kShortestStretch_m = 0.5;
-// Patches narrower than this on average (about a raster cell) are not driven for (LeftOf).
-constexpr double kThinPatch_m = 0.06;
 
 }  // namespace
 
@@ -69,17 +67,7 @@ PassLeft LeftOf(const SiteSetting& s, const CoveredBefore& before,
   for (const coverage::PolygonWithHoles& patch : report.uncovered) {
     const double area = coverage::Area(patch);
     if (area < kMopUpNoise_m2) specks.push_back(patch);
-    double perimeter = 0.0;
-    auto add = [&](const coverage::Ring& ring) {
-      for (size_t i = 0; i < ring.points.size(); ++i) {
-        const coverage::Point2 a = ring.points[i], b = ring.points[(i + 1) % ring.points.size()];
-        perimeter += std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
-      }
-    };
-    add(patch.outer);
-    for (const coverage::Ring& hole : patch.holes) add(hole);
-    if (area >= kMopUpNoise_m2 && 2.0 * area / perimeter > kThinPatch_m)
-      left.patches.push_back(patch);
+    if (area >= kMopUpNoise_m2 && MeanWidth_m(patch) > kThinPatch_m) left.patches.push_back(patch);
   }
   double ratio = report.coverage_ratio;
   if (!specks.empty()) {
@@ -282,6 +270,20 @@ std::optional<PassCandidate> PassPlanner::Continued() {
     if (!taken) ex_.Rollback(before);
     return taken;
   };
+  // Where the plan drove off the admissible centres (a shuttle's lines run on into a corridor's
+  // ends, PassPlanner::Shuttle), its segment is played confined as the plan was there: to where
+  // the machine fits facing as it does. The segments that start or end there.
+  std::vector<char> reaches_in(segments.size(), 0);
+  for (size_t i = 0; i < segments.size() && i < starts.size(); ++i)
+    reaches_in[i] =
+        !s_.confined(starts[i]) || (i + 1 < starts.size() && !s_.confined(starts[i + 1]));
+  auto play = [&](size_t i) {
+    if (!reaches_in[i]) return ex_.Play(segments[i]);
+    ex_.Confine(s_.fits);
+    Moved played = ex_.Play(segments[i]);
+    ex_.Confine(s_.confined);
+    return played;
+  };
   StartOver();
   Drive d;
   bool any = false;
@@ -305,7 +307,7 @@ std::optional<PassCandidate> PassPlanner::Continued() {
     for (; in_pass(j) && ex_.time_s() < losing_after_s_; ++j) {
       s_.progress.Poll();
       const Executor::Mark before = ex_.mark();
-      if (!ex_.Play(segments[j])) {
+      if (!play(j)) {
         ex_.Rollback(before);
         const dynamics::State& q = ex_.state();
         if (!at_rest(q, 1e-6)) {

@@ -60,6 +60,32 @@ TEST(CoverageRegionTest, ColumnHoleIsItsClearanceOutline) {
   EXPECT_NEAR(band_round_column, clearance_ring, 1e-6);
 }
 
+// Where one disc's centre may be: the slab inset by R2 and the margin, off each column grown by
+// its clearance, R2 and the margin. Larger than the admissible centres, which keep L + R2.
+TEST(CoverageRegionTest, DiscCentresKeepOneDiscClear) {
+  Site site = SiteFromOuter(Rectangle(0, 0, 20, 10));
+  Obstacle column;
+  column.polygon.outer = Rectangle(9.75, 4.75, 10.25, 5.25);
+  column.clearance_m = 0.3;
+  site.obstacles.push_back(column);
+  const Footprint footprint;  // R2 0.45 m, L 0.45 m
+  const double inset = footprint.disc_radius_m + 0.01;
+  const Region discs = DiscCentres(site, footprint, 0.01);
+  ASSERT_EQ(discs.size(), 1u);
+  ASSERT_EQ(discs[0].holes.size(), 1u);
+  const Box2 box = Bounds(discs);
+  EXPECT_NEAR(box.min_x_m, inset, 1e-9);
+  EXPECT_NEAR(box.max_y_m, 10 - inset, 1e-9);
+  EXPECT_TRUE(Contains(discs, {inset + 0.005, 5.0}));
+  EXPECT_FALSE(Contains(discs, {inset - 0.005, 5.0}));
+  // The column's hole: 0.25 + 0.3 + 0.46 from its centre along an axis (a circumscribed 32-gon).
+  EXPECT_FALSE(Contains(discs, {10.0 + 0.25 + 0.3 + inset - 0.005, 5.0}));
+  EXPECT_TRUE(Contains(discs, {10.0 + 0.25 + 0.3 + inset + 0.01, 5.0}));
+  const Reachability region = ReachableRegion(site, footprint, 0.01);
+  EXPECT_GT(Area(discs), Area(region.admissible_centres));
+  EXPECT_THROW(DiscCentres(site, footprint, -0.01), std::invalid_argument);
+}
+
 TEST(CoverageRegionTest, SlabSmallerThanTheMachineIsAllEdgeBand) {
   const Reachability region = ReachableRegion(SiteFromOuter(Rectangle(0, 0, 1.5, 4)), Footprint{});
   EXPECT_TRUE(region.admissible_centres.empty());

@@ -100,23 +100,24 @@ TEST(PlanCli, WithoutRotationInPlaceTheCheckJudgesTurning) {
 
 // A plan that cannot finish its passes is still written, every file of it, with its issues on
 // stdout, one line each, "incomplete" in the file, and exit status 4 (not 0, and not 1: nothing
-// was wrong with the input). Without rotation in place the narrow strip is shuttled and its two
-// ends are left (about 97 % per pass, measured 97.40 and 97.41 % by the check); `trowel check`
-// fails it too.
+// was wrong with the input). Without rotation in place the narrow strip is shuttled, and what its
+// discs cannot reach at the corridor's ends is left (99.70 % per pass, by the check): asked for
+// 99.9 %, the plan is incomplete, and `trowel check` with the same threshold fails it too.
 TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
   TempDir dir;
   const std::string site = SourcePath("maps/narrow_strip.geojson");
-  const auto r = RunTrowel({"plan", site, "--no-rotation-in-place", "-o", dir.File("plan.json"),
-                            "--svg", dir.File("plan.svg"), "--geojson", dir.File("path.geojson")});
+  const auto r = RunTrowel({"plan", site, "--no-rotation-in-place", "--min-coverage", "0.999", "-o",
+                            dir.File("plan.json"), "--svg", dir.File("plan.svg"), "--geojson",
+                            dir.File("path.geojson")});
   EXPECT_EQ(r.exit_code, 4) << r.out << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   for (int k = 0; k < 2; ++k) {
-    const std::string line = "\nnot covered: pass " + std::to_string(k + 1) + " covers 97.";
+    const std::string line = "\nnot covered: pass " + std::to_string(k + 1) + " covers 99.";
     const auto at = r.out.find(line);
     ASSERT_NE(at, std::string::npos) << r.out;
     const std::string rest = r.out.substr(at + 1, r.out.find('\n', at + 1) - at - 1);
-    EXPECT_NE(rest.find("short of the 99.50 % asked"), std::string::npos) << rest;
-    EXPECT_NE(rest.find("m2 not covered, 2 patches"), std::string::npos) << rest;
+    EXPECT_NE(rest.find("short of the 99.90 % asked"), std::string::npos) << rest;
+    EXPECT_NE(rest.find("m2 not covered, 4 patches"), std::string::npos) << rest;
     EXPECT_NE(rest.find("without turning in place"), std::string::npos) << rest;
   }
   // One line per issue and no more: the two passes' shortfalls.
@@ -128,27 +129,27 @@ TEST(PlanCli, AnIncompletePlanIsWrittenListedAndExitsFour) {
   EXPECT_NE(r.out.find("\nplan incomplete: pass 1 covers"), std::string::npos) << r.out;
   const json plan = json::parse(ReadFile(dir.File("plan.json")));
   EXPECT_EQ(plan["status"], "incomplete");
-  EXPECT_EQ(plan["status_message"].get<std::string>().rfind("incomplete: pass 1 covers 97.", 0), 0u)
+  EXPECT_EQ(plan["status_message"].get<std::string>().rfind("incomplete: pass 1 covers 99.", 0), 0u)
       << plan["status_message"];
   ASSERT_EQ(plan["issues"].size(), 2u);
   EXPECT_GT(plan["segments"].size(), 10u);
   EXPECT_NE(ReadFile(dir.File("plan.svg")).find("incomplete"), std::string::npos);
   EXPECT_EQ(json::parse(ReadFile(dir.File("path.geojson")))["type"], "FeatureCollection");
-  const auto check = RunTrowel({"check", site, dir.File("plan.json")});
+  const auto check = RunTrowel({"check", site, dir.File("plan.json"), "--min-coverage", "0.999"});
   EXPECT_EQ(check.exit_code, 3) << check.out;
 
   // Asking for less than the plan covers makes the same plan complete, and `trowel check` with
   // the same threshold passes it.
-  const auto lenient = RunTrowel({"plan", site, "--no-rotation-in-place", "--min-coverage", "0.95",
+  const auto lenient = RunTrowel({"plan", site, "--no-rotation-in-place", "--min-coverage", "0.995",
                                   "-o", dir.File("lenient.json")});
   EXPECT_EQ(lenient.exit_code, 0) << lenient.out << lenient.err;
   EXPECT_EQ(lenient.out.find("not covered: "), std::string::npos) << lenient.out;
   const json complete = json::parse(ReadFile(dir.File("lenient.json")));
   EXPECT_EQ(complete["status"], "complete");
-  EXPECT_EQ(complete["options"]["min_coverage"], 0.95);
+  EXPECT_EQ(complete["options"]["min_coverage"], 0.995);
   EXPECT_EQ(complete["segments"], plan["segments"]);
   EXPECT_EQ(
-      RunTrowel({"check", site, dir.File("lenient.json"), "--min-coverage", "0.95"}).exit_code, 0);
+      RunTrowel({"check", site, dir.File("lenient.json"), "--min-coverage", "0.995"}).exit_code, 0);
 }
 
 // A 2.4 m square slab leaves no room for a three-point turn and is no corridor: without rotation
@@ -274,13 +275,14 @@ TEST(PlanCli, CheckHoldsTheLabelsAndTheStatedFiguresToTheCommands) {
   edited["metrics"]["coverage_ratio"] = 1.0;
   r = CheckEdited(dir, edited);
   EXPECT_EQ(r.exit_code, 3);
-  EXPECT_NE(r.out.find("FAIL figures: 2 of the plan's stated metrics differ"), std::string::npos)
+  // Both named on the figures' line; the first one's values on its problem line.
+  EXPECT_NE(r.out.find("FAIL figures: 2 of the plan's stated metrics differ from the check's own "
+                       "(metrics.duration_s, metrics.coverage_ratio; path "),
+            std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("first problem: metrics.duration_s is 100, but the check measures "),
             std::string::npos)
       << r.out;
-  EXPECT_EQ(r.out.find("metrics.coverage_ratio"), std::string::npos)
-      << "only the first differing figure is named: " << r.out;
 }
 
 // A sample in the middle of a lane, between two segment boundaries, moved by 5 cm.

@@ -27,7 +27,7 @@ class PlanOnMap : public ::testing::TestWithParam<std::string> {};
 TEST_P(PlanOnMap, PassesTheIndependentCheck) {
   const coverage::Site site = LoadMap(GetParam());
   const Plan plan = PlanSite(site, dynamics::Machine{}, PlanOptions{});
-  EXPECT_TRUE(plan.issues.empty()) << plan.issues.front().message;
+  EXPECT_TRUE(plan.issues.empty());
   EXPECT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
   const CheckReport r = CheckPlan(site, RecordOf(plan));
   EXPECT_TRUE(r.replay_ok);
@@ -173,35 +173,60 @@ TEST(Plan, WithoutRotationInPlaceNoCommandTurnsOnTheSpotAndTheCheckPasses) {
 
 // Without rotation in place, a corridor too narrow for a three-point turn (the narrow strip's
 // admissible centres are 0.8 m wide) is shuttled: two lines along its sides, forward one way,
-// backing the other, with a sidestep between them. Its ends need the machine square to them,
-// so each pass finishes about 97 % (measured 97.40 and 97.41 % by the check), and the plan says so:
-// one issue per pass (how much, where: the two ends, why), and the plan is incomplete.
-TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledAndWhatIsLeftIsReported) {
+// backing the other, with a sidestep between them. The admissible centres stop L + R2 short of
+// the strip's ends, but facing along it the machine's discs need only R2 there: the lines run on
+// into the ends, off the admissible centres, and finish them (each pass 97.4 % before; 99.70 %
+// measured now). Every disc still keeps the planned clearance, which the check measures on its
+// own, and the plan is complete.
+TEST(Plan, WithoutRotationInPlaceACorridorIsShuttledIntoItsEnds) {
   const coverage::Site site = LoadMap("narrow_strip");
   PlanOptions options;
   options.rotation_in_place = false;
   const Plan plan = PlanSite(site, dynamics::Machine{}, options);
-  ASSERT_EQ(plan.issues.size(), 2u);
-  for (int k = 0; k < 2; ++k) {
-    EXPECT_EQ(plan.issues[k].pass, k);
-    const std::string& message = plan.issues[k].message;
-    EXPECT_NE(message.find("cannot be reached without turning in place"), std::string::npos)
-        << message;
-    EXPECT_NE(message.find("short of the 99.50 % asked"), std::string::npos) << message;
-    // The corridor's two ends, 36 m apart along the strip.
-    EXPECT_NE(message.find("2 patches of at least 0.02 m2"), std::string::npos) << message;
+  EXPECT_TRUE(plan.issues.empty());
+  EXPECT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
+  const coverage::Region& admissible = plan.coverage.region.admissible_centres;
+  // Along the strip (at 30 degrees), how far the centre went past the admissible centres' ends.
+  const double c = std::cos(dynamics::kPi / 6), sn = std::sin(dynamics::kPi / 6);
+  const double inf = std::numeric_limits<double>::infinity();
+  double lo = inf, hi = -inf, s_lo = inf, s_hi = -inf;
+  for (const auto& q : admissible.front().outer.points) {
+    lo = std::min(lo, q.x_m * c + q.y_m * sn);
+    hi = std::max(hi, q.x_m * c + q.y_m * sn);
   }
-  EXPECT_EQ(plan.status, PlanStatus::kIncomplete);
-  EXPECT_EQ(plan.status_message.rfind("incomplete: pass 1 covers 97.", 0), 0u)
-      << plan.status_message;
+  for (const auto& sample : plan.trajectory) {
+    const dynamics::State& q = sample.state;
+    s_lo = std::min(s_lo, q.x_m * c + q.y_m * sn);
+    s_hi = std::max(s_hi, q.x_m * c + q.y_m * sn);
+  }
+  // R2 + clearance = 0.46 m from the strip's end, not 0.91 m: 0.45 m on, less the 5 mm kept for
+  // stopping.
+  EXPECT_GT(lo - s_lo, 0.40);
+  EXPECT_GT(s_hi - hi, 0.40);
   const CheckReport r = CheckPlan(site, RecordOf(plan));
   EXPECT_TRUE(r.replay_ok);
   EXPECT_TRUE(r.contact_ok) << r.first_violation;
+  EXPECT_GE(r.min_clearance_m, 0.0095);  // planned 0.01 m, less the samples' tolerance
   EXPECT_TRUE(r.turning_ok);
-  for (double ratio : r.pass_coverage_ratio) {
-    EXPECT_GT(ratio, 0.95);
-    EXPECT_LT(ratio, 0.995);  // what the issues say
+  for (double ratio : r.pass_coverage_ratio) EXPECT_GT(ratio, 0.995);
+  EXPECT_TRUE(r.ok()) << r.first_violation;
+
+  // What is left (the scallops between the discs at each end, about 0.3 % of the strip) is
+  // reported where more is asked: one issue per pass, how much and where, and the plan is
+  // incomplete.
+  options.min_coverage = 0.999;
+  const Plan strict = PlanSite(site, dynamics::Machine{}, options);
+  ASSERT_EQ(strict.issues.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(strict.issues[k].pass, k);
+    const std::string& message = strict.issues[k].message;
+    EXPECT_NE(message.find("cannot be reached without turning in place"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("short of the 99.90 % asked"), std::string::npos) << message;
   }
+  EXPECT_EQ(strict.status, PlanStatus::kIncomplete);
+  EXPECT_EQ(strict.status_message.rfind("incomplete: pass 1 covers 99.", 0), 0u)
+      << strict.status_message;
 }
 
 // A slab in two pieces joined by a neck narrower than the machine: no drive joins them, so the

@@ -2,9 +2,7 @@
 // corpus sites, in both modes: logs made from the plan itself (tracking noise and glitches),
 // interrupted at 20 %, 50 % and 90 % of its time, and once pushed 0.5 m aside and turned 20° at
 // the interruption. Each rest is judged by the check on what was logged and what it drives
-// together, and against the time the interrupted plan had left. (The narrow strip without turns
-// in place has an incomplete plan, a corridor's ends left: its rest is held to what the plan
-// itself covers.)
+// together, and against the time the interrupted plan had left.
 #include "planner/resume.h"
 
 #include <gtest/gtest.h>
@@ -31,7 +29,6 @@ struct SiteCase {
   std::string name;  // the test's name
   std::string path;  // under the source tree
   bool rotation_in_place = true;
-  bool plan_complete = true;  // false: the interrupted plan itself falls short
 };
 
 std::string PrintName(const ::testing::TestParamInfo<SiteCase>& info) { return info.param.name; }
@@ -48,14 +45,7 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
   PlanOptions options;
   options.rotation_in_place = c.rotation_in_place;
   const Plan plan = PlanSite(*site, machine, options);
-  ASSERT_EQ(plan.status, c.plan_complete ? PlanStatus::kComplete : PlanStatus::kIncomplete)
-      << plan.status_message;
-  // What each pass of the rest must cover with what was logged: 99.5 %, or (a plan that falls
-  // short) what the plan itself covers, less 0.1 %.
-  std::vector<double> at_least;
-  for (const PassMetrics& p : plan.metrics.passes)
-    at_least.push_back(c.plan_complete ? 0.995 : p.coverage_ratio - 0.001);
-  const double lowest = *std::min_element(at_least.begin(), at_least.end());
+  ASSERT_EQ(plan.status, PlanStatus::kComplete) << plan.status_message;
   const double end_s = plan.metrics.duration_s;
   const InterruptedPlan interrupted = testing::InterruptedOf(plan, options.passes);
 
@@ -85,16 +75,13 @@ TEST_P(Rest, FinishesEveryPassFromWhereTheMachineStands) {
         break;
     }
     const Plan rest = PlanRest(*site, machine, options, *resume);
-    CheckOptions check_options;
-    check_options.min_coverage_ratio = std::min(0.995, lowest);
-    const CheckReport report = CheckPlan(*site, RecordOf(rest), check_options);
+    // What each pass covers with what was logged: 99.5 % (the check's default).
+    const CheckReport report = CheckPlan(*site, RecordOf(rest));
     EXPECT_TRUE(report.ok()) << report.first_violation;
-    if (c.plan_complete) {
-      EXPECT_EQ(rest.status, PlanStatus::kComplete) << rest.status_message;
-    }
-    ASSERT_EQ(report.passes.size(), at_least.size());
+    EXPECT_EQ(rest.status, PlanStatus::kComplete) << rest.status_message;
+    ASSERT_EQ(report.passes.size(), static_cast<size_t>(options.passes));
     for (size_t k = 0; k < report.passes.size(); ++k)
-      EXPECT_GE(report.passes[k].coverage_ratio, at_least[k]) << "pass " << k + 1;
+      EXPECT_GE(report.passes[k].coverage_ratio, 0.995) << "pass " << k + 1;
     EXPECT_TRUE(report.contact_ok) << report.first_violation;
     // It starts where the log's last row puts the machine.
     ASSERT_FALSE(rest.trajectory.empty());
@@ -126,7 +113,7 @@ INSTANTIATE_TEST_SUITE_P(
         SiteCase{"curved_edge_turning", "maps/curved_edge.geojson", true},
         SiteCase{"curved_edge_no_rotation", "maps/curved_edge.geojson", false},
         SiteCase{"narrow_strip_turning", "maps/narrow_strip.geojson", true},
-        SiteCase{"narrow_strip_no_rotation", "maps/narrow_strip.geojson", false, false},
+        SiteCase{"narrow_strip_no_rotation", "maps/narrow_strip.geojson", false},
         SiteCase{"deck_with_holes_turning", "maps/deck_with_holes.geojson", true},
         SiteCase{"deck_with_holes_no_rotation", "maps/deck_with_holes.geojson", false},
         SiteCase{"warehouse_bay_turning", "maps/warehouse_bay.geojson", true},
@@ -194,6 +181,8 @@ TEST_F(RestLog, BadRowsAreRefusedNamingTheLine) {
             "run.csv line 5, column omega1_radps: 'abc' is not a number");
   EXPECT_EQ(refused(with_row("0.3,1,1,0,0,0,10,-10,1.5")),
             "run.csv line 5, column pass: '1.5' is not a whole number");
+  EXPECT_EQ(refused(with_row("0.3,1,1,0,0,0,10,-10,1e30")),
+            "run.csv line 5, column pass: '1e30' is no pass of any plan (passes are 0-based)");
   EXPECT_NE(refused(with_row("0.3,1,1,0,0,0,10,-10,7"))
                 .find("run.csv line 5: pass 7 is not one "
                       "of the plan's passes"),

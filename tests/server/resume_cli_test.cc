@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -78,6 +79,10 @@ TEST_F(ResumeCli, TheRestFinishesEveryPassAndPassesTheCheck) {
   const std::string svg = ReadFile(out.File("rest.svg"));
   EXPECT_NE(svg.find("<svg"), std::string::npos);
   EXPECT_NE(svg.find("logged before the interruption"), std::string::npos);
+  // Its title says where it takes over, not the whole job's ideal.
+  EXPECT_NE(svg.find("trowel rest: L-shaped slab, 2 passes"), std::string::npos);
+  EXPECT_NE(svg.find("taken over at"), std::string::npos);
+  EXPECT_EQ(svg.find("ideal"), std::string::npos);
 
   const auto check = RunTrowel({"check", site_, out.File("rest.json")});
   EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
@@ -205,6 +210,18 @@ TEST_F(ResumeCli, PolygonsDoneByHandCountInEveryPass) {
          in_.Write("bad.geojson", DoneFile(c.ring)), "-o", bad.File("rest.json")},
         c.message, 30.0);
   }
+  // A named feature is named; a MultiPolygon's polygon is counted within it.
+  TempDir bad;
+  testing::ExpectRefused(
+      bad,
+      {"resume", site_, in_.File("plan.json"), in_.File("run.csv"), "--done",
+       in_.Write("named.geojson",
+                 R"({"type":"FeatureCollection","features":[{"type":"Feature",)"
+                 R"("properties":{"name":"edger, north bay"},"geometry":{"type":"MultiPolygon",)"
+                 R"("coordinates":[[[[1,25],[5,25],[5,29],[1,29],[1,25]]],)"
+                 R"([[[1,25],[5,29],[5,25],[1,29],[1,25]]]]}}]})"),
+       "-o", bad.File("rest.json")},
+      "feature 0 (\"edger, north bay\"), polygon 1: ring 0 crosses itself", 30.0);
 }
 
 TEST_F(ResumeCli, BadLogsAreRefusedNamingTheLine) {
@@ -266,6 +283,23 @@ TEST_F(ResumeCli, BadLogsAreRefusedNamingTheLine) {
         {"resume", in_.Write("unnamed.geojson", unnamed.dump()), in_.File("plan.json"),
          in_.File("good.csv"), "-o", out.File("rest.json")},
         "the plan is of a slab of 768.00 m2, and this site's is 600.00 m2", 30.0);
+    // The same slab 100 m along, unnamed: the same area, but the plan drives off it.
+    json moved = json::parse(ReadFile(site_));
+    moved.erase("name");
+    std::function<void(json&)> shift = [&](json& c) {
+      if (c.is_array() && c.size() >= 2 && c[0].is_number()) {
+        c[0] = c[0].get<double>() + 100.0;
+        return;
+      }
+      if (c.is_array())
+        for (json& d : c) shift(d);
+    };
+    for (json& f : moved["features"]) shift(f["geometry"]["coordinates"]);
+    testing::ExpectRefused(
+        out,
+        {"resume", in_.Write("moved.geojson", moved.dump()), in_.File("plan.json"),
+         in_.File("good.csv"), "-o", out.File("rest.json")},
+        "the plan drives off this site's slab (at (", 30.0);
   }
   // The off-slab rows are named as such.
   TempDir out;

@@ -154,32 +154,34 @@ TEST_F(Service, PlanCoverageWithoutRotationInPlaceIsTheCliPlan) {
 
 // An incomplete plan is a result, not an error: the call succeeds and the plan says
 // "incomplete", with its shortfalls among the issues, as the CLI's file does (which exits 4).
-// Without rotation in place the narrow strip's two ends are left, about 97 % per pass; asking
-// for 95 % per pass (min_coverage) the same plan is complete.
+// Without rotation in place the narrow strip is finished to 99.70 % per pass (what its discs
+// cannot reach at the corridor's ends is left): asking for 99.9 % per pass (min_coverage) the
+// plan is incomplete; asking for the default 99.5 % the same plan is complete.
 TEST_F(Service, AnIncompletePlanIsReturnedWithItsStatus) {
   TempDir dir;
   ASSERT_EQ(RunTrowel({"plan", SourcePath("maps/narrow_strip.geojson"), "--no-rotation-in-place",
-                       "-o", dir.File("cli.json")})
+                       "--min-coverage", "0.999", "-o", dir.File("cli.json")})
                 .exit_code,
             4);
   v1::PlanCoverageRequest request = CoverageRequest("maps/narrow_strip.geojson");
   request.mutable_options()->mutable_rotation_in_place()->set_value(false);
+  request.mutable_options()->mutable_min_coverage()->set_value(0.999);
   const auto stub = Stub();
   const testing::PlanCall call = testing::PlanCoverage(*stub, request);
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
   ASSERT_TRUE(call.plan.has_value());
   EXPECT_EQ(call.plan->status(), v1::Plan::incomplete);
-  EXPECT_EQ(call.plan->status_message().rfind("incomplete: pass 1 covers 97.", 0), 0u)
+  EXPECT_EQ(call.plan->status_message().rfind("incomplete: pass 1 covers 99.", 0), 0u)
       << call.plan->status_message();
   ASSERT_EQ(call.plan->issues_size(), 2);
-  EXPECT_NE(call.plan->issues(1).message().find("short of the 99.50 % asked"), std::string::npos)
+  EXPECT_NE(call.plan->issues(1).message().find("short of the 99.90 % asked"), std::string::npos)
       << call.plan->issues(1).message();
-  EXPECT_DOUBLE_EQ(call.plan->options().min_coverage().value(), 0.995);
+  EXPECT_DOUBLE_EQ(call.plan->options().min_coverage().value(), 0.999);
   EXPECT_GT(call.plan->metrics().lower_bound_duration_s(), 0.0);
   EXPECT_GT(call.plan->metrics().ideal_duration_s(), call.plan->metrics().duration_s());
   EXPECT_EQ(PlanDifferences(*call.plan, MessageFromJsonFile<v1::Plan>(dir.File("cli.json"))), "");
 
-  request.mutable_options()->mutable_min_coverage()->set_value(0.95);
+  request.mutable_options()->mutable_min_coverage()->set_value(0.995);
   const testing::PlanCall lenient = testing::PlanCoverage(*stub, request);
   ASSERT_TRUE(lenient.status.ok()) << lenient.status.error_message();
   ASSERT_TRUE(lenient.plan.has_value());
@@ -884,15 +886,15 @@ TEST_F(Service, ThePythonClientSavesTheCliPlan) {
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_EQ(bad.err.rfind("error: INVALID_ARGUMENT: site: ", 0), 0u) << bad.err;
   EXPECT_FALSE(testing::FileExists(dir.File("bad.json")));
-  // An incomplete plan (the narrow strip without rotation in place): saved, its two issues
-  // printed, exit status 4.
-  const auto short_of =
-      testing::RunProgram({TROWEL_PYTHON3, SourcePath("scripts/plan_client.py"), "--socket",
-                           server_->socket(), SourcePath("maps/narrow_strip.geojson"),
-                           "--no-rotation-in-place", "-o", dir.File("short.json")},
-                          {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
+  // An incomplete plan (the narrow strip without rotation in place, asked for 99.9 %): saved,
+  // its two issues printed, exit status 4.
+  const auto short_of = testing::RunProgram(
+      {TROWEL_PYTHON3, SourcePath("scripts/plan_client.py"), "--socket", server_->socket(),
+       SourcePath("maps/narrow_strip.geojson"), "--no-rotation-in-place", "--min-coverage", "0.999",
+       "-o", dir.File("short.json")},
+      {std::string("TROWEL_PY_STUBS=") + TROWEL_PYTHON_STUBS_DIR});
   EXPECT_EQ(short_of.exit_code, 4) << short_of.out << short_of.err;
-  EXPECT_NE(short_of.out.find("not covered: pass 1 covers 97."), std::string::npos) << short_of.out;
+  EXPECT_NE(short_of.out.find("not covered: pass 1 covers 99."), std::string::npos) << short_of.out;
   EXPECT_EQ(MessageFromJsonFile<v1::Plan>(dir.File("short.json")).status(), v1::Plan::incomplete);
 #endif
 }
