@@ -494,12 +494,12 @@ double PassPlanner::MopUp(const std::vector<coverage::Point2>* known, double kno
 }
 
 // Shuttling along a corridor: where the admissible centres are too narrow for a three-point
-// turn (at most 1.5 m across its longest edge) and the machine faces along it (to 0.35 rad: it
-// squares up first), the pass drives two lines just inside its long sides, forward one way and
-// backing the other, and steps sideways (Executor::Sidestep) from one line to the other. Each
-// line is driven over the stretch where its half of the corridor has something left (a pass
-// from its start: end to end; a rest: what the log left), with kShuttlePad_m more at each end.
-// The admissible centres stop L + R2 (and the clearance) short of the slab's end, where the
+// turn (at most 1.5 m across its longest edge) and the machine faces along it (to
+// kShuttleSquareUp_rad: it squares up first), the pass drives two lines just inside its long sides,
+// forward one way and backing the other, and steps sideways (Executor::Sidestep) from one line to
+// the other. Each line is driven over the stretch where its half of the corridor has something left
+// (a pass from its start: end to end; a rest: what the log left), with kShuttlePad_m more at each
+// end. The admissible centres stop L + R2 (and the clearance) short of the slab's end, where the
 // machine could turn; facing along the corridor its discs need only R2 there, so each line runs
 // on into the end as far as both discs keep the clearance (less kShuttleEndRoom_m): on the narrow
 // strip that is 0.43 m further at each end, where stopping at the corridor's ends would leave
@@ -509,16 +509,11 @@ bool PassPlanner::Shuttle(bool into_the_ends, double side_inset_m) {
   if (!corridor) return false;
   const Corridor& c = *corridor;
   const double heading = std::atan2(c.uy, c.ux);
-  double facing = coverage::WrapAngle(ex_.state().heading_rad - heading);
+  const double facing = coverage::WrapAngle(ex_.state().heading_rad - heading);
   auto square = [](double f) { return std::min(std::fabs(f), dynamics::kPi - std::fabs(f)); };
-  if (square(facing) >= 1e-3) {
-    // (A rest starts where the log left the machine: a little askew, or turned by a push.)
-    const double along =
-        std::fabs(facing) < 0.5 * dynamics::kPi ? heading : heading + dynamics::kPi;
-    if (square(facing) > 0.35 || !ex_.RotateTo(along, SegmentRole::kTransit, k_)) return false;
-    facing = coverage::WrapAngle(ex_.state().heading_rad - heading);
-    if (square(facing) >= 1e-3) return false;
-  }
+  // (A rest starts where the log left the machine: a little askew, or turned by a push. It is
+  // squared up below, once the lines are known.)
+  if (square(facing) > kShuttleSquareUp_rad) return false;
   const double dir = std::fabs(facing) < 0.5 * dynamics::kPi ? 1.0 : -1.0;
   auto s_of = [&](double x, double y) { return (x - c.o.x_m) * c.ux + (y - c.o.y_m) * c.uy; };
   auto t_of = [&](double x, double y) { return (x - c.o.x_m) * -c.uy + (y - c.o.y_m) * c.ux; };
@@ -561,14 +556,15 @@ bool PassPlanner::Shuttle(bool into_the_ends, double side_inset_m) {
   };
   Line lines[2] = {line_of(t_first, first), line_of(t_second, second)};
   // Each half of the corridor is finished by the line on its side: the stretch of it with
-  // patches left (their outlines' corners), padded and within the line's ends. A patch past a
-  // line's end counts only where its centre is under a disc there: the scallops between the
-  // discs, which no shuttle reaches, would call for the whole corridor to be driven again.
+  // patches left (their outlines' corners), padded and within the line's ends. A patch whose
+  // centre lies past a line's end counts only where it is larger than kMopUpPatch_m2: an end left
+  // undriven (0.56 m2 a half on the reference machine), not the scallops between the discs there
+  // (0.05-0.1 m2), which driving into the end again does not reach, and which would call for the
+  // whole corridor to be driven again.
   double ratio = 0.0;
   std::vector<coverage::PolygonWithHoles> left;
   PatchesLeft(&ratio, &left);
   const double t_mid = 0.5 * (t_first + t_second);
-  const double l = s_.footprint.half_spacing_m, r2 = s_.footprint.disc_radius_m;
   auto half_of = [&](double t) { return (t - t_mid) * (t_first - t_mid) > 0.0 ? 0 : 1; };
   for (const coverage::PolygonWithHoles& patch : left) {
     if (MeanWidth_m(patch) <= kThinPatch_m) continue;  // (a logged sweep's frayed edge)
@@ -580,12 +576,8 @@ bool PassPlanner::Shuttle(bool into_the_ends, double side_inset_m) {
     const double tc = t_of(centre.x_m / n, centre.y_m / n);
     Line& line = lines[half_of(tc)];
     if (fc < line.lo || fc > line.hi) {
+      if (coverage::Area(patch) <= kMopUpPatch_m2) continue;
       const double end = fc < line.lo ? line.lo : line.hi;
-      bool under = false;
-      for (const Line& any_line : lines)
-        for (const double side : {-1.0, 1.0})
-          under = under || std::hypot(fc - end, tc - (any_line.t + side * l)) < r2;
-      if (!under) continue;
       line.from = std::min(line.from, end - kShuttlePad_m);
       line.to = std::max(line.to, end + kShuttlePad_m);
       continue;
@@ -601,11 +593,11 @@ bool PassPlanner::Shuttle(bool into_the_ends, double side_inset_m) {
     line.from = std::max(line.from, line.lo);
     line.to = std::min(line.to, line.hi);
   }
-  // A sidestep runs about 1.4 m on, turning: it starts at least this far short of the corridor's
-  // own end ahead (the line's end before it runs on).
+  // A sidestep runs about 1.4 m on, turning: it starts on the corridor's own stretch (not in its
+  // ends, where the machine fits only facing along it), at least this far short of its end ahead.
   const double step_room = 1.6;
-  const double step_by = dir > 0 ? std::min(first.hi, second.hi) - step_room
-                                 : -std::max(first.lo, second.lo) - step_room;
+  const double step_from = std::max(lines[0].in_lo, lines[1].in_lo);
+  const double step_by = std::min(lines[0].in_hi, lines[1].in_hi) - step_room;
   auto here_f = [&]() { return dir * s_of(ex_.state().x_m, ex_.state().y_m); };
   auto here_t = [&]() { return t_of(ex_.state().x_m, ex_.state().y_m); };
   // Straight along the line to f (ahead: forward, behind: backing up).
@@ -614,15 +606,49 @@ bool PassPlanner::Shuttle(bool into_the_ends, double side_inset_m) {
     if (std::fabs(ahead) < 1e-6) return Moved{};
     return ahead > 0 ? ex_.Advance(ahead, s_.lane_speed, role, k_) : ex_.Back(-ahead, role, k_);
   };
-  // Onto a line: with room ahead for the sidestep, which keeps to the admissible centres. A
-  // machine standing less than kShuttleAside_m inside the line already (a rest, where the log
-  // left it) drives on beside it: what that leaves along the side is a strip as narrow.
-  auto onto = [&](double t, SegmentRole role) {
+  // Onto a line: with room ahead for the sidestep, which keeps to the admissible centres. In a
+  // rest, a machine standing less than kShuttleAside_m inside the line already (where the log
+  // left it) drives on beside it: late in a pass the sidestep would take most of what is left,
+  // and what driving beside leaves along the side is a strip as narrow. A pass from its start
+  // sidesteps onto the line (at 4 mm inside it, the narrow strip's pass lost 0.17 %).
+  // (Outside the line, it is still on the admissible centres: between the line and their edge.)
+  auto beside = [&](double t) {
     const double inside_by = (here_t() - t) * (t_mid > t ? 1.0 : -1.0);
-    if (inside_by > -5e-4 && inside_by < kShuttleAside_m) return true;
-    if (here_f() > step_by && !drive_to(step_by, role)) return false;
-    return static_cast<bool>(ex_.Sidestep(dir * (t - here_t()), s_.inside, role, k_));
+    return scope_.left_before && inside_by > -side_inset_m - 4e-4 && inside_by < kShuttleAside_m;
   };
+  auto onto = [&](double t, SegmentRole role) {
+    if (beside(t)) return true;
+    if (here_f() > step_by && !drive_to(step_by, role)) return false;
+    if (here_f() < step_from && !drive_to(step_from, role)) return false;
+    // (Squared up again after a line driven aimed: a sidestep keeps the heading it starts with.)
+    const double along = dir > 0 ? heading : heading + dynamics::kPi;
+    if (std::fabs(coverage::WrapAngle(ex_.state().heading_rad - along)) > 1e-9 &&
+        !ex_.RotateTo(along, role, k_))
+      return false;
+    // (To the confinement's tolerance: a rest's machine driving beside its line may run on the
+    // admissible centres' very edge.)
+    return static_cast<bool>(ex_.Sidestep(dir * (t - here_t()), s_.confined, role, k_));
+  };
+  // Squared up to the corridor exactly (a line driven 1e-3 rad askew drifts 2 cm in 20 m); in a
+  // rest where the machine drives on beside its first line (onto, below) and through to one end,
+  // aimed at that end on the line, so that what is left along the side is a sliver, half the
+  // strip driving parallel would leave.
+  double aim = 0.0;
+  for (const Line& line : lines) {
+    if (line.from > line.to) continue;
+    const double here = here_f();
+    if (beside(line.t) && !(here > line.from && here < line.to)) {
+      const double f_off = (here <= line.from ? line.to : line.from) - here;
+      aim = dir * std::atan2(line.t - here_t(), std::fabs(f_off)) * (f_off > 0 ? 1.0 : -1.0);
+    }
+    break;
+  }
+  if (square(facing) > 0.0 || aim != 0.0) {
+    const double along = (dir > 0 ? heading : heading + dynamics::kPi) + aim;
+    if (!ex_.RotateTo(along, SegmentRole::kTransit, k_) ||
+        std::fabs(coverage::WrapAngle(ex_.state().heading_rad - along)) >= 1e-3)
+      return false;
+  }
   bool driven = true, any = false;
   // On the lines, into the ends: confined to where the machine fits facing as it does, until it
   // is back on the admissible centres.

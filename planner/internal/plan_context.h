@@ -60,6 +60,9 @@ inline constexpr double kShuttlePad_m = 0.1;
 // A machine standing less than this inside a shuttle's line drives on beside it rather than
 // sidestepping onto it (a sidestep takes some 5 s and 1.4 m of corridor).
 inline constexpr double kShuttleAside_m = 0.02;
+// How far askew of a corridor a machine may stand for a shuttle to square it up first (a rest:
+// turned by a push, 20° in the resume test, with the log's noise on it).
+inline constexpr double kShuttleSquareUp_rad = 0.6;
 
 // How many corners (or stabs) a run that is stuck goes back to find one where it can turn.
 inline constexpr size_t kStuckBacktrack = 6;
