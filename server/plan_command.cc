@@ -245,6 +245,7 @@ void AddCheckCommand(CLI::App& app) {
                   "Machine profile JSON to replay with (default: the one the plan embeds)");
   cmd->add_option("--min-coverage", args->min_coverage,
                   "Coverage each pass must reach (default 0.995)");
+  cmd->footer("Exit status: 0 where every part passes, 3 where one fails, 1 on bad input.");
   cmd->callback([args] {
     const int status = RunCheck(*args);
     if (status != 0) throw CheckFailed(status);

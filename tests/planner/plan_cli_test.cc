@@ -285,6 +285,18 @@ TEST(PlanCli, CheckHoldsTheLabelsAndTheStatedFiguresToTheCommands) {
       << r.out;
 }
 
+// `trowel check --help` says what its exit statuses mean, as `plan --help` does for 4.
+TEST(PlanCli, CheckHelpNamesItsExitStatuses) {
+  const auto r = RunTrowel({"check", "--help"});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(
+      r.out.find("Exit status: 0 where every part passes, 3 where one fails, 1 on bad input."),
+      std::string::npos)
+      << r.out;
+  const auto plan = RunTrowel({"plan", "--help"});
+  EXPECT_NE(plan.out.find("(exit status 4)"), std::string::npos) << plan.out;
+}
+
 // A sample in the middle of a lane, between two segment boundaries, moved by 5 cm.
 TEST(PlanCli, CheckNamesASampleMovedInTheMiddleOfASegment) {
   TempDir dir;
