@@ -77,6 +77,15 @@ Region CentreRegion(const PolygonWithHoles& pour, double reach) {
   return internal::Difference({pour}, internal::Union(capsules));
 }
 
+// Centres of a circle of radius `distance_m` that clears the pour's edge and every obstacle grown
+// by its clearance: the pour inset by it, less each clearance-grown obstacle grown again by it.
+Region CentresClear(const Site& site, double distance_m) {
+  Region keep_out;
+  for (const Obstacle& obstacle : site.obstacles)
+    for (const auto& p : Grown(obstacle, obstacle.clearance_m + distance_m)) keep_out.push_back(p);
+  return internal::Difference(CentreRegion(site.pour, distance_m), internal::Union(keep_out));
+}
+
 }  // namespace
 
 Reachability ReachableRegion(const Site& site, const Footprint& footprint, double margin_m) {
@@ -87,19 +96,16 @@ Reachability ReachableRegion(const Site& site, const Footprint& footprint, doubl
   const double reach = footprint.reach_m();
   const Region pour = {site.pour};
 
-  Region shapes, keep_out, centre_keep_out;
+  Region shapes, keep_out;
   for (const Obstacle& obstacle : site.obstacles) {
     shapes.push_back(ObstacleShape(obstacle));
     for (const auto& p : Grown(obstacle, obstacle.clearance_m)) keep_out.push_back(p);
-    for (const auto& p : Grown(obstacle, obstacle.clearance_m + reach + margin_m))
-      centre_keep_out.push_back(p);
   }
 
   Reachability out;
   out.obstacles = shapes.empty() ? Region{} : internal::Intersection(internal::Union(shapes), pour);
   const Region free = internal::Difference(pour, internal::Union(keep_out));
-  out.admissible_centres = internal::Difference(CentreRegion(site.pour, reach + margin_m),
-                                                internal::Union(centre_keep_out));
+  out.admissible_centres = CentresClear(site, reach + margin_m);
   if (!out.admissible_centres.empty()) {
     const Region grown_back = internal::MinkowskiSum(
         out.admissible_centres, CirclePolygon({0.0, 0.0}, reach, kDiscSides, true));
@@ -125,12 +131,7 @@ Region DiscCentres(const Site& site, const Footprint& footprint, double margin_m
   if (!footprint.IsValid(&error)) throw std::invalid_argument("DiscCentres: " + error);
   if (!std::isfinite(margin_m) || margin_m < 0.0)
     throw std::invalid_argument("DiscCentres: margin_m must be a non-negative number");
-  const double inset = footprint.disc_radius_m + margin_m;
-  Region keep_out;
-  for (const Obstacle& obstacle : site.obstacles)
-    for (const auto& p : Grown(obstacle, obstacle.clearance_m + inset)) keep_out.push_back(p);
-  const Region centres = CentreRegion(site.pour, inset);
-  return keep_out.empty() ? centres : internal::Difference(centres, internal::Union(keep_out));
+  return CentresClear(site, footprint.disc_radius_m + margin_m);
 }
 
 Region ReachableFrom(const Region& centres, const Region& reachable, const Footprint& footprint) {

@@ -37,12 +37,18 @@ TEST(CoverageRegionTest, RectangleIsInsetAndGrownBackWithRoundedCorners) {
   EXPECT_DOUBLE_EQ(region.pour_area_m2, 600.0);
 }
 
-TEST(CoverageRegionTest, ColumnHoleIsItsClearanceOutline) {
-  Site site = SiteFromOuter(Rectangle(0, 0, 20, 20));
+// A rectangular slab with one 0.5 m square column at (cx, cy), 0.3 m clearance round it.
+Site SlabWithColumn(double width, double height, double cx, double cy) {
+  Site site = SiteFromOuter(Rectangle(0, 0, width, height));
   Obstacle column;
-  column.polygon.outer = Rectangle(9.75, 9.75, 10.25, 10.25);
+  column.polygon.outer = Rectangle(cx - 0.25, cy - 0.25, cx + 0.25, cy + 0.25);
   column.clearance_m = 0.3;
   site.obstacles.push_back(column);
+  return site;
+}
+
+TEST(CoverageRegionTest, ColumnHoleIsItsClearanceOutline) {
+  const Site site = SlabWithColumn(20, 20, 10, 10);
   const Reachability region = ReachableRegion(site, Footprint{});
   ASSERT_EQ(region.reachable.size(), 1u);
   ASSERT_EQ(region.reachable[0].holes.size(), 1u);
@@ -63,11 +69,7 @@ TEST(CoverageRegionTest, ColumnHoleIsItsClearanceOutline) {
 // Where one disc's centre may be: the slab inset by R2 and the margin, off each column grown by
 // its clearance, R2 and the margin. Larger than the admissible centres, which keep L + R2.
 TEST(CoverageRegionTest, DiscCentresKeepOneDiscClear) {
-  Site site = SiteFromOuter(Rectangle(0, 0, 20, 10));
-  Obstacle column;
-  column.polygon.outer = Rectangle(9.75, 4.75, 10.25, 5.25);
-  column.clearance_m = 0.3;
-  site.obstacles.push_back(column);
+  const Site site = SlabWithColumn(20, 10, 10, 5);
   const Footprint footprint;  // R2 0.45 m, L 0.45 m
   const double inset = footprint.disc_radius_m + 0.01;
   const Region discs = DiscCentres(site, footprint, 0.01);
