@@ -148,4 +148,11 @@ Region Without(const Region& region, const Region& cut) {
   return internal::Difference(region, cut);
 }
 
+Region Within(const Region& region, const Region& other) {
+  if (region.empty() || other.empty()) return {};
+  return internal::Intersection(region, other);
+}
+
+Region Merged(const Region& polygons) { return internal::Union(polygons); }
+
 }  // namespace trowel::coverage

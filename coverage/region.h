@@ -86,4 +86,10 @@ Region DiscCentres(const Site& site, const Footprint& footprint, double margin_m
 // `cut` is finished already.
 Region Without(const Region& region, const Region& cut);
 
+// What `region` and `other` share (exact booleans): a zone's piece of a slab.
+Region Within(const Region& region, const Region& other);
+
+// The union of polygons that may overlap, as disjoint polygons (exact booleans).
+Region Merged(const Region& polygons);
+
 }  // namespace trowel::coverage

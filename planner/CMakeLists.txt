@@ -14,6 +14,8 @@ add_library(trowel_planner STATIC
   plan.cc
   resume.cc
   check.cc
+  job.cc
+  job_check.cc
   trajectory.cc
   internal/check_geometry.cc
   internal/plan_context.cc
@@ -25,5 +27,6 @@ add_library(trowel_planner STATIC
 )
 target_include_directories(trowel_planner PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(trowel_planner SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-target_link_libraries(trowel_planner PUBLIC trowel_dynamics trowel_coverage PRIVATE ${OMPL_LIBRARIES})
+target_link_libraries(trowel_planner PUBLIC trowel_dynamics trowel_coverage PRIVATE ${OMPL_LIBRARIES}
+                      Threads::Threads)
 trowel_target_warnings(trowel_planner)

@@ -52,7 +52,9 @@ void JudgeTurning(const PlanRecord& plan, const dynamics::Machine& m, CheckRepor
                   std::string* problem) {
   r->min_turn_radius_m = kInf;
   for (size_t i = 0; i < plan.segments.size(); ++i) {
-    if (plan.segments[i].role == SegmentRole::kLift) continue;  // off the slab: no turn
+    // Off the slab, or standing (the idle command has no steady turn): no turn.
+    if (plan.segments[i].role == SegmentRole::kLift || plan.segments[i].role == SegmentRole::kWait)
+      continue;
     std::string why;
     if (!dynamics::ValidateCommand(m, plan.segments[i].command, &why)) continue;  // replay says
     const double radius = std::fabs(dynamics::SteadyStateOf(m, plan.segments[i].command).radius_m);
@@ -614,46 +616,6 @@ void Replay::CheckSampling(int missing_boundaries, bool diverged) {
   }
 }
 
-// The discs' sweep along logged poses: from one pose to the next of a pass the machine's pose is
-// taken to move linearly in position and heading, so each disc's centre follows that path (laid
-// in steps of at most kLoggedTurnStep_rad of heading: a log 0.1 s apart joined by straight chords
-// would cut the rim of every turn in place short by a lens a few millimetres deep); nothing is
-// swept across a gap: one the record marks, more than 1 s without a pose, or a step the machine
-// could not have driven in the time (twice v_max, and 0.1 m), whatever the record says.
-void SweepOfLoggedPoses(const dynamics::Machine& m, const std::vector<LoggedPose>& logged,
-                        double merge_deviation_m, std::vector<geo::Capsule>* out) {
-  constexpr double kLoggedTurnStep_rad = 0.02, kLoggedGap_s = 1.0;
-  const double v_max = dynamics::MaxSpeed(m);
-  geo::CapsuleChain left(m.ring_outer_radius_m, merge_deviation_m, out),
-      right(m.ring_outer_radius_m, merge_deviation_m, out);
-  for (size_t i = 0; i < logged.size(); ++i) {
-    const LoggedPose& q = logged[i];
-    const bool gap = i == 0 || q.after_gap || !(q.t_s - logged[i - 1].t_s > 0.0) ||
-                     q.t_s - logged[i - 1].t_s > kLoggedGap_s ||
-                     std::hypot(q.x_m - logged[i - 1].x_m, q.y_m - logged[i - 1].y_m) >
-                         2.0 * v_max * (q.t_s - logged[i - 1].t_s) + 0.1;
-    if (gap) {
-      const auto discs = dynamics::DiscCentresAt(m, q.x_m, q.y_m, q.heading_rad);
-      left.Restart({discs.left_x_m, discs.left_y_m}, q.pass);
-      right.Restart({discs.right_x_m, discs.right_y_m}, q.pass);
-      continue;
-    }
-    const LoggedPose& a = logged[i - 1];
-    const double turn = geo::WrapAngle(q.heading_rad - a.heading_rad);
-    const int steps =
-        std::clamp(static_cast<int>(std::ceil(std::fabs(turn) / kLoggedTurnStep_rad)), 1, 400);
-    for (int n = 1; n <= steps; ++n) {
-      const double f = static_cast<double>(n) / steps;
-      const auto discs = dynamics::DiscCentresAt(
-          m, a.x_m + f * (q.x_m - a.x_m), a.y_m + f * (q.y_m - a.y_m), a.heading_rad + f * turn);
-      left.Add({discs.left_x_m, discs.left_y_m}, q.pass);
-      right.Add({discs.right_x_m, discs.right_y_m}, q.pass);
-    }
-  }
-  left.Flush();
-  right.Flush();
-}
-
 // The union of polygons on the rows.
 std::vector<geo::Intervals> RowsOf(const std::vector<coverage::PolygonWithHoles>& polygons,
                                    const geo::RowGrid& grid) {
@@ -712,7 +674,10 @@ CheckReport CheckPlan(const coverage::Site& site, const PlanRecord& plan,
     // together; each part is measured alone too.
     r.resumed = true;
     std::vector<geo::Capsule> before;
-    SweepOfLoggedPoses(m, plan.before->logged, options.merge_deviation_m, &before);
+    std::vector<geo::SweptPose> logged;
+    for (const LoggedPose& q : plan.before->logged)
+      logged.push_back({q.t_s, q.x_m, q.y_m, q.heading_rad, q.pass, q.after_gap});
+    geo::SweepOfLoggedPoses(m, logged, options.merge_deviation_m, &before);
     const std::vector<geo::Intervals> done = RowsOf(plan.before->done, grid);
     auto per_pass = [](const geo::CoverageFigures& f) {
       std::vector<CheckPassCoverage> out;

@@ -129,6 +129,8 @@ const char* SegmentRoleName(SegmentRole role) {
       return "lift";
     case SegmentRole::kTransit:
       return "transit";
+    case SegmentRole::kWait:
+      return "wait";
   }
   return "?";
 }
@@ -152,8 +154,9 @@ double BangBangSwitchTime(double amount, double w, double tau_s) {
   return t1;
 }
 
-Executor::Executor(const dynamics::Machine& machine, const State& start, double step_s)
-    : machine_(machine), step_s_(step_s), state_(start) {
+Executor::Executor(const dynamics::Machine& machine, const State& start, double step_s,
+                   double start_time_s)
+    : machine_(machine), step_s_(step_s), state_(start), time_s_(start_time_s) {
   std::string error;
   if (!dynamics::ValidateMachine(machine, &error)) throw std::invalid_argument(error);
   v_max_mps_ = dynamics::MaxSpeed(machine);
@@ -222,6 +225,13 @@ Moved Executor::Hold(const DiscCommand& command, double duration_s, Primitive pr
     return Moved::Refused(where);
   }
   return {};
+}
+
+Moved Executor::Wait(double duration_s, int pass) {
+  if (!(duration_s > 0.0) || !std::isfinite(duration_s))
+    throw std::invalid_argument("Wait: duration_s must be a positive number");
+  return Hold(dynamics::IdleCommand(machine_), duration_s, Primitive::kLine, SegmentRole::kWait,
+              pass);
 }
 
 Moved Executor::Lift(const dynamics::State& to, double duration_s, int pass) {

@@ -35,9 +35,11 @@
 namespace trowel::planner {
 
 // kLift: the machine is lifted off the slab and set down elsewhere on it (Executor::Lift), where
-// the slab is in pieces it cannot drive between.
-enum class SegmentRole { kLane, kTurn, kTransit, kLift };
-const char* SegmentRoleName(SegmentRole role);  // "lane", "turn", "transit", "lift"
+// the slab is in pieces it cannot drive between. kWait: it stands where it is, discs spinning
+// without tilt (Executor::Wait), until a job's next zone or pass is open (planner/job.h).
+enum class SegmentRole { kLane, kTurn, kTransit, kLift, kWait };
+// "lane", "turn", "transit", "lift", "wait"
+const char* SegmentRoleName(SegmentRole role);
 
 // One held command of a plan (docs/formats.md, "Plan").
 struct PlanSegment {
@@ -80,7 +82,9 @@ class [[nodiscard]] Moved {
 class Executor {
  public:
   // @throws std::invalid_argument if the machine is not valid (dynamics::ValidateMachine).
-  Executor(const dynamics::Machine& machine, const dynamics::State& start, double step_s = 0.01);
+  // start_time_s: the clock at `start` (a job's machine is set down hours into the job).
+  Executor(const dynamics::Machine& machine, const dynamics::State& start, double step_s = 0.01,
+           double start_time_s = 0.0);
 
   const dynamics::State& state() const { return state_; }
   double time_s() const { return time_s_; }
@@ -202,6 +206,10 @@ class Executor {
   // like any held command.
   Moved Play(const PlanSegment& segment);
 
+  // Stands where it is for duration_s (> 0) under the idle command (no tilt: no force), in
+  // `pass`: a wait of a job's schedule for a zone or pass to open. A machine still moving first
+  // settles, under the same command, within the wait.
+  Moved Wait(double duration_s, int pass);
   // How far the U-turn's braking phase carries a machine cruising at speed_mps.
   double UTurnBrakeDistance(double speed_mps) const;
 

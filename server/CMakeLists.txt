@@ -69,6 +69,8 @@ add_library(trowel_cli STATIC
   import_command.cc
   plan_command.cc
   resume_command.cc
+  job_command.cc
+  job_io.cc
   rest_inputs.cc
   simulate_command.cc
   calibrate_command.cc

@@ -19,6 +19,7 @@ void AddCheckCommand(CLI::App& app);
 void AddServeCommand(CLI::App& app);
 void AddImportCommand(CLI::App& app);
 void AddResumeCommand(CLI::App& app);
+void AddJobCommand(CLI::App& app);
 
 // The flags that say how a CAD or GIS source is read (`trowel import`'s), which `plan`,
 // `coverage` and `check` take too, so they read such a source directly.

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   trowel::cli::AddCheckCommand(app);
   trowel::cli::AddImportCommand(app);
   trowel::cli::AddResumeCommand(app);
+  trowel::cli::AddJobCommand(app);
   trowel::cli::AddCalibrateCommand(app);
   trowel::cli::AddServeCommand(app);
   try {

@@ -190,10 +190,10 @@ planner::PlanRecord ParsePlanJson(const std::string& text, const std::string& so
         s.primitive(),
         {dynamics::Primitive::kLine, dynamics::Primitive::kArc, dynamics::Primitive::kRotate},
         dynamics::PrimitiveName, source + ": " + where + "primitive");
-    seg.role = LabelOf(
-        s.role(),
-        {planner::SegmentRole::kLane, planner::SegmentRole::kTurn, planner::SegmentRole::kTransit},
-        planner::SegmentRoleName, source + ": " + where + "role");
+    seg.role = LabelOf(s.role(),
+                       {planner::SegmentRole::kLane, planner::SegmentRole::kTurn,
+                        planner::SegmentRole::kTransit, planner::SegmentRole::kWait},
+                       planner::SegmentRoleName, source + ": " + where + "role");
     record.segments.push_back(seg);
     replay_steps += std::ceil(seg.duration_s / record.step_s);
   }

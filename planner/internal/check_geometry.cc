@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "dynamics/steady_state.h"
+
 namespace trowel::planner::check_geometry {
 namespace {
 
@@ -691,6 +693,46 @@ CoverageFigures MeasureCoverage(const std::vector<Intervals>& reachable, const R
   for (auto& f : figures.passes) ratio(&f);
   ratio(&figures.overall);
   return figures;
+}
+
+// The discs' sweep along logged poses: from one pose to the next of a pass the machine's pose is
+// taken to move linearly in position and heading, so each disc's centre follows that path (laid
+// in steps of at most kLoggedTurnStep_rad of heading: a log 0.1 s apart joined by straight chords
+// would cut the rim of every turn in place short by a lens a few millimetres deep); nothing is
+// swept across a gap: one the record marks, more than 1 s without a pose, or a step the machine
+// could not have driven in the time (twice v_max, and 0.1 m), whatever the record says.
+void SweepOfLoggedPoses(const dynamics::Machine& m, const std::vector<SweptPose>& logged,
+                        double merge_deviation_m, std::vector<Capsule>* out) {
+  constexpr double kLoggedTurnStep_rad = 0.02, kLoggedGap_s = 1.0;
+  const double v_max = dynamics::MaxSpeed(m);
+  CapsuleChain left(m.ring_outer_radius_m, merge_deviation_m, out),
+      right(m.ring_outer_radius_m, merge_deviation_m, out);
+  for (size_t i = 0; i < logged.size(); ++i) {
+    const SweptPose& q = logged[i];
+    const bool gap = i == 0 || q.after_gap || !(q.t_s - logged[i - 1].t_s > 0.0) ||
+                     q.t_s - logged[i - 1].t_s > kLoggedGap_s ||
+                     std::hypot(q.x_m - logged[i - 1].x_m, q.y_m - logged[i - 1].y_m) >
+                         2.0 * v_max * (q.t_s - logged[i - 1].t_s) + 0.1;
+    if (gap) {
+      const auto discs = dynamics::DiscCentresAt(m, q.x_m, q.y_m, q.heading_rad);
+      left.Restart({discs.left_x_m, discs.left_y_m}, q.pass);
+      right.Restart({discs.right_x_m, discs.right_y_m}, q.pass);
+      continue;
+    }
+    const SweptPose& a = logged[i - 1];
+    const double turn = WrapAngle(q.heading_rad - a.heading_rad);
+    const int steps =
+        std::clamp(static_cast<int>(std::ceil(std::fabs(turn) / kLoggedTurnStep_rad)), 1, 400);
+    for (int n = 1; n <= steps; ++n) {
+      const double f = static_cast<double>(n) / steps;
+      const auto discs = dynamics::DiscCentresAt(
+          m, a.x_m + f * (q.x_m - a.x_m), a.y_m + f * (q.y_m - a.y_m), a.heading_rad + f * turn);
+      left.Add({discs.left_x_m, discs.left_y_m}, q.pass);
+      right.Add({discs.right_x_m, discs.right_y_m}, q.pass);
+    }
+  }
+  left.Flush();
+  right.Flush();
 }
 
 }  // namespace trowel::planner::check_geometry

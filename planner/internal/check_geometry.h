@@ -22,6 +22,7 @@
 
 #include "coverage/geometry.h"
 #include "coverage/site.h"
+#include "dynamics/machine.h"
 
 namespace trowel::planner::check_geometry {
 
@@ -246,5 +247,21 @@ struct CoverageFigures {
 CoverageFigures MeasureCoverage(const std::vector<Intervals>& reachable, const RowGrid& grid,
                                 const std::vector<Capsule>& capsules, int passes,
                                 const std::vector<Intervals>* covered_in_every_pass = nullptr);
+
+// ---- Sweep of poses ----
+
+// A pose of the machine with the pass it drives in, and whether nothing was swept since the one
+// before (a gap in a log, or a machine set down).
+struct SweptPose {
+  double t_s = 0.0, x_m = 0.0, y_m = 0.0, heading_rad = 0.0;
+  int pass = 0;
+  bool after_gap = false;
+};
+
+// The discs' sweep along poses: from one pose to the next the pose moves linearly in position
+// and heading (laid in heading steps of at most 0.02 rad), nothing swept across a gap (marked,
+// more than 1 s, or a step the machine could not drive in the time: twice v_max and 0.1 m).
+void SweepOfLoggedPoses(const dynamics::Machine& m, const std::vector<SweptPose>& logged,
+                        double merge_deviation_m, std::vector<Capsule>* out);
 
 }  // namespace trowel::planner::check_geometry

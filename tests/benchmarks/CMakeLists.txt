@@ -31,3 +31,8 @@ add_executable(trowel_server_benchmark server_benchmark.cc)
 target_link_libraries(trowel_server_benchmark PRIVATE trowel_server_test_support)
 add_dependencies(trowel_server_benchmark trowel)
 trowel_target_warnings(trowel_server_benchmark)
+
+# A finishing job: 10,000 m² in six zones, four machines (planner/job.h).
+add_executable(trowel_job_benchmark job_benchmark.cc)
+target_link_libraries(trowel_job_benchmark PRIVATE trowel_planner benchmark::benchmark)
+trowel_target_warnings(trowel_job_benchmark)

@@ -55,3 +55,20 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/resume_labels.cmake
      "set_tests_properties(\${resume_quick_tests} PROPERTIES LABELS \"corpus;corpus_quick\")\n"
      "set_tests_properties(\${resume_full_tests} PROPERTIES LABELS \"corpus;corpus_full\")\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/resume_labels.cmake)
+
+# Finishing jobs (job_test.cc): `trowel job` through the real binary, each schedule judged by
+# CheckSchedule on the files it wrote. The small slab's cases `corpus_quick`; the warehouse bay's
+# (minutes of planning under the sanitizers) `corpus_full`.
+add_executable(planner_job_test job_test.cc)
+target_link_libraries(planner_job_test PRIVATE trowel_cli nlohmann_json::nlohmann_json
+                                               trowel_test_support GTest::gtest_main)
+add_dependencies(planner_job_test trowel)
+trowel_target_warnings(planner_job_test)
+gtest_discover_tests(planner_job_test DISCOVERY_TIMEOUT 120 TEST_FILTER "JobScheduleQuick.*"
+                     TEST_LIST job_quick_tests PROPERTIES TIMEOUT 900)
+gtest_discover_tests(planner_job_test DISCOVERY_TIMEOUT 120 TEST_FILTER "-JobScheduleQuick.*"
+                     TEST_LIST job_full_tests PROPERTIES TIMEOUT 900)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/job_labels.cmake
+     "set_tests_properties(\${job_quick_tests} PROPERTIES LABELS \"corpus;corpus_quick\")\n"
+     "set_tests_properties(\${job_full_tests} PROPERTIES LABELS \"corpus;corpus_full\")\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/job_labels.cmake)

@@ -17,3 +17,4 @@ trowel_add_test(server_bad_input_cli_test SOURCES bad_input_cli_test.cc)
 trowel_add_test(server_import_cli_test SOURCES import_cli_test.cc
                 LIBS trowel_coverage GDAL::GDAL nlohmann_json::nlohmann_json)
 trowel_add_test(server_resume_cli_test SOURCES resume_cli_test.cc LIBS nlohmann_json::nlohmann_json)
+trowel_add_test(server_job_cli_test SOURCES job_cli_test.cc LIBS nlohmann_json::nlohmann_json)
