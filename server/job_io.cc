@@ -12,6 +12,7 @@
 #include "coverage/region.h"
 #include "dynamics/machine.h"
 #include "server/inputs.h"
+#include "server/messages.h"
 #include "server/output.h"
 #include "server/plan_io.h"
 #include "server/svg.h"
@@ -118,7 +119,7 @@ std::string Relative(const std::string& base_dir, const std::string& path) {
 }  // namespace
 
 planner::Job ParseJob(const std::string& text, const std::string& source,
-                      const std::string& base_dir) {
+                      const std::string& base_dir, bool files_allowed) {
   const Reader in(source);
   json doc;
   try {
@@ -133,7 +134,11 @@ planner::Job ParseJob(const std::string& text, const std::string& source,
 
   // The site: a path relative to the job file, or the FeatureCollection itself.
   const json& site = doc["site"];
-  if (site.is_string()) {
+  if (site.is_string() && !files_allowed) {
+    in.Fail("site",
+            "must be the site FeatureCollection itself here, not a path (the service "
+            "reads no files)");
+  } else if (site.is_string()) {
     const std::string path = Relative(base_dir, site.get<std::string>());
     job.site = LoadSite(path);
   } else if (site.is_object()) {
@@ -185,6 +190,10 @@ planner::Job ParseJob(const std::string& text, const std::string& source,
     std::string error;
     if (profile.is_null()) {
       m.machine = dynamics::Machine{};
+    } else if (profile.is_string() && !files_allowed) {
+      in.Fail(where,
+              "profile must be null or a profile object here, not a path (the service "
+              "reads no files)");
     } else if (profile.is_string()) {
       auto read = dynamics::ReadMachineFile(Relative(base_dir, profile.get<std::string>()), &error);
       if (!read) in.Fail(where + ": profile", error);
@@ -231,64 +240,54 @@ planner::Job LoadJob(const std::string& path) {
   return ParseJob(text, path, std::filesystem::path(path).parent_path().string());
 }
 
-std::string ScheduleToJson(const planner::Job& job, const planner::Schedule& s) {
-  ordered_json out;
-  out["job"] = job.name;
-  out["status"] = s.status == planner::ScheduleStatus::kComplete ? "complete" : "incomplete";
-  out["status_message"] = s.status_message;
-  ordered_json machines = ordered_json::array();
-  ordered_json idle = ordered_json::object();
+v1::Schedule ScheduleToMessage(const planner::Job& job, const planner::Schedule& s) {
+  v1::Schedule out;
+  out.set_job(job.name);
+  out.set_status(s.status == planner::ScheduleStatus::kComplete ? "complete" : "incomplete");
+  out.set_status_message(s.status_message);
+  v1::ScheduleMetrics* metrics = out.mutable_metrics();
   for (const planner::MachineSchedule& m : s.machines) {
-    ordered_json entry;
-    entry["name"] = m.name;
-    entry["idle_s"] = m.idle_s;
-    entry["plan"] =
-        m.plan.trajectory.empty() ? ordered_json(nullptr) : ordered_json::parse(PlanToJson(m.plan));
-    machines.push_back(std::move(entry));
-    idle[m.name] = m.idle_s;
+    v1::MachineSchedule* q = out.add_machines();
+    q->set_name(m.name);
+    q->set_idle_s(m.idle_s);
+    if (!m.plan.trajectory.empty()) *q->mutable_plan() = server::PlanToMessage(m.plan);
+    (*metrics->mutable_idle_s())[m.name] = m.idle_s;
   }
-  out["machines"] = std::move(machines);
-  ordered_json assignments = ordered_json::array();
   for (const planner::JobAssignment& a : s.assignments) {
-    ordered_json q;
-    q["zone"] = job.zones[static_cast<size_t>(a.zone)].name;
-    q["pass"] = job.passes[static_cast<size_t>(a.pass)].name;
-    q["pass_index"] = a.pass;
-    q["part"] = a.part;
-    q["part_count"] = a.part_count;
-    q["machine"] = job.machines[static_cast<size_t>(a.machine)].name;
-    q["start_s"] = a.start_s;
-    q["end_s"] = a.end_s;
-    q["window_start_s"] = a.window_start_s;
-    q["window_end_s"] = a.window_end_s;
-    q["coverage_ratio"] = a.checked_coverage_ratio;
-    q["slab_coverage_ratio"] = a.checked_slab_coverage_ratio;
-    q["part_coverage_ratio"] = a.planned_coverage_ratio;
-    assignments.push_back(std::move(q));
+    v1::JobAssignment* q = out.add_assignments();
+    q->set_zone(job.zones[static_cast<size_t>(a.zone)].name);
+    q->set_pass(job.passes[static_cast<size_t>(a.pass)].name);
+    q->set_pass_index(a.pass);
+    q->set_part(a.part);
+    q->set_part_count(a.part_count);
+    q->set_machine(job.machines[static_cast<size_t>(a.machine)].name);
+    q->set_start_s(a.start_s);
+    q->set_end_s(a.end_s);
+    q->set_window_start_s(a.window_start_s);
+    q->set_window_end_s(a.window_end_s);
+    q->set_coverage_ratio(a.checked_coverage_ratio);
+    q->set_slab_coverage_ratio(a.checked_slab_coverage_ratio);
+    q->set_part_coverage_ratio(a.planned_coverage_ratio);
   }
-  out["assignments"] = std::move(assignments);
-  out["metrics"] = {{"makespan_s", s.metrics.makespan_s},
-                    {"idle_s", idle},
-                    {"least_separation_m", s.metrics.least_separation_m
-                                               ? ordered_json(*s.metrics.least_separation_m)
-                                               : ordered_json(nullptr)},
-                    {"least_window_slack_s", s.metrics.least_window_slack_s},
-                    {"parts_per_zone", s.metrics.parts_per_zone},
-                    {"planning_time_s", s.metrics.planning_time_s}};
-  ordered_json issues = ordered_json::array();
+  metrics->set_makespan_s(s.metrics.makespan_s);
+  if (s.metrics.least_separation_m)
+    metrics->mutable_least_separation_m()->set_value(*s.metrics.least_separation_m);
+  metrics->set_least_window_slack_s(s.metrics.least_window_slack_s);
+  metrics->set_parts_per_zone(s.metrics.parts_per_zone);
+  metrics->set_planning_time_s(s.metrics.planning_time_s);
   for (const planner::JobIssue& i : s.issues) {
-    ordered_json q;
-    q["zone"] = i.zone >= 0 ? ordered_json(job.zones[static_cast<size_t>(i.zone)].name)
-                            : ordered_json(nullptr);
-    q["pass"] = i.pass >= 0 ? ordered_json(job.passes[static_cast<size_t>(i.pass)].name)
-                            : ordered_json(nullptr);
-    q["message"] = i.message;
-    q["shortfall_s"] = i.shortfall_s;
-    issues.push_back(std::move(q));
+    v1::JobIssue* q = out.add_issues();
+    if (i.zone >= 0) q->set_zone(job.zones[static_cast<size_t>(i.zone)].name);
+    if (i.pass >= 0) q->set_pass(job.passes[static_cast<size_t>(i.pass)].name);
+    q->set_message(i.message);
+    q->set_shortfall_s(i.shortfall_s);
   }
-  out["issues"] = std::move(issues);
-  out["machines_needed"] = s.machines_needed;
-  return out.dump(1) + "\n";
+  out.set_machines_needed(s.machines_needed);
+  return out;
+}
+
+std::string ScheduleToJson(const planner::Job& job, const planner::Schedule& schedule) {
+  return server::ToJson(ScheduleToMessage(job, schedule), /*pretty=*/true) + "\n";
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <new>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -15,6 +16,7 @@
 #include "planner/plan.h"
 #include "planner/routes.h"
 #include "server/inputs.h"
+#include "server/job_io.h"
 #include "server/messages.h"
 #include "server/output.h"
 #include "server/rest_inputs.h"
@@ -149,9 +151,10 @@ coverage::Pose2 PoseOf(const v1::Pose2& pose) {
 
 // Progress updates go out when the stage changes, or every 1 % or 250 ms, whichever comes
 // first: the planner reports far more often than a client wants to read.
+template <typename Update>
 class ProgressStream {
  public:
-  explicit ProgressStream(grpc::ServerWriter<v1::PlanCoverageUpdate>* writer) : writer_(writer) {}
+  explicit ProgressStream(grpc::ServerWriter<Update>* writer) : writer_(writer) {}
   // False when the client is gone.
   bool Send(double fraction, const std::string& stage) {
     const auto now = Clock::now();
@@ -161,14 +164,14 @@ class ProgressStream {
     stage_ = stage;
     fraction_ = fraction;
     sent_at_ = now;
-    v1::PlanCoverageUpdate update;
+    Update update;
     update.mutable_progress()->set_fraction(fraction);
     update.mutable_progress()->set_stage(stage);
     return writer_->Write(update);
   }
 
  private:
-  grpc::ServerWriter<v1::PlanCoverageUpdate>* writer_;
+  grpc::ServerWriter<Update>* writer_;
   std::string stage_ = "\n";  // no stage: the first report goes out
   double fraction_ = 0.0;
   Clock::time_point sent_at_{};
@@ -258,7 +261,7 @@ grpc::Status PlanningService::Resume(grpc::ServerContext* context, const v1::Res
 
     const SlotGuard slot(&slots_, call);
     if (!slot.held()) return call.StoppedStatus("Resume");
-    ProgressStream progress(writer);
+    ProgressStream<v1::PlanCoverageUpdate> progress(writer);
     bool client_gone = false;
     planner::Plan plan;
     try {
@@ -297,7 +300,7 @@ grpc::Status PlanningService::PlanCoverage(grpc::ServerContext* context,
 
     const SlotGuard slot(&slots_, call);
     if (!slot.held()) return call.StoppedStatus("PlanCoverage");
-    ProgressStream progress(writer);
+    ProgressStream<v1::PlanCoverageUpdate> progress(writer);
     bool client_gone = false;
     const planner::Plan plan =
         planner::PlanSite(site, machine, options, [&](double fraction, const std::string& stage) {
@@ -311,6 +314,38 @@ grpc::Status PlanningService::PlanCoverage(grpc::ServerContext* context,
     v1::PlanCoverageUpdate last;
     *last.mutable_plan() = PlanToMessage(plan);
     if (client_gone || !writer->Write(last)) return call.StoppedStatus("PlanCoverage");
+    return grpc::Status::OK;
+  });
+}
+
+grpc::Status PlanningService::PlanJob(grpc::ServerContext* context,
+                                      const v1::PlanJobRequest* request,
+                                      grpc::ServerWriter<v1::PlanJobUpdate>* writer) {
+  if (refusing_) return ShuttingDown("PlanJob");
+  const CallState call(context);
+  return Guarded("PlanJob", call, [&]() -> grpc::Status {
+    // The job's text, as `trowel job` reads a job file, its site and profiles inline; the site
+    // within this server's limits, as PlanCoverage's.
+    const nlohmann::json doc = nlohmann::json::parse(request->job_json(), nullptr, false);
+    if (doc.is_object() && doc.contains("site") && doc["site"].is_object())
+      (void)SiteOf(doc["site"].dump(), limits_);
+    const planner::Job job = cli::ParseJob(request->job_json(), "job_json", "", false);
+    const SlotGuard slot(&slots_, call);
+    if (!slot.held()) return call.StoppedStatus("PlanJob");
+    ProgressStream<v1::PlanJobUpdate> progress(writer);
+    bool client_gone = false;
+    const planner::Schedule schedule =
+        planner::ScheduleJob(job, [&](double fraction, const std::string& stage) {
+          if (call.Stopped()) return false;
+          if (!progress.Send(fraction, stage)) {
+            client_gone = true;
+            return false;
+          }
+          return true;
+        });
+    v1::PlanJobUpdate last;
+    *last.mutable_schedule() = cli::ScheduleToMessage(job, schedule);
+    if (client_gone || !writer->Write(last)) return call.StoppedStatus("PlanJob");
     return grpc::Status::OK;
   });
 }

@@ -103,6 +103,8 @@ class PlanningService final : public v1::Planning::Service {
                             grpc::ServerWriter<v1::PlanCoverageUpdate>* writer) override;
   grpc::Status Resume(grpc::ServerContext* context, const v1::ResumeRequest* request,
                       grpc::ServerWriter<v1::PlanCoverageUpdate>* writer) override;
+  grpc::Status PlanJob(grpc::ServerContext* context, const v1::PlanJobRequest* request,
+                       grpc::ServerWriter<v1::PlanJobUpdate>* writer) override;
   grpc::Status PlanRoute(grpc::ServerContext* context, const v1::PlanRouteRequest* request,
                          v1::Route* response) override;
   grpc::Status Simulate(grpc::ServerContext* context, const v1::SimulateRequest* request,

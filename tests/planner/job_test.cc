@@ -90,7 +90,7 @@ Scheduled Schedule(const TempDir& dir, const json& job, const std::string& name)
   s.job = cli::LoadJob(job_path);
   s.schedule = json::parse(ReadFile(dir.File(name + ".schedule.json")));
   for (const json& m : s.schedule["machines"]) {
-    if (m["plan"].is_null()) {
+    if (!m.contains("plan")) {
       planner::PlanRecord empty;
       empty.machine = s.job.machines.front().machine;
       s.plans.push_back(empty);
@@ -226,7 +226,7 @@ TEST(JobScheduleQuick, ASmallSlabInTwoZonesPassesTheCheckAndIsDeterministic) {
   sb["metrics"].erase("planning_time_s");
   for (json* s : {&sa, &sb})
     for (json& m : (*s)["machines"])
-      if (!m["plan"].is_null()) m["plan"]["metrics"].erase("planning_time_s");
+      if (m.contains("plan")) m["plan"]["metrics"].erase("planning_time_s");
   EXPECT_EQ(sa, sb) << "same job, same schedule";
 }
 

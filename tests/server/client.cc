@@ -52,6 +52,7 @@ template v1::Plan MessageFromJsonFile<v1::Plan>(const std::string&);
 template v1::Machine MessageFromJsonFile<v1::Machine>(const std::string&);
 template v1::CalibrationReport MessageFromJsonFile<v1::CalibrationReport>(const std::string&);
 template v1::CoverageOutput MessageFromJsonFile<v1::CoverageOutput>(const std::string&);
+template v1::Schedule MessageFromJsonFile<v1::Schedule>(const std::string&);
 
 std::string PlanDifferences(v1::Plan a, v1::Plan b) {
   a.mutable_metrics()->clear_planning_time_s();

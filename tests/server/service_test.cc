@@ -3,6 +3,7 @@
 // bad-input class of docs/formats.md against the CLI's message, limits, deadlines, cancellation,
 // concurrent clients, and the Python client of docs/service.md.
 #include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -131,6 +133,103 @@ TEST_F(Service, PlanCoverageStreamsProgressThenTheCliPlan) {
   const v1::Plan cli = MessageFromJsonFile<v1::Plan>(dir.File("cli.json"));
   EXPECT_EQ(PlanDifferences(*call.plan, cli), "");
   EXPECT_GT(call.plan->trajectory_size(), 1000);
+}
+
+// A small slab in two zones placed ten minutes apart, its site inline: a job a service can take.
+nlohmann::json SmallJob() {
+  nlohmann::json site = {
+      {"type", "FeatureCollection"},
+      {"name", "small"},
+      {"features",
+       {{{"type", "Feature"},
+         {"properties", {{"role", "pour"}}},
+         {"geometry",
+          {{"type", "Polygon"}, {"coordinates", {{{0, 0}, {16, 0}, {16, 8}, {0, 8}, {0, 0}}}}}}}}}};
+  return {
+      {"name", "small"},
+      {"site", site},
+      {"zones",
+       {{{"name", "west"}, {"polygon", {{0, 0}, {8, 0}, {8, 8}, {0, 8}}}, {"placed_at_s", 0}},
+        {{"name", "east"}, {"polygon", {{8, 0}, {16, 0}, {16, 8}, {8, 8}}}, {"placed_at_s", 600}}}},
+      {"passes",
+       {{{"name", "float"}, {"earliest_s", 600}, {"latest_s", 3600}},
+        {{"name", "trowel"}, {"earliest_s", 900}, {"latest_s", 7200}}}},
+      {"machines", {{{"name", "A"}, {"entry", {{"x_m", 1.5}, {"y_m", 1.5}, {"heading_rad", 0}}}}}},
+      {"separation_m", 1.0}};
+}
+
+// The schedule without its planning times, which differ from run to run.
+v1::Schedule WithoutPlanningTimes(v1::Schedule s) {
+  s.mutable_metrics()->set_planning_time_s(0.0);
+  for (v1::MachineSchedule& m : *s.mutable_machines())
+    if (m.has_plan()) m.mutable_plan()->mutable_metrics()->set_planning_time_s(0.0);
+  return s;
+}
+
+TEST_F(Service, PlanJobStreamsProgressThenTheCliSchedule) {
+  TempDir dir;
+  const std::string job = SmallJob().dump();
+  const std::string path = dir.Write("job.json", job);
+  ASSERT_EQ(RunTrowel({"job", path, "-o", dir.File("cli.json")}).exit_code, 0);
+  const v1::Schedule cli = MessageFromJsonFile<v1::Schedule>(dir.File("cli.json"));
+
+  const auto stub = Stub();
+  grpc::ClientContext context;
+  v1::PlanJobRequest request;
+  request.set_job_json(job);
+  auto reader = stub->PlanJob(&context, request);
+  v1::PlanJobUpdate update;
+  std::vector<double> fractions;
+  std::optional<v1::Schedule> schedule;
+  int after = 0;
+  while (reader->Read(&update)) {
+    if (schedule) ++after;
+    if (update.has_schedule())
+      schedule = update.schedule();
+    else
+      fractions.push_back(update.progress().fraction());
+  }
+  const grpc::Status status = reader->Finish();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_TRUE(schedule.has_value());
+  EXPECT_EQ(after, 0);
+  ASSERT_FALSE(fractions.empty());
+  for (size_t i = 1; i < fractions.size(); ++i) EXPECT_GE(fractions[i], fractions[i - 1]);
+  EXPECT_EQ(schedule->status(), "complete");
+  EXPECT_EQ(schedule->assignments_size(), 4);
+  std::string differences;
+  google::protobuf::util::MessageDifferencer differ;
+  differ.ReportDifferencesToString(&differences);
+  EXPECT_TRUE(differ.Compare(WithoutPlanningTimes(*schedule), WithoutPlanningTimes(cli)))
+      << differences;
+}
+
+TEST_F(Service, PlanJobRefusesBadJobsAndPathsNamingTheItem) {
+  const auto stub = Stub();
+  auto call = [&](const nlohmann::json& job) {
+    grpc::ClientContext context;
+    v1::PlanJobRequest request;
+    request.set_job_json(job.dump());
+    auto reader = stub->PlanJob(&context, request);
+    v1::PlanJobUpdate update;
+    while (reader->Read(&update)) {
+    }
+    return reader->Finish();
+  };
+  nlohmann::json job = SmallJob();
+  job["zones"][1]["polygon"] = {{6, 0}, {16, 0}, {16, 8}, {6, 8}};
+  grpc::Status status = call(job);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("zone 1 (\"east\"): overlaps zone 0 (\"west\")"),
+            std::string::npos)
+      << status.error_message();
+  job = SmallJob();
+  job["site"] = "maps/rectangle.geojson";
+  status = call(job);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("not a path"), std::string::npos) << status.error_message();
+  status = call(nlohmann::json("not a job"));
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
 }
 
 TEST_F(Service, PlanCoverageWithoutRotationInPlaceIsTheCliPlan) {
