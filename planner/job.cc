@@ -39,6 +39,11 @@ constexpr double kFirstDelay_s = 30.0;
 constexpr int kDelayTries = 6;
 // A strip's seam may move this far off the equal-area line to keep clear of obstacles.
 constexpr double kSeamShift_m = 3.0;
+// A route's stop-turn-go time leaves out the lags (each leg and turn starts and ends at rest):
+// a machine is sent off this much earlier, and a start estimated this much later.
+constexpr double kRouteLagFactor = 1.15;
+constexpr double kRouteLag_s = 5.0;
+double DriveTime_s(double stop_turn_go_s) { return stop_turn_go_s * kRouteLagFactor + kRouteLag_s; }
 // Neighbouring strips overlap by this across their seam.
 constexpr double kSeamOverlap_m = 0.06;
 
@@ -582,21 +587,36 @@ class Scheduler {
     const coverage::Pose2 from =
         run.ex ? coverage::Pose2{run.at.x_m, run.at.y_m, run.at.heading_rad} : jm.entry;
     double depart = std::max(run.ex ? run.free_s : jm.available_from_s, OpensAt(job_, item.zone));
-    if (!run.ex) depart = std::max(depart, OpensAt(job_, ZoneAt(jm.entry)));
+    if (!run.ex) depart = std::max(depart, OpensUnder(jm));
     const RoutePlanner* router = routers_.At(depart, m);
     const double route_s =
         router->Time(from, {item.start.x_m, item.start.y_m, item.start.heading_rad}, true);
     if (!std::isfinite(route_s)) return {};
     Estimate e;
-    e.start_s = std::max(ready, depart + route_s * 1.15 + 5.0);
+    e.start_s = std::max(ready, depart + DriveTime_s(route_s));
     e.end_s = e.start_s + item.duration_s;
     return e;
   }
 
-  int ZoneAt(const coverage::Pose2& p) const {
-    for (size_t z = 0; z < job_.zones.size(); ++z)
-      if (coverage::Contains(job_.zones[z].polygon, {p.x_m, p.y_m})) return static_cast<int>(z);
-    return 0;
+  // When the machine may be set down at its entry: once every zone under its discs there (any
+  // zone within L + R2 of the entry) carries it.
+  double OpensUnder(const JobMachine& jm) const {
+    const double reach = jm.machine.disc_half_spacing_m + jm.machine.ring_outer_radius_m;
+    const coverage::Point2 p{jm.entry.x_m, jm.entry.y_m};
+    double opens = -kInf;
+    for (size_t z = 0; z < job_.zones.size(); ++z) {
+      const coverage::PolygonWithHoles& zone = job_.zones[z].polygon;
+      bool under = coverage::Contains(zone, p);
+      auto near = [&](const coverage::Ring& ring) {
+        for (size_t i = 0; i < ring.points.size() && !under; ++i)
+          under = coverage::DistanceToSegment(p, ring.points[i],
+                                              ring.points[(i + 1) % ring.points.size()]) < reach;
+      };
+      near(zone.outer);
+      for (const coverage::Ring& h : zone.holes) near(h);
+      if (under) opens = std::max(opens, OpensAt(job_, static_cast<int>(z)));
+    }
+    return opens;
   }
 
   void Assign() {
@@ -789,7 +809,7 @@ class Scheduler {
       // The earliest it may leave; the route is found on the zones open then, or, failing that,
       // on those open at the planned start.
       double depart = std::max(fresh ? jm.available_from_s : run.free_s, OpensAt(job_, item.zone));
-      if (fresh) depart = std::max(depart, OpensAt(job_, ZoneAt(jm.entry)));
+      if (fresh) depart = std::max(depart, OpensUnder(jm));
       Route route = routers_.At(depart, m)->Plan(from, to, true);
       if (!route.found && planned_start > depart) {
         depart = planned_start;
@@ -800,7 +820,7 @@ class Scheduler {
         continue;
       }
       // Leave so as to arrive about when it may start.
-      depart = std::max(depart, planned_start - route.time_s * 1.15 - 5.0);
+      depart = std::max(depart, planned_start - DriveTime_s(route.time_s));
       std::optional<Executor::Mark> mark;
       if (fresh) {
         dynamics::State entry;
