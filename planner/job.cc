@@ -67,6 +67,32 @@ std::string MachineName(const Job& job, int m) {
 
 bool Finite(double v) { return std::isfinite(v); }
 
+// The first key (as a profile file names it) in which two profiles differ, with both values;
+// empty where they are the same.
+std::string FirstDifference(const dynamics::Machine& a, const dynamics::Machine& b) {
+  const std::pair<const char*, std::pair<double, double>> keys[] = {
+      {"mass_kg", {a.mass_kg, b.mass_kg}},
+      {"yaw_inertia_kg_m2", {a.YawInertia(), b.YawInertia()}},
+      {"ring_inner_radius_m", {a.ring_inner_radius_m, b.ring_inner_radius_m}},
+      {"ring_outer_radius_m", {a.ring_outer_radius_m, b.ring_outer_radius_m}},
+      {"disc_half_spacing_m", {a.disc_half_spacing_m, b.disc_half_spacing_m}},
+      {"disc_speed_radps[0]", {a.disc_speed_radps[0], b.disc_speed_radps[0]}},
+      {"disc_speed_radps[1]", {a.disc_speed_radps[1], b.disc_speed_radps[1]}},
+      {"tilt_limit_rad", {a.tilt_limit_rad, b.tilt_limit_rad}},
+      {"mortar.stiffness_n_per_m3", {a.mortar.stiffness_n_per_m3, b.mortar.stiffness_n_per_m3}},
+      {"mortar.friction", {a.mortar.friction, b.mortar.friction}},
+      {"mortar.steel_surface_energy_j_per_m2",
+       {a.mortar.steel_surface_energy_j_per_m2, b.mortar.steel_surface_energy_j_per_m2}},
+      {"mortar.mortar_surface_energy_j_per_m2",
+       {a.mortar.mortar_surface_energy_j_per_m2, b.mortar.mortar_surface_energy_j_per_m2}},
+      {"mortar.asperity_radius_m", {a.mortar.asperity_radius_m, b.mortar.asperity_radius_m}},
+      {"mortar.stick_ratio", {a.mortar.stick_ratio, b.mortar.stick_ratio}}};
+  for (const auto& [key, values] : keys)
+    if (values.first != values.second)
+      return Format("%s (%.17g against %.17g)", key, values.first, values.second);
+  return "";
+}
+
 coverage::Footprint FootprintOf(const dynamics::Machine& m) { return CoverageFootprintOf(m); }
 
 // The pour as a region.
@@ -578,6 +604,13 @@ class Scheduler {
   // time there, without the lags, which the laying finds).
   struct Estimate {
     double start_s = kInf, end_s = kInf;
+    double route_s = kInf;  // the drive there: of machines that would end together, the nearer
+    // Whether `this` is the better machine for the item than `other`: it ends sooner, or as
+    // soon (to a second) but has less far to drive (the one standing at the zone).
+    bool Before(const Estimate& other) const {
+      if (std::fabs(end_s - other.end_s) > 1.0) return end_s < other.end_s;
+      return route_s < other.route_s;
+    }
   };
   Estimate EstimateOn(const Item& item, int m) {
     const MachineRun& run = runs_[static_cast<size_t>(m)];
@@ -595,6 +628,7 @@ class Scheduler {
     Estimate e;
     e.start_s = std::max(ready, depart + DriveTime_s(route_s));
     e.end_s = e.start_s + item.duration_s;
+    e.route_s = route_s;
     return e;
   }
 
@@ -654,7 +688,8 @@ class Scheduler {
         Candidate best{i, -1, {}};
         for (size_t m = 0; m < runs_.size(); ++m) {
           const Estimate e = EstimateOn(items_[i], static_cast<int>(m));
-          if (e.end_s < best.e.end_s) best = {i, static_cast<int>(m), e};
+          if (std::isfinite(e.end_s) && (best.machine < 0 || e.Before(best.e)))
+            best = {i, static_cast<int>(m), e};
         }
         if (best.machine < 0) continue;
         candidates.push_back(best);
@@ -680,7 +715,19 @@ class Scheduler {
           pick = &c;
       }
       if (!pick) pick = &candidates.front();
-      Lay(pick->item, pick->machine, pick->e.start_s);
+      // On its best machine, or, where that cannot keep the machines apart, on the next best
+      // that can; failing all, on the best, the check to say where they come too close.
+      std::vector<std::pair<Estimate, int>> order;
+      for (size_t m = 0; m < runs_.size(); ++m) {
+        const Estimate e = EstimateOn(items_[pick->item], static_cast<int>(m));
+        if (std::isfinite(e.end_s)) order.push_back({e, static_cast<int>(m)});
+      }
+      std::stable_sort(order.begin(), order.end(),
+                       [](const auto& a, const auto& b) { return a.first.Before(b.first); });
+      bool laid = false;
+      for (const auto& [e, m] : order)
+        if ((laid = Lay(pick->item, m, e.start_s, false))) break;
+      if (!laid) Lay(pick->item, pick->machine, pick->e.start_s, true);
       ++done;
     }
   }
@@ -793,7 +840,9 @@ class Scheduler {
 
   // Lays item i on machine m to start at about `start_s`: set down, wait, drive, play. Puts the
   // start off where the machines would come too close.
-  void Lay(size_t i, int m, double start_s) {
+  // Returns whether it was laid; with `regardless`, it is laid even where no start keeps the
+  // machines apart (the job check then says where they come too close).
+  bool Lay(size_t i, int m, double start_s, bool regardless) {
     Item& item = items_[i];
     MachineRun& run = runs_[static_cast<size_t>(m)];
     const JobMachine& jm = job_.machines[static_cast<size_t>(m)];
@@ -861,21 +910,14 @@ class Scheduler {
       }
       if (ok && !apart)
         for (auto it = moved.rbegin(); it != moved.rend(); ++it) UndoAside(it->first, it->second);
-      if (ok && (apart || attempt == kDelayTries)) {
-        if (!apart)
-          issues_.push_back({item.zone, item.pass,
-                             Format("%s, part %d: %s comes within the separation of another "
-                                    "machine at t = %.1f s",
-                                    ZoneName(job_, item.zone).c_str(), item.part + 1,
-                                    MachineName(job_, m).c_str(), when),
-                             0.0});
+      if (ok && (apart || (regardless && attempt == kDelayTries))) {
         assigned_[i] = true;
         machine_of_[i] = m;
         start_[i] = begins;
         end_[i] = ex.time_s();
         run.free_s = ex.time_s();
         run.at = ex.state();
-        return;
+        return true;
       }
       // Not kept: back to where it stood, and try a later start.
       if (fresh)
@@ -884,9 +926,11 @@ class Scheduler {
         run.ex->Rollback(*mark);
       delay = delay == 0.0 ? kFirstDelay_s : 2.0 * delay;
     }
+    if (!regardless) return false;
     item.fault = "no route there over the zones that carry the machine";
     assigned_[i] = true;
     end_[i] = -kInf;
+    return true;
   }
 
   Schedule Assemble() {
@@ -894,7 +938,6 @@ class Scheduler {
     Schedule out;
     out.job_name = job_.name;
     out.metrics.parts_per_zone = parts_;
-    out.issues = issues_;
     double least_slack = kInf;
     // Each (zone, pass): its latest end against its window, and the faults of its parts.
     std::map<std::pair<int, int>, double> late;
@@ -967,7 +1010,6 @@ class Scheduler {
   std::vector<bool> assigned_;
   std::vector<double> start_, end_;
   std::vector<int> machine_of_;
-  std::vector<JobIssue> issues_;
 };
 
 // The machine plans' headers: what a plan file says of how it was made.
@@ -1046,6 +1088,10 @@ void Judge(const Job& job, Schedule* schedule) {
   schedule->metrics.least_separation_m = check.least_separation_m;
   for (const std::string& problem : check.problems)
     schedule->issues.push_back({-1, -1, "the job check: " + problem, 0.0});
+  // A (zone, pass) late or not driven is an issue of that zone and pass; one short of its
+  // coverage inside its window, the check's.
+  schedule->windows_missed = !check.coverage_ok;
+  for (const JobIssue& i : schedule->issues) schedule->windows_missed |= i.zone >= 0;
 }
 
 Schedule ScheduleOnce(const Job& job, PartCache* cache, const JobProgress& progress, double lo,
@@ -1110,7 +1156,11 @@ bool ValidateJob(const Job& job, std::string* error) {
     if (!Finite(zone.placed_at_s)) return fail(name + ": placed_at_s must be finite");
     coverage::Site as_site;
     as_site.pour = zone.polygon;
-    if (!coverage::ValidateSite(as_site, &why)) return fail(name + ": polygon: " + why);
+    if (!coverage::ValidateSite(as_site, &why)) {
+      // The check words its faults as a slab's ("pour: ring 0 ..."): here it is the zone's.
+      if (why.rfind("pour: ", 0) == 0) why = why.substr(6);
+      return fail(name + ": polygon: " + why);
+    }
     const double outside = coverage::Area(coverage::Without({zone.polygon}, PourRegion(job)));
     if (outside > kZoneCoverTolerance * pour_area)
       return fail(name + Format(": %.3g m2 of it lies off the pour", outside));
@@ -1140,14 +1190,18 @@ bool ValidateJob(const Job& job, std::string* error) {
       if (job.machines[o2].name == jm.name)
         return fail(name + ": the name is that of machine " + std::to_string(o2) + " too");
     if (!dynamics::ValidateMachine(jm.machine, &why)) return fail(name + ": profile: " + why);
-    if (dynamics::MachineToJson(jm.machine) != dynamics::MachineToJson(first))
-      return fail(name +
-                  ": its profile differs from machine 0's; the machines of a job share one "
-                  "profile (the zones' parts are planned once, for that profile)");
+    if (const std::string key = FirstDifference(jm.machine, first); !key.empty())
+      return fail(name + ": its profile differs from machine 0's in " + key +
+                  "; the machines of a job share one profile (the zones' parts are planned "
+                  "once, for that profile)");
     if (!Finite(jm.available_from_s) || jm.available_from_s < 0.0)
       return fail(name + ": available_from_s must be a time of at least 0 s");
     if (!Finite(jm.entry.x_m) || !Finite(jm.entry.y_m) || !Finite(jm.entry.heading_rad))
       return fail(name + ": entry must be finite");
+    if (std::fabs(jm.entry.heading_rad) > 2.0 * dynamics::kPi)
+      return fail(name + Format(": entry heading_rad %g is not within a full turn (2 pi); "
+                                "headings are in radians, not degrees",
+                                jm.entry.heading_rad));
     if (!coverage::Contains(job.site.pour, {jm.entry.x_m, jm.entry.y_m}))
       return fail(name + Format(": entry (%g, %g) is off the slab", jm.entry.x_m, jm.entry.y_m));
     if (!coverage::Contains(reach.admissible_centres, {jm.entry.x_m, jm.entry.y_m}))
@@ -1174,10 +1228,11 @@ Schedule ScheduleJob(const Job& job, const JobProgress& progress) {
     schedule.status = ScheduleStatus::kIncomplete;
     schedule.status_message = Format("%zu (zone, pass) issue(s); first: %s", schedule.issues.size(),
                                      schedule.issues.front().message.c_str());
-    // How many machines would meet the windows: the first machine repeated at its entry, one
-    // more at a time (the parts are planned again: the cut depends on the count).
+    // Where windows are missed, how many machines would meet them: the first machine repeated
+    // at its entry and from its time, one more at a time (the parts are planned again: the cut
+    // depends on the count).
     const int given = static_cast<int>(job.machines.size());
-    for (int n = given + 1; n <= kMaxMachinesTried; ++n) {
+    for (int n = given + 1; schedule.windows_missed && n <= kMaxMachinesTried; ++n) {
       Job more = job;
       for (int extra = given; extra < n; ++extra) {
         JobMachine jm = job.machines.front();
@@ -1188,9 +1243,7 @@ Schedule ScheduleJob(const Job& job, const JobProgress& progress) {
       const double f0 = 0.8 + 0.2 * (n - given - 1) / (kMaxMachinesTried - given);
       const double f1 = 0.8 + 0.2 * (n - given) / (kMaxMachinesTried - given);
       const Schedule trial = ScheduleOnce(more, &cache, progress, f0, f1);
-      bool late = false;
-      for (const JobIssue& i : trial.issues) late = late || i.zone >= 0;
-      if (!late && trial.issues.empty()) {
+      if (trial.issues.empty()) {
         schedule.machines_needed = n;
         break;
       }

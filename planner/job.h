@@ -132,10 +132,13 @@ struct Schedule {
   std::vector<JobAssignment> assignments;
   JobMetrics metrics;
   std::vector<JobIssue> issues;
-  // Where windows are missed: the fewest machines (of the same profiles, the first's repeated)
-  // found to meet them all, by scheduling again with more; 0 where none up to kMaxMachinesTried
-  // did, or the schedule is complete.
+  // Where windows are missed: the fewest machines (the first one repeated, at its entry and from
+  // its time) found to meet them all, by scheduling again with more; 0 where none up to
+  // kMaxMachinesTried did, where no window is missed, or the schedule is complete.
   int machines_needed = 0;
+  // Whether a (zone, pass) is late, not driven, or short of its coverage inside its window: what
+  // more machines might mend (other issues, the machines too close, more would not).
+  bool windows_missed = false;
 };
 
 inline constexpr int kMaxMachinesTried = 8;

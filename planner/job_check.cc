@@ -95,39 +95,50 @@ bool DiscOver(geo::Point2 a, geo::Point2 b, double r,
   return false;
 }
 
-}  // namespace
+// The rows of the coverage check: the site's, 2 mm apart, and its reachable rows.
+struct Rows {
+  geo::RowGrid grid;
+  std::vector<geo::Intervals> reachable;
+  double reach_m = 0.0;
+};
 
-bool JobCheckReport::ok() const {
-  for (const bool b : machine_ok)
-    if (!b) return false;
-  return coverage_ok && green_ok && separation_ok;
+Rows RowsOf(const Job& job, const JobCheckOptions& options) {
+  Rows r;
+  double min_y = kInf, max_y = -kInf;
+  for (const geo::Point2& p : job.site.pour.outer.points)
+    min_y = std::min(min_y, p.y_m), max_y = std::max(max_y, p.y_m);
+  r.grid = geo::GridOver(min_y, max_y, options.coverage_row_spacing_m, options.coverage_max_rows);
+  const dynamics::Machine& machine = job.machines.front().machine;
+  r.reach_m = machine.disc_half_spacing_m + machine.ring_outer_radius_m;
+  r.reachable = geo::ReachableRows(geo::SiteOutline(job.site), r.grid, r.reach_m,
+                                   std::max(0.0, job.options.clearance_m));
+  return r;
 }
 
-JobCheckReport CheckSchedule(const Job& job, const std::vector<PlanRecord>& plans,
-                             const JobCheckOptions& options) {
-  JobCheckReport r;
-  const int passes = static_cast<int>(job.passes.size());
+// Runs work() on up to as many threads as the machine has cores (at most `most`).
+template <typename Work>
+void OnThreads(size_t most, Work work) {
+  const size_t threads =
+      std::min<size_t>({4, std::max(1u, std::thread::hardware_concurrency()), most});
+  std::vector<std::thread> pool;
+  for (size_t i = 1; i < threads; ++i) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+}
 
-  // Each machine's plan on the whole site, coverage aside; the plans at once, on up to as many
-  // threads as the machine has cores.
+// Each machine's plan by CheckPlan on the whole site, coverage aside, the plans at once.
+void JudgeMachines(const Job& job, const std::vector<PlanRecord>& plans, JobCheckReport* out) {
+  JobCheckReport& r = *out;
   r.machine_reports.resize(plans.size());
-  {
-    std::atomic<size_t> next{0};
-    auto work = [&]() {
-      for (size_t m = next++; m < plans.size(); m = next++) {
-        if (plans[m].trajectory.empty()) continue;
-        CheckOptions co;
-        co.min_coverage_ratio = 0.0;
-        r.machine_reports[m] = CheckPlan(job.site, plans[m], co);
-      }
-    };
-    const size_t threads =
-        std::min<size_t>({4, std::max(1u, std::thread::hardware_concurrency()), plans.size()});
-    std::vector<std::thread> pool;
-    for (size_t i = 1; i < threads; ++i) pool.emplace_back(work);
-    work();
-    for (std::thread& t : pool) t.join();
-  }
+  std::atomic<size_t> next{0};
+  OnThreads(plans.size(), [&]() {
+    for (size_t m = next++; m < plans.size(); m = next++) {
+      if (plans[m].trajectory.empty()) continue;
+      CheckOptions co;
+      co.min_coverage_ratio = 0.0;
+      r.machine_reports[m] = CheckPlan(job.site, plans[m], co);
+    }
+  });
   for (size_t m = 0; m < plans.size(); ++m) {
     const bool given_work = !plans[m].trajectory.empty();
     const CheckReport& c = r.machine_reports[m];
@@ -140,139 +151,135 @@ JobCheckReport CheckSchedule(const Job& job, const std::vector<PlanRecord>& plan
   if (plans.size() != job.machines.size())
     r.problems.push_back(Format("the schedule has %zu machine plans for the job's %zu machines",
                                 plans.size(), job.machines.size()));
+}
 
-  // Coverage, zone by zone and pass by pass, on the site's reachable rows.
-  double min_y = kInf, max_y = -kInf;
-  for (const geo::Point2& p : job.site.pour.outer.points)
-    min_y = std::min(min_y, p.y_m), max_y = std::max(max_y, p.y_m);
-  const geo::RowGrid grid =
-      geo::GridOver(min_y, max_y, options.coverage_row_spacing_m, options.coverage_max_rows);
-  const dynamics::Machine& machine = job.machines.front().machine;
-  const double reach = machine.disc_half_spacing_m + machine.ring_outer_radius_m;
-  const geo::SiteOutline outline(job.site);
-  const std::vector<geo::Intervals> reachable =
-      geo::ReachableRows(outline, grid, reach, std::max(0.0, job.options.clearance_m));
+// Zone z's coverage pass by pass, and a problem for each pass short of the threshold.
+void MeasureZone(const Job& job, size_t z, const std::vector<PlanRecord>& plans,
+                 const std::vector<std::vector<const PlanSegment*>>& segment_of,
+                 const Rows& site_rows, const JobCheckOptions& options,
+                 std::vector<ZonePassCoverage>* out, std::vector<std::string>* problems) {
+  const int passes = static_cast<int>(job.passes.size());
+  const geo::RowGrid& grid = site_rows.grid;
+  const std::vector<geo::Intervals>& reachable = site_rows.reachable;
+  const double reach = site_rows.reach_m;
+  // The site's rows over the zone's extent only.
+  const coverage::Box2 zb = coverage::Bounds(job.zones[z].polygon.outer);
+  const int i0 = std::clamp(static_cast<int>(std::floor((zb.min_y_m - grid.y0_m) / grid.h_m)) - 1,
+                            0, grid.count);
+  const int i1 = std::clamp(static_cast<int>(std::ceil((zb.max_y_m - grid.y0_m) / grid.h_m)) + 1,
+                            i0, grid.count);
+  const geo::RowGrid rows{grid.y0_m + i0 * grid.h_m, grid.h_m, i1 - i0};
+  const double near_m = reach + 0.5;
+  const std::vector<geo::Intervals> zone_rows =
+      geo::PolygonRows(RingsOf(job.zones[z].polygon), rows);
+  // The zone as a slab of its own (its rings and the pour's blockouts, the site's
+  // obstacles): what a machine reaches without a disc over another zone. Clipped to the zone
+  // and to the slab's reachable rows.
+  coverage::Site zone_site;
+  zone_site.pour = job.zones[z].polygon;
+  for (const coverage::Ring& hole : job.site.pour.holes) zone_site.pour.holes.push_back(hole);
+  zone_site.obstacles = job.site.obstacles;
+  const std::vector<geo::Intervals> own = geo::ReachableRows(
+      geo::SiteOutline(zone_site), rows, reach, std::max(0.0, job.options.clearance_m));
+  std::vector<geo::Intervals> zone_reachable(static_cast<size_t>(rows.count)),
+      slab_in_zone(static_cast<size_t>(rows.count));
+  for (int i = 0; i < rows.count; ++i) {
+    const size_t j = static_cast<size_t>(i);
+    slab_in_zone[j] = geo::Intersection(reachable[static_cast<size_t>(i0 + i)], zone_rows[j]);
+    zone_reachable[j] = geo::Intersection(slab_in_zone[j], own[j]);
+  }
+  for (int k = 0; k < passes; ++k) {
+    const double open = job.zones[z].placed_at_s + job.passes[static_cast<size_t>(k)].earliest_s;
+    const double close = job.zones[z].placed_at_s + job.passes[static_cast<size_t>(k)].latest_s;
+    std::vector<geo::Capsule> capsules;
+    for (size_t m = 0; m < plans.size(); ++m) {
+      std::vector<geo::SweptPose> poses;
+      bool gap = true;
+      for (size_t i = 0; i < plans[m].trajectory.size(); ++i) {
+        const dynamics::Sample& s = plans[m].trajectory[i];
+        const PlanSegment* seg = segment_of[m][i];
+        // The step to this sample is swept where it is driven (not a wait or a lift) in pass k,
+        // inside the window.
+        const bool driven = seg && i > 0 && seg->pass == k && seg->role != SegmentRole::kWait &&
+                            seg->role != SegmentRole::kLift &&
+                            plans[m].trajectory[i - 1].t_s >= open - 1e-9 && s.t_s <= close + 1e-9;
+        // Only steps whose discs can reach the zone matter to it.
+        const auto near = [&](const dynamics::Sample& q) {
+          return q.state.x_m > zb.min_x_m - near_m && q.state.x_m < zb.max_x_m + near_m &&
+                 q.state.y_m > zb.min_y_m - near_m && q.state.y_m < zb.max_y_m + near_m;
+        };
+        if (driven && !near(s) && !near(plans[m].trajectory[i - 1])) {
+          gap = true;
+          continue;
+        }
+        if (!driven) {
+          gap = true;
+          continue;
+        }
+        if (gap) {
+          const dynamics::Sample& p = plans[m].trajectory[i - 1];
+          poses.push_back({p.t_s, p.state.x_m, p.state.y_m, p.state.heading_rad, k, true});
+        }
+        poses.push_back({s.t_s, s.state.x_m, s.state.y_m, s.state.heading_rad, k, false});
+        gap = false;
+      }
+      geo::SweepOfLoggedPoses(plans[m].machine, poses, 0.001, &capsules);
+    }
+    const geo::CoverageFigures f = geo::MeasureCoverage(zone_reachable, rows, capsules, passes);
+    const geo::CoverageFigures slab = geo::MeasureCoverage(slab_in_zone, rows, capsules, passes);
+    ZonePassCoverage c;
+    c.slab_reachable_area_m2 = slab.reachable_area_m2;
+    c.slab_coverage_ratio = slab.passes[static_cast<size_t>(k)].coverage_ratio;
+    c.zone = static_cast<int>(z);
+    c.pass = k;
+    c.reachable_area_m2 = f.reachable_area_m2;
+    c.covered_area_m2 = f.passes[static_cast<size_t>(k)].covered_area_m2;
+    c.coverage_ratio = f.passes[static_cast<size_t>(k)].coverage_ratio;
+    out->push_back(c);
+    if (c.coverage_ratio < options.min_coverage_ratio) {
+      std::string gap;
+      const auto& gaps = f.passes[static_cast<size_t>(k)].widest_gaps;
+      for (size_t g = 0; g < gaps.size() && g < 3; ++g)
+        gap += Format("%s y = %.3f m, x %.3f to %.3f m", g == 0 ? "; widest gaps at" : ";",
+                      gaps[g].y_m, gaps[g].x0_m, gaps[g].x1_m);
+      problems->push_back(Format(
+          "%s, pass %d (\"%s\"): covered %.2f %% inside its window [%.0f, %.0f] s, below "
+          "%.2f %%%s",
+          Zone(job, z).c_str(), k, job.passes[static_cast<size_t>(k)].name.c_str(),
+          100.0 * c.coverage_ratio, open, close, 100.0 * options.min_coverage_ratio, gap.c_str()));
+    }
+  }
+}
+
+// Coverage, zone by zone (the zones at once) and pass by pass, on the site's rows.
+void JudgeCoverage(const Job& job, const std::vector<PlanRecord>& plans,
+                   const JobCheckOptions& options, JobCheckReport* out) {
+  JobCheckReport& r = *out;
+  const Rows rows = RowsOf(job, options);
   std::vector<std::vector<const PlanSegment*>> segment_of;
   for (const PlanRecord& p : plans) segment_of.push_back(SegmentOfEachSample(p));
-  // Zone by zone, the zones at once on up to as many threads as the machine has cores.
   std::vector<std::vector<ZonePassCoverage>> per_zone(job.zones.size());
-  std::vector<std::string> per_zone_problem(job.zones.size());
-  std::atomic<size_t> next_zone{0};
-  auto measure = [&]() {
-    for (size_t z = next_zone++; z < job.zones.size(); z = next_zone++) {
-      // The site's rows over the zone's extent only.
-      const coverage::Box2 zb = coverage::Bounds(job.zones[z].polygon.outer);
-      const int i0 = std::clamp(
-          static_cast<int>(std::floor((zb.min_y_m - grid.y0_m) / grid.h_m)) - 1, 0, grid.count);
-      const int i1 = std::clamp(
-          static_cast<int>(std::ceil((zb.max_y_m - grid.y0_m) / grid.h_m)) + 1, i0, grid.count);
-      const geo::RowGrid rows{grid.y0_m + i0 * grid.h_m, grid.h_m, i1 - i0};
-      const double near_m = reach + 0.5;
-      const std::vector<geo::Intervals> zone_rows =
-          geo::PolygonRows(RingsOf(job.zones[z].polygon), rows);
-      // The zone as a slab of its own (its rings and the pour's blockouts, the site's
-      // obstacles): what a machine reaches without a disc over another zone. Clipped to the zone
-      // and to the slab's reachable rows.
-      coverage::Site zone_site;
-      zone_site.pour = job.zones[z].polygon;
-      for (const coverage::Ring& hole : job.site.pour.holes) zone_site.pour.holes.push_back(hole);
-      zone_site.obstacles = job.site.obstacles;
-      const std::vector<geo::Intervals> own = geo::ReachableRows(
-          geo::SiteOutline(zone_site), rows, reach, std::max(0.0, job.options.clearance_m));
-      std::vector<geo::Intervals> zone_reachable(static_cast<size_t>(rows.count)),
-          slab_in_zone(static_cast<size_t>(rows.count));
-      for (int i = 0; i < rows.count; ++i) {
-        const size_t j = static_cast<size_t>(i);
-        slab_in_zone[j] = geo::Intersection(reachable[static_cast<size_t>(i0 + i)], zone_rows[j]);
-        zone_reachable[j] = geo::Intersection(slab_in_zone[j], own[j]);
-      }
-      for (int k = 0; k < passes; ++k) {
-        const double open =
-            job.zones[z].placed_at_s + job.passes[static_cast<size_t>(k)].earliest_s;
-        const double close = job.zones[z].placed_at_s + job.passes[static_cast<size_t>(k)].latest_s;
-        std::vector<geo::Capsule> capsules;
-        for (size_t m = 0; m < plans.size(); ++m) {
-          std::vector<geo::SweptPose> poses;
-          bool gap = true;
-          for (size_t i = 0; i < plans[m].trajectory.size(); ++i) {
-            const dynamics::Sample& s = plans[m].trajectory[i];
-            const PlanSegment* seg = segment_of[m][i];
-            // The step to this sample is swept where it is driven (not a wait or a lift) in pass k,
-            // inside the window.
-            const bool driven = seg && i > 0 && seg->pass == k && seg->role != SegmentRole::kWait &&
-                                seg->role != SegmentRole::kLift &&
-                                plans[m].trajectory[i - 1].t_s >= open - 1e-9 &&
-                                s.t_s <= close + 1e-9;
-            // Only steps whose discs can reach the zone matter to it.
-            const auto near = [&](const dynamics::Sample& q) {
-              return q.state.x_m > zb.min_x_m - near_m && q.state.x_m < zb.max_x_m + near_m &&
-                     q.state.y_m > zb.min_y_m - near_m && q.state.y_m < zb.max_y_m + near_m;
-            };
-            if (driven && !near(s) && !near(plans[m].trajectory[i - 1])) {
-              gap = true;
-              continue;
-            }
-            if (!driven) {
-              gap = true;
-              continue;
-            }
-            if (gap) {
-              const dynamics::Sample& p = plans[m].trajectory[i - 1];
-              poses.push_back({p.t_s, p.state.x_m, p.state.y_m, p.state.heading_rad, k, true});
-            }
-            poses.push_back({s.t_s, s.state.x_m, s.state.y_m, s.state.heading_rad, k, false});
-            gap = false;
-          }
-          geo::SweepOfLoggedPoses(plans[m].machine, poses, 0.001, &capsules);
-        }
-        const geo::CoverageFigures f = geo::MeasureCoverage(zone_reachable, rows, capsules, passes);
-        const geo::CoverageFigures slab =
-            geo::MeasureCoverage(slab_in_zone, rows, capsules, passes);
-        ZonePassCoverage c;
-        c.slab_reachable_area_m2 = slab.reachable_area_m2;
-        c.slab_coverage_ratio = slab.passes[static_cast<size_t>(k)].coverage_ratio;
-        c.zone = static_cast<int>(z);
-        c.pass = k;
-        c.reachable_area_m2 = f.reachable_area_m2;
-        c.covered_area_m2 = f.passes[static_cast<size_t>(k)].covered_area_m2;
-        c.coverage_ratio = f.passes[static_cast<size_t>(k)].coverage_ratio;
-        per_zone[z].push_back(c);
-        if (c.coverage_ratio < options.min_coverage_ratio) {
-          std::string gap;
-          const auto& gaps = f.passes[static_cast<size_t>(k)].widest_gaps;
-          for (size_t g = 0; g < gaps.size() && g < 3; ++g)
-            gap += Format("%s y = %.3f m, x %.3f to %.3f m", g == 0 ? "; widest gaps at" : ";",
-                          gaps[g].y_m, gaps[g].x0_m, gaps[g].x1_m);
-          if (per_zone_problem[z].empty())
-            per_zone_problem[z] = Format(
-                "%s, pass %d (\"%s\"): covered %.2f %% inside its window [%.0f, %.0f] s, below "
-                "%.2f %%%s",
-                Zone(job, z).c_str(), k, job.passes[static_cast<size_t>(k)].name.c_str(),
-                100.0 * c.coverage_ratio, open, close, 100.0 * options.min_coverage_ratio,
-                gap.c_str());
-        }
-      }
-    }
-  };
-  {
-    const size_t threads =
-        std::min<size_t>({4, std::max(1u, std::thread::hardware_concurrency()), job.zones.size()});
-    std::vector<std::thread> pool;
-    for (size_t i = 1; i < threads; ++i) pool.emplace_back(measure);
-    measure();
-    for (std::thread& t : pool) t.join();
-  }
+  std::vector<std::vector<std::string>> per_zone_problem(job.zones.size());
+  std::atomic<size_t> next{0};
+  OnThreads(job.zones.size(), [&]() {
+    for (size_t z = next++; z < job.zones.size(); z = next++)
+      MeasureZone(job, z, plans, segment_of, rows, options, &per_zone[z], &per_zone_problem[z]);
+  });
+  // Every (zone, pass) short of the threshold is a problem of its own.
   r.coverage_ok = true;
-  std::string coverage_problem;
   for (size_t z = 0; z < job.zones.size(); ++z) {
     for (const ZonePassCoverage& c : per_zone[z]) {
       r.coverage.push_back(c);
       if (c.coverage_ratio < options.min_coverage_ratio) r.coverage_ok = false;
     }
-    if (coverage_problem.empty()) coverage_problem = per_zone_problem[z];
+    for (const std::string& problem : per_zone_problem[z]) r.problems.push_back(problem);
   }
-  if (!coverage_problem.empty()) r.problems.push_back(coverage_problem);
+}
 
+void JudgeGreen(const Job& job, const std::vector<PlanRecord>& plans, JobCheckReport* out) {
+  JobCheckReport& r = *out;
+  std::vector<std::vector<const PlanSegment*>> segment_of;
+  for (const PlanRecord& p : plans) segment_of.push_back(SegmentOfEachSample(p));
   // Green concrete: no disc over a zone before its first window opens.
   r.green_ok = true;
   for (size_t m = 0; m < plans.size() && r.green_ok; ++m) {
@@ -305,8 +312,11 @@ JobCheckReport CheckSchedule(const Job& job, const std::vector<PlanRecord>& plan
     }
   }
   if (!r.green_ok) r.problems.push_back(r.first_green_violation);
+}
 
-  // Separation at every sample.
+void JudgeSeparation(const Job& job, const std::vector<PlanRecord>& plans, JobCheckReport* out) {
+  JobCheckReport& r = *out;
+  // Separation at every sample; the problem names the closest approach.
   r.separation_ok = true;
   double least = kInf;
   for (size_t a = 0; a < plans.size(); ++a) {
@@ -318,18 +328,38 @@ JobCheckReport CheckSchedule(const Job& job, const std::vector<PlanRecord>& plan
         const auto q = CentreAt(plans[b], s.t_s);
         if (!q) continue;
         const double gap = std::hypot(s.state.x_m - q->x_m, s.state.y_m - q->y_m) - ra - rb;
-        least = std::min(least, gap);
-        if (gap < job.separation_m - kSeparationTolerance_m && r.separation_ok) {
-          r.separation_ok = false;
-          r.first_separation_violation = Format(
-              "%s and %s are %.3f m apart at t = %.1f s, closer than the separation of %.3g m",
-              Machine(job, a).c_str(), Machine(job, b).c_str(), gap, s.t_s, job.separation_m);
-        }
+        if (!(gap < least)) continue;
+        least = gap;
+        if (gap >= job.separation_m - kSeparationTolerance_m) continue;
+        r.separation_ok = false;
+        r.first_separation_violation = Format(
+            "%s and %s come %s %.3f m at t = %.1f s (their closest), closer than the separation "
+            "of %.3g m",
+            Machine(job, std::min(a, b)).c_str(), Machine(job, std::max(a, b)).c_str(),
+            gap < 0.0 ? "into contact, their enclosing circles overlapping by" : "to",
+            std::fabs(gap), s.t_s, job.separation_m);
       }
     }
   }
   if (std::isfinite(least)) r.least_separation_m = least;
   if (!r.separation_ok) r.problems.push_back(r.first_separation_violation);
+}
+
+}  // namespace
+
+bool JobCheckReport::ok() const {
+  for (const bool b : machine_ok)
+    if (!b) return false;
+  return coverage_ok && green_ok && separation_ok;
+}
+
+JobCheckReport CheckSchedule(const Job& job, const std::vector<PlanRecord>& plans,
+                             const JobCheckOptions& options) {
+  JobCheckReport r;
+  JudgeMachines(job, plans, &r);
+  JudgeCoverage(job, plans, options, &r);
+  JudgeGreen(job, plans, &r);
+  JudgeSeparation(job, plans, &r);
   return r;
 }
 

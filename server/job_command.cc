@@ -2,12 +2,15 @@
 // schedule of one plan per machine out, checked zone by zone before it is called complete.
 #include <cctype>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "planner/job.h"
+#include "planner/job_check.h"
 #include "server/commands.h"
 #include "server/job_io.h"
 #include "server/output.h"
@@ -17,7 +20,7 @@ namespace trowel::cli {
 namespace {
 
 struct JobArgs {
-  std::string job_path, out_json, out_svg, out_gantt, plans_dir;
+  std::string job_path, out_json, out_svg, out_gantt, plans_dir, check_path;
 };
 
 // A machine's name as a file name: letters, digits, '-' and '_' kept, anything else '_'.
@@ -28,7 +31,67 @@ std::string FileNameOf(const std::string& name) {
   return out.empty() ? "machine" : out;
 }
 
+// `trowel job JOB --check SCHEDULE`: the job check on a schedule file, trusting nothing in it
+// but its machines' plans (each read as `trowel check` reads a plan file).
+int RunJobCheck(const JobArgs& a) {
+  const planner::Job job = LoadJob(a.job_path);
+  const std::string text = Ungzipped(ReadTextFile(a.check_path), a.check_path);
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw CommandError(a.check_path + ": not JSON: " + e.what());
+  }
+  if (!doc.is_object() || !doc.contains("machines") || !doc["machines"].is_array())
+    throw CommandError(a.check_path + ": missing \"machines\" (a schedule lists its machines)");
+  std::vector<planner::PlanRecord> plans;
+  for (size_t m = 0; m < doc["machines"].size(); ++m) {
+    const nlohmann::json& entry = doc["machines"][m];
+    const std::string where = a.check_path + ": machines[" + std::to_string(m) + "]";
+    if (!entry.is_object() || !entry.contains("plan")) {
+      planner::PlanRecord none;  // given no work
+      none.machine = m < job.machines.size() ? job.machines[m].machine : dynamics::Machine{};
+      plans.push_back(none);
+      continue;
+    }
+    plans.push_back(ParsePlanJson(entry["plan"].dump(), where + ": plan"));
+  }
+  planner::JobCheckOptions options;
+  options.min_coverage_ratio = job.options.min_coverage;
+  const planner::JobCheckReport r = planner::CheckSchedule(job, plans, options);
+  auto verdict = [](bool ok) { return ok ? "ok  " : "FAIL"; };
+  for (size_t m = 0; m < r.machine_ok.size(); ++m)
+    std::printf("%s machine %s: %s\n", verdict(r.machine_ok[m]),
+                m < job.machines.size() ? job.machines[m].name.c_str() : "?",
+                plans[m].trajectory.empty() ? "given no work"
+                : r.machine_ok[m]           ? "its plan passes the check (coverage aside)"
+                                            : r.machine_problems[m].c_str());
+  for (const planner::ZonePassCoverage& c : r.coverage)
+    std::printf(
+        "%s zone %s pass %s: covered %.2f %% of %.1f m2 inside its window (%.2f %% of "
+        "the slab's reachable part in the zone)\n",
+        verdict(c.coverage_ratio >= options.min_coverage_ratio),
+        job.zones[static_cast<size_t>(c.zone)].name.c_str(),
+        job.passes[static_cast<size_t>(c.pass)].name.c_str(), 100.0 * c.coverage_ratio,
+        c.reachable_area_m2, 100.0 * c.slab_coverage_ratio);
+  std::printf("%s green concrete: %s\n", verdict(r.green_ok),
+              r.green_ok ? "no disc on a zone before it opens" : r.first_green_violation.c_str());
+  if (r.least_separation_m)
+    std::printf("%s separation: least %.3f m (need %.3g m)\n", verdict(r.separation_ok),
+                *r.least_separation_m, job.separation_m);
+  else
+    std::printf("ok   separation: no two machines on the slab at once\n");
+  for (size_t k = 0; k < r.problems.size(); ++k)
+    std::printf("%s: %s\n", k == 0 ? "first problem" : "problem", r.problems[k].c_str());
+  std::printf("%s\n", r.ok() ? "schedule OK" : "schedule FAILED");
+  return r.ok() ? 0 : kCheckFailed;
+}
+
 int RunJob(const JobArgs& a) {
+  if (!a.check_path.empty()) return RunJobCheck(a);
+  if (a.out_json.empty()) throw CommandError("--output: give the schedule file to write (-o)");
+  if (!a.plans_dir.empty() && !std::filesystem::is_directory(a.plans_dir))
+    throw CommandError("--plans-dir " + a.plans_dir + ": no such folder");
   const planner::Job job = LoadJob(a.job_path);
   std::vector<std::string> plan_paths;
   if (!a.plans_dir.empty())
@@ -93,7 +156,7 @@ int RunJob(const JobArgs& a) {
         s.window_start_s, s.window_end_s, 100.0 * s.checked_coverage_ratio,
         100.0 * s.checked_slab_coverage_ratio);
   for (const planner::JobIssue& i : schedule.issues) std::printf("issue: %s\n", i.message.c_str());
-  if (schedule.status != planner::ScheduleStatus::kComplete) {
+  if (schedule.status != planner::ScheduleStatus::kComplete && schedule.windows_missed) {
     if (schedule.machines_needed > 0)
       std::printf("%d machines of this profile would meet every window\n",
                   schedule.machines_needed);
@@ -115,17 +178,19 @@ void AddJobCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "job", "Schedule a finishing job: zones, pass windows, machines; write the schedule");
   cmd->add_option("job", args->job_path, "Job JSON (docs/formats.md, \"Job\")")->required();
-  cmd->add_option("-o,--output", args->out_json, "Schedule JSON (.gz: gzip'd)")->required();
+  cmd->add_option("-o,--output", args->out_json, "Schedule JSON (.gz: gzip'd)");
   cmd->add_option("--svg", args->out_svg, "Picture: the site, zones and each machine's path");
   cmd->add_option("--gantt", args->out_gantt, "Picture: machines against time, with the windows");
   cmd->add_option("--plans-dir", args->plans_dir,
                   "Also write each machine's plan to DIR/<machine>.plan.json (a machine given no "
-                  "work gets none)")
-      ->check(CLI::ExistingDirectory);
+                  "work gets none)");
+  cmd->add_option("--check", args->check_path,
+                  "Instead of scheduling, judge a schedule file of this job with the job check");
   cmd->footer(
       "Exit status: 0 where every pass of every zone is scheduled inside its window and the job "
       "check passes, 4 where not (the schedule is written and its issues say what falls short), "
-      "1 on bad input (nothing written).");
+      "1 on bad input (nothing written). With --check: 0 where the schedule passes the job "
+      "check, 3 where it fails.");
   cmd->callback([args]() {
     const int status = RunJob(*args);
     if (status != 0) throw CheckFailed(status);

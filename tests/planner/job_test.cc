@@ -191,6 +191,18 @@ TEST(JobSchedule, OneZoneTwoMachinesTakeAtMostSixTenthsFourAtMostThirtyFiveHundr
   EXPECT_LE(t4, 0.35 * t1);
 }
 
+// A site of a new user's (tests/data/jobs): an L-shaped slab in three zones with slanted seams,
+// one through a column and one across a blockout, three machines kept 5 m apart. It once drove
+// a machine onto another that stood where it had finished, with that one idle at the zone.
+TEST(JobSchedule, AnLShapedSlabInThreeZonesThreeMachinesFiveMetresApart) {
+  TempDir dir;
+  const json job = json::parse(ReadFile(SourcePath("tests/data/jobs/l_slab_three_zones.job.json")));
+  json inline_site = job;
+  inline_site["site"] = json::parse(ReadFile(SourcePath("tests/data/jobs/l_slab.geojson")));
+  const Scheduled s = Schedule(dir, inline_site, "l_slab");
+  ExpectMeetsEveryWindow(s, "L slab, three machines 5 m apart");
+}
+
 // A small slab in two zones for the quick cases.
 json SmallJob(const std::vector<json>& machines, double apart_s = 600) {
   json site = {
@@ -249,6 +261,21 @@ TEST(JobScheduleQuick, TheCheckRefusesTamperedSchedules) {
     EXPECT_FALSE(r.ok());
     EXPECT_FALSE(r.green_ok);
     EXPECT_FALSE(r.coverage_ok);
+  }
+  // The CLI's own reading of the schedule file agrees, and refuses it tampered with.
+  {
+    const auto ok = RunTrowel({"job", dir.File("s.json"), "--check", dir.File("s.schedule.json")});
+    EXPECT_EQ(ok.exit_code, 0) << ok.out << ok.err;
+    EXPECT_NE(ok.out.find("schedule OK"), std::string::npos) << ok.out;
+    json tampered = s.schedule;
+    for (json& q : tampered["machines"][0]["plan"]["trajectory"])
+      q["t_s"] = q["t_s"].get<double>() - 600.0;
+    for (json& q : tampered["machines"][0]["plan"]["segments"])
+      q["start_s"] = q["start_s"].get<double>() - 600.0;
+    const std::string path = dir.Write("tampered.json", tampered.dump());
+    const auto bad = RunTrowel({"job", dir.File("s.json"), "--check", path});
+    EXPECT_EQ(bad.exit_code, 3) << bad.out << bad.err;
+    EXPECT_NE(bad.out.find("schedule FAILED"), std::string::npos) << bad.out;
   }
   // Both machines driving the one plan: they are on top of each other.
   {

@@ -77,6 +77,56 @@ TEST(JobCli, RefusesAnEntryOffTheSlab) {
   ExpectJobRefused(job, "machine 0 (\"T1\"): entry (0.3, 2) is closer than the machine's reach");
 }
 
+TEST(JobCli, RefusesAHeadingInDegreesAndNamesTheProfileKeyThatDiffers) {
+  json job = GoodJob();
+  job["machines"][0]["entry"]["heading_rad"] = 90;
+  ExpectJobRefused(job,
+                   "entry heading_rad 90 is not within a full turn (2 pi); headings are in "
+                   "radians, not degrees");
+  job = GoodJob();
+  json second = job["machines"][0];
+  second["name"] = "T2";
+  second["entry"] = {{"x_m", 70}, {"y_m", 46}, {"heading_rad", 3.14159}};
+  second["profile"] = {{"name", "paper-reference"},
+                       {"mass_kg", 350},
+                       {"yaw_inertia_kg_m2", nullptr},
+                       {"ring_inner_radius_m", 0.10},
+                       {"ring_outer_radius_m", 0.45},
+                       {"disc_half_spacing_m", 0.45},
+                       {"disc_speed_radps", {3.14159, -3.14159}},
+                       {"tilt_limit_rad", 0.0611},
+                       {"mortar",
+                        {{"stiffness_n_per_m3", 1.4e5},
+                         {"friction", 0.30},
+                         {"steel_surface_energy_j_per_m2", 0.04},
+                         {"mortar_surface_energy_j_per_m2", 0.073},
+                         {"asperity_radius_m", 0.005},
+                         {"stick_ratio", 1.0}}}};
+  job["machines"].push_back(second);
+  ExpectJobRefused(job,
+                   "machine 1 (\"T2\"): its profile differs from machine 0's in "
+                   "disc_speed_radps[0]");
+}
+
+TEST(JobCli, NamesAZoneRingFaultAsTheZones) {
+  json job = GoodJob();
+  job["zones"][0]["polygon"] = {{0, 0}, {24, 48}, {24, 0}, {0, 48}};
+  TempDir in, out;
+  const std::string path = in.Write("job.json", job.dump());
+  const auto r = testing::RunTrowel({"job", path, "-o", out.File("s.json")});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("zone 0 (\"Z1\"): polygon: ring 0"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("pour"), std::string::npos) << r.err;
+}
+
+TEST(JobCli, RefusesAPlansFolderThatIsNotThere) {
+  TempDir in, out;
+  const std::string path = in.Write("job.json", GoodJob().dump());
+  testing::ExpectRefused(
+      out, {"job", path, "-o", out.File("s.json"), "--plans-dir", out.File("no_such_folder")},
+      "--plans-dir " + out.File("no_such_folder") + ": no such folder", 30.0);
+}
+
 TEST(JobCli, RefusesUnknownAndMissingKeys) {
   json job = GoodJob();
   job["colour"] = "red";
