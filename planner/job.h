@@ -5,22 +5,26 @@
 // pour is placed zone by zone and finished by several machines at once. ScheduleJob turns a job
 // (docs/formats.md, "Job") into one plan per machine on the job's clock:
 //
-//   parts    each zone's piece of the pour, cut into 1..M parallel strips of equal area (M the
-//            machines), each planned once by PlanSite with the job's passes: the (part, pass)
-//            items, each a run of the part plan's segments from rest to rest;
+//   parts    each zone's piece of the pour planned by PlanSite pass by pass, each pass from rest
+//            where the machine is set down on it (pass 0 in its best direction, later ones at
+//            90° or along it); and, for M machines, cut into M strips of equal area along each
+//            pass's lanes, each strip planned for its pass: the (zone, pass, part) items, each a
+//            run of a plan's commands from rest to rest;
 //   schedule items are handed out one at a time (list scheduling): of the items whose previous
 //            pass is done on the whole zone, those that could start before the earliest of them
 //            could end compete, the one whose window closes first wins, and it goes to the
-//            machine that would finish it first;
+//            machine that would finish it first (of those finishing together, the nearest);
 //   assembly each machine is set down at its entry, waits (segments of role wait, no tilt) where
 //            its next item is not open yet, drives to the item's start on a transit route over
 //            the zones open at that time only, and plays the item's commands;
-//   separate every candidate is simulated and held against the other machines' trajectories; a
-//            start that brings two machines closer than the separation is put off;
-//   choose   cutting every zone into 1 and into M parts are both scheduled, and the schedule with
-//            the fewer missed windows, then the shorter makespan, is kept.
+//   separate every item laid is simulated and held against the other machines' trajectories; a
+//            machine in the way that has finished its work drives aside, else the start is put
+//            off, else the item goes to the next machine;
+//   choose   cutting every zone into 1 and into M parts are both scheduled and judged by the job
+//            check, and the schedule with the fewer issues, then the shorter makespan, is kept.
 //
-// The schedule is then judged by CheckSchedule (job_check.h), which shares none of this.
+// The schedule is then judged by CheckSchedule (job_check.h), which shares none of this, and is
+// complete only where it passes. docs/jobs.md has the measured cases.
 #pragma once
 
 #include <functional>
