@@ -1,26 +1,23 @@
 #include "planner/job.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
-#include <exception>
 #include <limits>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <set>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <tuple>
 #include <utility>
 #include <vector>
 
 #include "coverage/region.h"
 #include "dynamics/steady_state.h"
+#include "planner/internal/parallel.h"
 #include "planner/job_check.h"
 #include "planner/routes.h"
 #include "planner/trajectory.h"
@@ -250,107 +247,84 @@ bool AtRest(const dynamics::State& s) {
          std::fabs(s.omega_radps) < kAtRest;
 }
 
-// The items of one part plan, a pass each; leading transits are left to the machine's own route.
-std::vector<Item> ItemsOf(const Plan& plan, int zone, int part, int part_count, int passes) {
-  std::vector<Item> items;
-  for (int k = 0; k < passes; ++k) {
-    Item item;
-    item.zone = zone;
-    item.part = part;
-    item.part_count = part_count;
-    item.pass = k;
-    std::vector<PlanSegment> segs;
-    for (const PlanSegment& s : plan.segments)
-      if (s.pass == k) segs.push_back(s);
-    if (static_cast<size_t>(k) < plan.metrics.passes.size())
-      item.coverage_ratio = plan.metrics.passes[static_cast<size_t>(k)].coverage_ratio;
-    // The item begins at rest, where another machine can take it up: at the first segment
-    // boundary of the pass where the machine stands still (a pass may begin while the slip of
-    // the last one's final move dies out), and past the transits leading to the first lane,
-    // which the machine's own route replaces.
-    auto at_rest_before = [&](size_t i) {
-      return AtRest(StateAt(plan.trajectory, segs[i].start_s));
-    };
-    size_t first = 0;
-    while (first < segs.size() && !at_rest_before(first)) ++first;
-    for (size_t i = first; i < segs.size() && segs[i].role == SegmentRole::kTransit; ++i)
-      if (i + 1 < segs.size() && at_rest_before(i + 1)) first = i + 1;
-    segs.erase(segs.begin(), segs.begin() + static_cast<long>(first));
-    for (const PlanSegment& s : segs)
-      if (s.role == SegmentRole::kLift)
-        item.fault = "the part is in pieces the machine cannot drive between";
-    if (segs.empty()) {
-      item.fault = "the part plan has no command for this pass";
-    } else {
-      item.start = StateAt(plan.trajectory, segs.front().start_s);
-      item.start.u_mps = item.start.w_mps = item.start.omega_radps = 0.0;
-      item.duration_s = segs.back().start_s + segs.back().duration_s - segs.front().start_s;
-    }
-    if (item.fault.empty() && item.coverage_ratio < plan.options.min_coverage)
-      item.fault = Format("the part plan covers %.2f %% of the part in this pass",
-                          100.0 * item.coverage_ratio);
-    item.segments = std::move(segs);
-    items.push_back(std::move(item));
+// A one-pass plan of a part as the item of job pass `pass`; leading transits are left to the
+// machine's own route.
+Item ItemOf(const Plan& plan, int zone, int part, int part_count, int pass) {
+  Item item;
+  item.zone = zone;
+  item.part = part;
+  item.part_count = part_count;
+  item.pass = pass;
+  std::vector<PlanSegment> segs = plan.segments;
+  if (!plan.metrics.passes.empty()) item.coverage_ratio = plan.metrics.passes[0].coverage_ratio;
+  // The item begins at rest, where another machine can take it up: at the first segment
+  // boundary where the machine stands still, and past the transits leading to the first lane,
+  // which the machine's own route replaces.
+  auto at_rest_before = [&](size_t i) { return AtRest(StateAt(plan.trajectory, segs[i].start_s)); };
+  size_t first = 0;
+  while (first < segs.size() && !at_rest_before(first)) ++first;
+  for (size_t i = first; i < segs.size() && segs[i].role == SegmentRole::kTransit; ++i)
+    if (i + 1 < segs.size() && at_rest_before(i + 1)) first = i + 1;
+  segs.erase(segs.begin(), segs.begin() + static_cast<long>(first));
+  for (const PlanSegment& s : segs)
+    if (s.role == SegmentRole::kLift)
+      item.fault = "the part is in pieces the machine cannot drive between";
+  if (segs.empty()) {
+    item.fault = "the part plan has no command for this pass";
+  } else {
+    item.start = StateAt(plan.trajectory, segs.front().start_s);
+    item.start.u_mps = item.start.w_mps = item.start.omega_radps = 0.0;
+    item.duration_s = segs.back().start_s + segs.back().duration_s - segs.front().start_s;
   }
-  return items;
+  if (item.fault.empty() && item.coverage_ratio < plan.options.min_coverage)
+    item.fault = Format("the part plan covers %.2f %% of the part in this pass",
+                        100.0 * item.coverage_ratio);
+  item.segments = std::move(segs);
+  return item;
 }
 
-// Transit routes over the zones open at a time: one router per set of open zones and profile.
+// Transit routes over the zones open at a time, one router per set of open zones (for the job's
+// one profile: ValidateJob holds every machine to machine 0's).
 class OpenRouters {
  public:
-  OpenRouters(const Job& job) : job_(job) {}
+  explicit OpenRouters(const Job& job) : job_(job) {}
 
-  // The router over the zones open at time t for machine m; nullptr where none is open.
-  const RoutePlanner* At(double t, int m) {
-    std::vector<bool> open(job_.zones.size());
-    std::string key = std::to_string(Group(m)) + ":";
-    for (size_t z = 0; z < job_.zones.size(); ++z) {
-      open[z] = OpensAt(job_, static_cast<int>(z)) <= t + 1e-9;
-      key += open[z] ? '1' : '0';
-    }
-    auto found = routers_.find(key);
-    if (found != routers_.end()) return found->second.get();
+  // The router over the zones open at time t, and the admissible centres it routes on.
+  const RoutePlanner& At(double t) { return *Open(t).router; }
+  const coverage::Region& AdmissibleAt(double t) { return Open(t).admissible; }
+
+ private:
+  struct Routes {
+    coverage::Region admissible;
+    std::unique_ptr<RoutePlanner> router;
+  };
+
+  const Routes& Open(double t) {
+    std::string key;
+    for (size_t z = 0; z < job_.zones.size(); ++z)
+      key += OpensAt(job_, static_cast<int>(z)) <= t + 1e-9 ? '1' : '0';
+    if (auto found = routes_.find(key); found != routes_.end()) return *found->second;
     coverage::Region closed;
     for (size_t z = 0; z < job_.zones.size(); ++z)
-      if (!open[z]) closed.push_back(job_.zones[z].polygon);
+      if (key[z] == '0') closed.push_back(job_.zones[z].polygon);
     const coverage::Region region = coverage::Without(PourRegion(job_), closed);
-    const dynamics::Machine& machine = job_.machines[static_cast<size_t>(m)].machine;
+    const dynamics::Machine& machine = job_.machines.front().machine;
     coverage::Region admissible;
     for (const coverage::PolygonWithHoles& piece : region) {
       if (coverage::Area(piece) < 1e-6) continue;
-      coverage::Site s = PartSite(job_, piece, "open");
-      const coverage::Reachability r =
-          coverage::ReachableRegion(s, FootprintOf(machine), job_.options.clearance_m);
+      const coverage::Reachability r = coverage::ReachableRegion(
+          PartSite(job_, piece, "open"), FootprintOf(machine), job_.options.clearance_m);
       admissible.insert(admissible.end(), r.admissible_centres.begin(), r.admissible_centres.end());
     }
     // Legs keep the router's margin off the centres' boundary (the lags carry a machine a few
     // millimetres off a leg); ends on it are allowed.
-    const RouteOptions ro = RouteOptions::ForMachine(machine);
-    auto router = std::make_unique<RoutePlanner>(admissible, ro);
-    const RoutePlanner* out = router.get();
-    admissible_[key] = admissible;
-    routers_[key] = std::move(router);
-    return out;
-  }
-  const coverage::Region& AdmissibleAt(double t, int m) {
-    At(t, m);
-    std::string key = std::to_string(Group(m)) + ":";
-    for (size_t z = 0; z < job_.zones.size(); ++z)
-      key += OpensAt(job_, static_cast<int>(z)) <= t + 1e-9 ? '1' : '0';
-    return admissible_[key];
+    auto router = std::make_unique<RoutePlanner>(admissible, RouteOptions::ForMachine(machine));
+    auto routes = std::make_unique<Routes>(Routes{std::move(admissible), std::move(router)});
+    return *(routes_[key] = std::move(routes));
   }
 
- private:
-  int Group(int m) const {
-    const std::string profile =
-        dynamics::MachineToJson(job_.machines[static_cast<size_t>(m)].machine);
-    for (size_t i = 0; i < job_.machines.size(); ++i)
-      if (dynamics::MachineToJson(job_.machines[i].machine) == profile) return static_cast<int>(i);
-    return m;
-  }
   const Job& job_;
-  std::map<std::string, std::unique_ptr<RoutePlanner>> routers_;
-  std::map<std::string, coverage::Region> admissible_;
+  std::map<std::string, std::unique_ptr<Routes>> routes_;
 };
 
 // A machine's part of the schedule as it is laid.
@@ -433,7 +407,7 @@ class Scheduler {
       coverage::Site site;
       PlanOptions options;
       int zone = 0, part = 0, part_count = 1, pass = 0;
-      std::vector<Item> items;
+      Item item;
       double angle_rad = 0.0;  // the plan's lane direction
     };
     std::vector<Task> tasks;
@@ -464,7 +438,7 @@ class Scheduler {
           cache_->lane_angles[static_cast<size_t>(tasks[i].zone)][0] = tasks[i].angle_rad;
         for (int k = 1; k < passes; ++k) {
           Task t = tasks[i];
-          t.items.clear();
+          t.item = Item{};
           t.pass = k;
           t.options.sweep_angle_rad = coverage::WrapAngle(
               tasks[i].angle_rad + (job_.options.cross_passes ? k * kHalfPi : 0.0));
@@ -518,14 +492,13 @@ class Scheduler {
     std::stable_sort(tasks.begin(), tasks.end(), [](const Task& a, const Task& b) {
       return std::tie(a.zone, a.pass, a.part) < std::tie(b.zone, b.pass, b.part);
     });
-    for (Task& t : tasks)
-      for (Item& item : t.items) {
-        const JobZone& zone = job_.zones[static_cast<size_t>(item.zone)];
-        const JobPass& pass = job_.passes[static_cast<size_t>(item.pass)];
-        item.window_start_s = zone.placed_at_s + pass.earliest_s;
-        item.window_end_s = zone.placed_at_s + pass.latest_s;
-        items_.push_back(std::move(item));
-      }
+    for (Task& t : tasks) {
+      const JobZone& zone = job_.zones[static_cast<size_t>(t.item.zone)];
+      const JobPass& pass = job_.passes[static_cast<size_t>(t.item.pass)];
+      t.item.window_start_s = zone.placed_at_s + pass.earliest_s;
+      t.item.window_end_s = zone.placed_at_s + pass.latest_s;
+      items_.push_back(std::move(t.item));
+    }
     cache_->items[parts_] = items_;
   }
 
@@ -533,57 +506,30 @@ class Scheduler {
   // kPlanningThreads): plans are independent of each other, and each is deterministic.
   template <typename Tasks>
   void RunAll(Tasks* tasks, double to) {
-    std::atomic<size_t> next{0};
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    auto work = [&]() {
-      for (size_t i = next++; i < tasks->size(); i = next++) {
-        auto& t = (*tasks)[i];
-        try {
-          std::vector<double> angle(1, 0.0);
-          t.items = PlanItems(t.site, t.options, t.zone, t.part, t.part_count, t.pass, 1, &angle);
-          t.angle_rad = angle[0];
-        } catch (...) {
-          const std::lock_guard<std::mutex> lock(failure_mutex);
-          if (!failure) failure = std::current_exception();
-        }
-      }
-    };
-    const size_t threads = std::min<size_t>(
-        {kPlanningThreads, std::max(1u, std::thread::hardware_concurrency()), tasks->size()});
-    std::vector<std::thread> pool;
-    for (size_t i = 1; i < threads; ++i) pool.emplace_back(work);
-    work();
-    for (std::thread& t : pool) t.join();
-    if (failure) std::rethrow_exception(failure);
+    internal::ForEachOnCores(tasks->size(), kPlanningThreads, [&](size_t i) {
+      auto& t = (*tasks)[i];
+      t.item = PlanItem(t.site, t.options, t.zone, t.part, t.part_count, t.pass, &t.angle_rad);
+    });
     Report(to, "planned " + std::to_string(tasks->size()) + " part passes");
   }
 
-  // The items of one part's plan (`passes` passes from job pass `first_pass` on); the faults of
-  // a part that cannot be planned. Writes each pass's lane direction to *angles, when given.
-  std::vector<Item> PlanItems(const coverage::Site& site, const PlanOptions& o, int zone, int part,
-                              int part_count, int first_pass, int passes,
-                              std::vector<double>* angles) {
-    std::vector<Item> items;
+  // The item of one part's one-pass plan, or its fault where the part cannot be planned; the
+  // plan's lane direction in *angle_rad.
+  Item PlanItem(const coverage::Site& site, const PlanOptions& o, int zone, int part,
+                int part_count, int pass, double* angle_rad) {
     try {
       const Plan plan = PlanSite(site, job_.machines.front().machine, o);
-      items = ItemsOf(plan, zone, part, part_count, passes);
-      for (Item& item : items) item.pass += first_pass;
-      if (angles)
-        for (size_t k = 0; k < plan.coverage.passes.size() && k < angles->size(); ++k)
-          (*angles)[k] = plan.coverage.passes[k].sweep_angle_rad;
+      if (!plan.coverage.passes.empty()) *angle_rad = plan.coverage.passes[0].sweep_angle_rad;
+      return ItemOf(plan, zone, part, part_count, pass);
     } catch (const std::invalid_argument& e) {
-      for (int k = 0; k < passes; ++k) {
-        Item item;
-        item.zone = zone;
-        item.part = part;
-        item.part_count = part_count;
-        item.pass = first_pass + k;
-        item.fault = e.what();
-        items.push_back(item);
-      }
+      Item item;
+      item.zone = zone;
+      item.part = part;
+      item.part_count = part_count;
+      item.pass = pass;
+      item.fault = e.what();
+      return item;
     }
-    return items;
   }
 
   // When every item of the zone's previous pass is done; -inf for pass 0, +inf while one is not
@@ -621,9 +567,8 @@ class Scheduler {
         run.ex ? coverage::Pose2{run.at.x_m, run.at.y_m, run.at.heading_rad} : jm.entry;
     double depart = std::max(run.ex ? run.free_s : jm.available_from_s, OpensAt(job_, item.zone));
     if (!run.ex) depart = std::max(depart, OpensUnder(jm));
-    const RoutePlanner* router = routers_.At(depart, m);
-    const double route_s =
-        router->Time(from, {item.start.x_m, item.start.y_m, item.start.heading_rad}, true);
+    const double route_s = routers_.At(depart).Time(
+        from, {item.start.x_m, item.start.y_m, item.start.heading_rad}, true);
     if (!std::isfinite(route_s)) return {};
     Estimate e;
     e.start_s = std::max(ready, depart + DriveTime_s(route_s));
@@ -777,7 +722,7 @@ class Scheduler {
       path.push_back({theirs[i].state.x_m, theirs[i].state.y_m});
     if (path.empty()) return std::nullopt;
     const double depart = ex.time_s();
-    const coverage::Region& admissible = routers_.AdmissibleAt(depart, o);
+    const coverage::Region& admissible = routers_.AdmissibleAt(depart);
     // Places on a 2 m grid over the open centres, by their least distance to m's path.
     const coverage::Box2 box = coverage::Bounds(admissible);
     std::vector<std::pair<double, coverage::Point2>> places;
@@ -797,7 +742,7 @@ class Scheduler {
       if (places[c].first < need) break;
       const Executor::Mark mark = ex.mark();
       const coverage::Point2 to = places[c].second;
-      const Route route = routers_.At(depart, o)->Plan(
+      const Route route = routers_.At(depart).Plan(
           {ex.state().x_m, ex.state().y_m, ex.state().heading_rad}, {to.x_m, to.y_m, 0.0}, false);
       if (!route.found) continue;
       const int pass = ex.segments().empty() ? 0 : ex.segments().back().pass;
@@ -859,10 +804,10 @@ class Scheduler {
       // on those open at the planned start.
       double depart = std::max(fresh ? jm.available_from_s : run.free_s, OpensAt(job_, item.zone));
       if (fresh) depart = std::max(depart, OpensUnder(jm));
-      Route route = routers_.At(depart, m)->Plan(from, to, true);
+      Route route = routers_.At(depart).Plan(from, to, true);
       if (!route.found && planned_start > depart) {
         depart = planned_start;
-        route = routers_.At(depart, m)->Plan(from, to, true);
+        route = routers_.At(depart).Plan(from, to, true);
       }
       if (!route.found) {
         delay = delay == 0.0 ? kFirstDelay_s : 2.0 * delay;
@@ -885,7 +830,7 @@ class Scheduler {
       }
       Executor& ex = *run.ex;
       const size_t first_sample = fresh ? 0 : mark->samples - 1;
-      bool ok = Drive(ex, route, goal, item.pass, routers_.AdmissibleAt(depart, m));
+      bool ok = Drive(ex, route, goal, item.pass, routers_.AdmissibleAt(depart));
       if (ok && planned_start > ex.time_s() + 1e-6)
         (void)ex.Wait(planned_start - ex.time_s(), item.pass);
       const double begins = ex.time_s();

@@ -1,16 +1,15 @@
 #include "planner/job_check.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <limits>
 #include <optional>
-#include <thread>
 
 #include "dynamics/steady_state.h"
 #include "planner/internal/check_geometry.h"
+#include "planner/internal/parallel.h"
 
 namespace trowel::planner {
 namespace {
@@ -115,29 +114,18 @@ Rows RowsOf(const Job& job, const JobCheckOptions& options) {
   return r;
 }
 
-// Runs work() on up to as many threads as the machine has cores (at most `most`).
-template <typename Work>
-void OnThreads(size_t most, Work work) {
-  const size_t threads =
-      std::min<size_t>({4, std::max(1u, std::thread::hardware_concurrency()), most});
-  std::vector<std::thread> pool;
-  for (size_t i = 1; i < threads; ++i) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-}
+// At most this many checks run at once.
+constexpr size_t kCheckThreads = 4;
 
 // Each machine's plan by CheckPlan on the whole site, coverage aside, the plans at once.
 void JudgeMachines(const Job& job, const std::vector<PlanRecord>& plans, JobCheckReport* out) {
   JobCheckReport& r = *out;
   r.machine_reports.resize(plans.size());
-  std::atomic<size_t> next{0};
-  OnThreads(plans.size(), [&]() {
-    for (size_t m = next++; m < plans.size(); m = next++) {
-      if (plans[m].trajectory.empty()) continue;
-      CheckOptions co;
-      co.min_coverage_ratio = 0.0;
-      r.machine_reports[m] = CheckPlan(job.site, plans[m], co);
-    }
+  internal::ForEachOnCores(plans.size(), kCheckThreads, [&](size_t m) {
+    if (plans[m].trajectory.empty()) return;
+    CheckOptions co;
+    co.min_coverage_ratio = 0.0;
+    r.machine_reports[m] = CheckPlan(job.site, plans[m], co);
   });
   for (size_t m = 0; m < plans.size(); ++m) {
     const bool given_work = !plans[m].trajectory.empty();
@@ -253,17 +241,14 @@ void MeasureZone(const Job& job, size_t z, const std::vector<PlanRecord>& plans,
 
 // Coverage, zone by zone (the zones at once) and pass by pass, on the site's rows.
 void JudgeCoverage(const Job& job, const std::vector<PlanRecord>& plans,
+                   const std::vector<std::vector<const PlanSegment*>>& segment_of,
                    const JobCheckOptions& options, JobCheckReport* out) {
   JobCheckReport& r = *out;
   const Rows rows = RowsOf(job, options);
-  std::vector<std::vector<const PlanSegment*>> segment_of;
-  for (const PlanRecord& p : plans) segment_of.push_back(SegmentOfEachSample(p));
   std::vector<std::vector<ZonePassCoverage>> per_zone(job.zones.size());
   std::vector<std::vector<std::string>> per_zone_problem(job.zones.size());
-  std::atomic<size_t> next{0};
-  OnThreads(job.zones.size(), [&]() {
-    for (size_t z = next++; z < job.zones.size(); z = next++)
-      MeasureZone(job, z, plans, segment_of, rows, options, &per_zone[z], &per_zone_problem[z]);
+  internal::ForEachOnCores(job.zones.size(), kCheckThreads, [&](size_t z) {
+    MeasureZone(job, z, plans, segment_of, rows, options, &per_zone[z], &per_zone_problem[z]);
   });
   // Every (zone, pass) short of the threshold is a problem of its own.
   r.coverage_ok = true;
@@ -276,10 +261,10 @@ void JudgeCoverage(const Job& job, const std::vector<PlanRecord>& plans,
   }
 }
 
-void JudgeGreen(const Job& job, const std::vector<PlanRecord>& plans, JobCheckReport* out) {
+void JudgeGreen(const Job& job, const std::vector<PlanRecord>& plans,
+                const std::vector<std::vector<const PlanSegment*>>& segment_of,
+                JobCheckReport* out) {
   JobCheckReport& r = *out;
-  std::vector<std::vector<const PlanSegment*>> segment_of;
-  for (const PlanRecord& p : plans) segment_of.push_back(SegmentOfEachSample(p));
   // Green concrete: no disc over a zone before its first window opens.
   r.green_ok = true;
   for (size_t m = 0; m < plans.size() && r.green_ok; ++m) {
@@ -357,8 +342,11 @@ JobCheckReport CheckSchedule(const Job& job, const std::vector<PlanRecord>& plan
                              const JobCheckOptions& options) {
   JobCheckReport r;
   JudgeMachines(job, plans, &r);
-  JudgeCoverage(job, plans, options, &r);
-  JudgeGreen(job, plans, &r);
+  // The segment in force at each sample of each plan, read once for both.
+  std::vector<std::vector<const PlanSegment*>> segment_of;
+  for (const PlanRecord& p : plans) segment_of.push_back(SegmentOfEachSample(p));
+  JudgeCoverage(job, plans, segment_of, options, &r);
+  JudgeGreen(job, plans, segment_of, &r);
   JudgeSeparation(job, plans, &r);
   return r;
 }

@@ -297,26 +297,6 @@ const char* kMachineColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
 
 std::string Colour(size_t m) { return kMachineColours[m % 8]; }
 
-// Text as SVG character data.
-std::string Escaped(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '<')
-      out += "&lt;";
-    else if (c == '>')
-      out += "&gt;";
-    else if (c == '&')
-      out += "&amp;";
-    else if (c == '"')
-      out += "&quot;";
-    else if (static_cast<unsigned char>(c) < 0x20)
-      out += ' ';
-    else
-      out += c;
-  }
-  return out;
-}
-
 std::string Hours(double s) {
   char b[32];
   std::snprintf(b, sizeof b, "%.2f h", s / 3600.0);
@@ -375,7 +355,8 @@ std::string ScheduleGanttSvg(const planner::Job& job, const planner::Schedule& s
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
     << "\" font-family=\"sans-serif\" font-size=\"11\">\n";
   o << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  o << "<text x=\"10\" y=\"20\" font-size=\"14\">" << Escaped(job.name.empty() ? "job" : job.name)
+  o << "<text x=\"10\" y=\"20\" font-size=\"14\">"
+    << svg::Escape(job.name.empty() ? "job" : job.name)
     << ": machines against time; each bar a (zone, pass) part, the pale band behind it its "
        "window</text>\n";
   // Hour ticks.
@@ -388,7 +369,7 @@ std::string ScheduleGanttSvg(const planner::Job& job, const planner::Schedule& s
   }
   for (size_t m = 0; m < job.machines.size(); ++m) {
     const double y = top + row * static_cast<double>(m);
-    o << "<text x=\"10\" y=\"" << y + row / 2 + 4 << "\">" << Escaped(job.machines[m].name)
+    o << "<text x=\"10\" y=\"" << y + row / 2 + 4 << "\">" << svg::Escape(job.machines[m].name)
       << "</text>\n";
     if (m < s.machines.size())
       for (const planner::PlanSegment& seg : s.machines[m].plan.segments)
@@ -409,8 +390,8 @@ std::string ScheduleGanttSvg(const planner::Job& job, const planner::Schedule& s
       << "\" stroke-width=\"" << (late ? 2 : 0.5) << "\"/>\n";
     o << "<text x=\"" << x(a.start_s) + 2 << "\" y=\"" << y + row / 2 + 4
       << "\" fill=\"white\" font-size=\"10\">"
-      << Escaped(job.zones[static_cast<size_t>(a.zone)].name + " " +
-                 job.passes[static_cast<size_t>(a.pass)].name);
+      << svg::Escape(job.zones[static_cast<size_t>(a.zone)].name + " " +
+                     job.passes[static_cast<size_t>(a.pass)].name);
     if (a.part_count > 1) o << " " << a.part + 1 << "/" << a.part_count;
     o << "</text>\n";
   }

@@ -6,7 +6,6 @@
 #include <sstream>
 
 namespace trowel::svg {
-namespace {
 
 std::string Escape(const std::string& text) {
   std::string out;
@@ -30,6 +29,8 @@ std::string Escape(const std::string& text) {
   }
   return out;
 }
+
+namespace {
 
 std::string Num(double v) {
   char buffer[32];

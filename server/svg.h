@@ -14,6 +14,9 @@
 
 namespace trowel::svg {
 
+// Text as SVG character data: & < > " escaped.
+std::string Escape(const std::string& text);
+
 // A point of the site (site frame, metres): what a Canvas draws.
 using coverage::Point2;
 
